@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(springbok VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(SPRINGBOK_FIRMWARE_ONLY "Build only what the leg computer needs (no optimiser, simulator, MuJoCo, Ipopt)" OFF)
+option(SPRINGBOK_BUILD_TESTS "Build the test suite" ON)
+option(SPRINGBOK_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Dependencies, all Debian packages (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+if(NOT SPRINGBOK_FIRMWARE_ONLY)
+  find_package(SUNDIALS 6 REQUIRED)
+  find_package(mujoco REQUIRED)
+  find_package(Ipopt REQUIRED)
+endif()
+
+# Python with matplotlib for plots: Debian's interpreter first (python3-matplotlib
+# installs there), whatever python3 is on PATH otherwise.
+find_program(SPRINGBOK_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SPRINGBOK_PYTHON)
+  find_program(SPRINGBOK_PYTHON NAMES python3 REQUIRED)
+endif()
+set(SPRINGBOK_SCRIPTS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set(SPRINGBOK_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+# One library per folder; folders are listed in dependency order (see ARCHITECTURE).
+set(SPRINGBOK_RUNTIME_FOLDERS model trajectories estimation fsm firmware_app)
+set(SPRINGBOK_DESIGN_FOLDERS offline_opt sim)
+foreach(folder IN LISTS SPRINGBOK_RUNTIME_FOLDERS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+  if(folder STREQUAL "model" AND NOT SPRINGBOK_FIRMWARE_ONLY)
+    foreach(design IN LISTS SPRINGBOK_DESIGN_FOLDERS)
+      if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${design}/CMakeLists.txt)
+        add_subdirectory(${design})
+      endif()
+    endforeach()
+  endif()
+endforeach()
+
+if(SPRINGBOK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(SPRINGBOK_BUILD_BENCH AND NOT SPRINGBOK_FIRMWARE_ONLY)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,37 @@
+# Springbok: the user's entry point. See README.md.
+#   make demo   install deps, build, run the main job (outputs under out/)
+#   make test   install deps, build, run the whole test suite (ctest)
+#   make bench  install deps, build, run the speed comparisons (outputs under out/bench/)
+PRESET ?= release
+BUILD_DIR := build/$(PRESET)
+OUT_DIR ?= out
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+
+.PHONY: all deps configure build test demo bench clean
+
+all: build
+
+deps:
+	sh scripts/install-deps.sh
+
+configure: deps
+	cmake --preset $(PRESET)
+
+build: configure
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+test: build
+	ctest --preset $(PRESET)
+
+demo: build
+	@mkdir -p $(OUT_DIR)
+	$(BUILD_DIR)/offline_opt/offline_opt impact-map --config config/awesome_leg.yaml \
+	  --out $(OUT_DIR)/impact_map.csv --plot $(OUT_DIR)/impact_map.png
+	@echo "demo: wrote $(OUT_DIR)/impact_map.csv and $(OUT_DIR)/impact_map.png"
+
+bench: build
+	@mkdir -p $(OUT_DIR)/bench
+	$(BUILD_DIR)/bench/model_bench --benchmark_out=$(OUT_DIR)/bench/model_bench.json --benchmark_out_format=json
+
+clean:
+	rm -rf build $(OUT_DIR)

@@ -1,0 +1,95 @@
+#include "springbok/model/leg_config.hpp"
+
+#include <cmath>
+
+namespace springbok::model {
+
+namespace {
+
+BodyConfig read_body(const StrictNode& n) {
+  BodyConfig b;
+  b.mass_kg = n.number("mass_kg", Bound::kPositive);
+  b.com_m = n.numbers<2>("com_m");
+  b.iyy_kgm2 = n.number("iyy_kgm2", Bound::kPositive);
+  b.ixx_kgm2 = n.number("ixx_kgm2", Bound::kPositive);
+  b.izz_kgm2 = n.number("izz_kgm2", Bound::kPositive);
+  // Principal moments of a real body obey the triangle inequality; MuJoCo and every
+  // other 3D engine refuse a tensor that breaks it.
+  const double x = b.ixx_kgm2, y = b.iyy_kgm2, z = b.izz_kgm2;
+  if (x + y < z || y + z < x || z + x < y)
+    n.fail("ixx_kgm2", "expected principal moments of a physical body (each at most the sum of the other two), got Ixx " +
+                           std::to_string(x) + ", Iyy " + std::to_string(y) + ", Izz " + std::to_string(z));
+  return b;
+}
+
+JointConfig read_joint(const StrictNode& n) {
+  JointConfig j;
+  j.axis_sign = n.integer("axis_sign", -1, 1);
+  if (j.axis_sign == 0) n.fail("axis_sign", "expected +1 or -1, got 0");
+  const auto lim = n.numbers<2>("position_limits_rad");
+  if (lim[0] >= lim[1]) n.fail("position_limits_rad", "expected [lower, upper] with lower < upper");
+  j.position_min_rad = lim[0];
+  j.position_max_rad = lim[1];
+  j.velocity_limit_rad_per_s = n.number("velocity_limit_rad_per_s", Bound::kPositive);
+  j.torque_limit_nm = n.number("torque_limit_nm", Bound::kPositive);
+  return j;
+}
+
+ActuatorConfig read_actuator(const StrictNode& n) {
+  ActuatorConfig a;
+  a.kt_nm_per_a = n.number("kt_nm_per_a", Bound::kPositive);
+  a.gear_ratio = n.number("gear_ratio", Bound::kPositive);
+  a.rotor_inertia_kgm2 = n.number("rotor_inertia_kgm2", Bound::kNonNegative);
+  a.phase_resistance_ohm = n.number("phase_resistance_ohm", Bound::kNonNegative);
+  a.phase_inductance_h = n.number("phase_inductance_h", Bound::kNonNegative);
+  a.q_axis_inductance_h = n.number("q_axis_inductance_h", Bound::kNonNegative);
+  a.peak_current_a = n.number("peak_current_a", Bound::kPositive);
+  a.continuous_current_a = n.number("continuous_current_a", Bound::kPositive);
+  if (a.continuous_current_a > a.peak_current_a)
+    n.fail("continuous_current_a", "expected at most peak_current_a (" + std::to_string(a.peak_current_a) + ")");
+  a.static_friction_nm = n.number("static_friction_nm", Bound::kNonNegative);
+  a.viscous_friction_nm_s_per_rad = n.number("viscous_friction_nm_s_per_rad", Bound::kNonNegative);
+  a.sign_smoothing_s_per_rad = n.number("sign_smoothing_s_per_rad", Bound::kPositive);
+  return a;
+}
+
+}  // namespace
+
+LegConfig read_leg_config(const StrictNode& root) {
+  LegConfig c;
+  c.gravity_mps2 = root.number("gravity_mps2", Bound::kPositive);
+  const StrictNode bodies = root.child("bodies");
+  c.base = read_body(bodies.child("base"));
+  c.femur = read_body(bodies.child("femur"));
+  c.shin = read_body(bodies.child("shin"));
+  const StrictNode seg = root.child("segments");
+  c.thigh_length_m = seg.number("thigh_length_m", Bound::kPositive);
+  c.shank_length_m = seg.number("shank_length_m", Bound::kPositive);
+  const StrictNode joints = root.child("joints");
+  c.joints[0] = read_joint(joints.child("hip"));
+  c.joints[1] = read_joint(joints.child("knee"));
+  const StrictNode act = root.child("actuators");
+  c.actuators[0] = read_actuator(act.child("hip"));
+  c.actuators[1] = read_actuator(act.child("knee"));
+  const StrictNode bat = root.child("battery");
+  c.battery.nominal_voltage_v = bat.number("nominal_voltage_v", Bound::kPositive);
+  c.battery.internal_resistance_ohm = bat.number("internal_resistance_ohm", Bound::kNonNegative);
+  c.battery.capacity_ah = bat.number("capacity_ah", Bound::kPositive);
+  c.battery.peak_discharge_current_a = bat.number("peak_discharge_current_a", Bound::kPositive);
+  c.friction_coefficient = root.child("contact").number("friction_coefficient", Bound::kNonNegative);
+  return c;
+}
+
+LegConfig load_leg_config(const std::string& path) {
+  LegConfig c = read_strict(StrictDocument::from_file(path), read_leg_config);
+  c.source = path;
+  return c;
+}
+
+LegConfig parse_leg_config(const std::string& yaml_text, const std::string& name) {
+  LegConfig c = read_strict(StrictDocument::from_string(yaml_text, name), read_leg_config);
+  c.source = name;
+  return c;
+}
+
+}  // namespace springbok::model

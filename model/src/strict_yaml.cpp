@@ -1,0 +1,218 @@
+#include "springbok/model/strict_yaml.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace springbok::model {
+
+namespace {
+
+std::string location(const std::string& file, int line, int column) {
+  std::ostringstream os;
+  os << file;
+  if (line > 0) os << ":" << line << ":" << column;
+  return os.str();
+}
+
+// yaml-cpp marks are 0-based; a node built in memory has -1.
+int one_based(int mark) { return mark >= 0 ? mark + 1 : 0; }
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    default: return "an undefined value";
+  }
+}
+
+std::string format_number(double x) {
+  std::ostringstream os;
+  os.precision(10);
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::string file, int line, int column, std::string key_path, const std::string& message)
+    : std::runtime_error(location(file, line, column) + ": " + (key_path.empty() ? std::string() : key_path + ": ") + message),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      key_path_(std::move(key_path)) {}
+
+StrictDocument StrictDocument::from_file(const std::string& path) {
+  struct stat st{};
+  if (stat(path.c_str(), &st) != 0) throw ConfigError(path, 0, 0, "", "cannot open config file: no such file");
+  if (S_ISDIR(st.st_mode)) throw ConfigError(path, 0, 0, "", "expected a YAML file, got a directory");
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, 0, 0, "", "cannot open config file for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  return from_string(text.str(), path);
+}
+
+StrictDocument StrictDocument::from_string(const std::string& text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name, one_based(e.mark.line), one_based(e.mark.column), "", "YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(name, 1, 1, "", "expected a YAML map at the top level, got " + describe(root));
+  return StrictDocument(root, name);
+}
+
+StrictNode StrictDocument::root() const { return StrictNode(this, root_, ""); }
+
+void StrictDocument::check_read(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string child = path.empty() ? key : path + "." + key;
+    if (read_->count(child) == 0) {
+      const YAML::Mark m = kv.first.Mark();
+      throw ConfigError(name_, one_based(m.line), one_based(m.column), child,
+                        "unknown key (misspelt, or not part of this config's schema)");
+    }
+    check_read(kv.second, child);
+  }
+}
+
+void StrictDocument::finish() const { check_read(root_, ""); }
+
+void StrictNode::fail(const std::string& key, const std::string& expected) const {
+  YAML::Node at = node_;
+  if (!key.empty() && node_.IsMap() && node_[key]) at = node_[key];
+  const YAML::Mark m = at.Mark();
+  throw ConfigError(doc_->name(), one_based(m.line), one_based(m.column), key.empty() ? path_ : join(key), expected);
+}
+
+bool StrictNode::has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+
+YAML::Node StrictNode::value(const std::string& key) const {
+  if (!node_.IsMap()) fail("", "expected a map, got " + describe(node_));
+  const YAML::Node v = node_[key];
+  if (!v) fail("", "missing required key '" + key + "'");
+  doc_->mark(join(key));
+  return v;
+}
+
+StrictNode StrictNode::child(const std::string& key) const {
+  const YAML::Node v = value(key);
+  if (!v.IsMap()) fail(key, "expected a map, got " + describe(v));
+  return StrictNode(doc_, v, join(key));
+}
+
+std::vector<std::string> StrictNode::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) fail("", "expected a map, got " + describe(node_));
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+namespace {
+
+// Parses a YAML scalar as a finite number, or explains why not.
+bool parse_number(const YAML::Node& v, double& out, std::string& why) {
+  if (!v.IsScalar()) {
+    why = "expected a number, got " + describe(v);
+    return false;
+  }
+  const std::string& s = v.Scalar();
+  try {
+    out = v.as<double>();
+  } catch (const YAML::Exception&) {
+    why = "expected a number, got '" + s + "'";
+    return false;
+  }
+  if (!std::isfinite(out)) {
+    why = "expected a finite number, got '" + s + "'";
+    return false;
+  }
+  return true;
+}
+
+bool check_bound(double x, Bound bound, std::string& why) {
+  if (bound == Bound::kPositive && !(x > 0)) {
+    why = "expected a positive number, got " + format_number(x);
+    return false;
+  }
+  if (bound == Bound::kNonNegative && !(x >= 0)) {
+    why = "expected a non-negative number, got " + format_number(x);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+double StrictNode::number(const std::string& key, Bound bound) const {
+  const YAML::Node v = value(key);
+  double x = 0;
+  std::string why;
+  if (!parse_number(v, x, why) || !check_bound(x, bound, why)) fail(key, why);
+  return x;
+}
+
+double StrictNode::number_in(const std::string& key, double lo, double hi) const {
+  const double x = number(key);
+  if (x < lo || x > hi) fail(key, "expected a number in [" + format_number(lo) + ", " + format_number(hi) + "], got " + format_number(x));
+  return x;
+}
+
+int StrictNode::integer(const std::string& key, int lo, int hi) const {
+  const YAML::Node v = value(key);
+  long long x = 0;
+  try {
+    if (!v.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    x = v.as<long long>();
+  } catch (const YAML::Exception&) {
+    fail(key, "expected an integer, got " + describe(v));
+  }
+  if (x < lo || x > hi) fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(x));
+  return static_cast<int>(x);
+}
+
+bool StrictNode::boolean(const std::string& key) const {
+  const YAML::Node v = value(key);
+  try {
+    if (v.IsScalar()) return v.as<bool>();
+  } catch (const YAML::Exception&) {
+  }
+  fail(key, "expected true or false, got " + describe(v));
+}
+
+std::string StrictNode::string(const std::string& key, const std::vector<std::string>& allowed) const {
+  const YAML::Node v = value(key);
+  if (!v.IsScalar()) fail(key, "expected a string, got " + describe(v));
+  const std::string s = v.Scalar();
+  if (allowed.empty()) return s;
+  for (const auto& a : allowed)
+    if (a == s) return s;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail(key, "expected one of {" + list + "}, got '" + s + "'");
+}
+
+std::vector<double> StrictNode::number_list(const std::string& key, std::size_t expected_length, Bound bound) const {
+  const YAML::Node v = value(key);
+  if (!v.IsSequence() || v.size() != expected_length)
+    fail(key, "expected a list of " + std::to_string(expected_length) + " numbers, got " +
+                  (v.IsSequence() ? "a list of " + std::to_string(v.size()) : describe(v)));
+  std::vector<double> out(expected_length);
+  for (std::size_t i = 0; i < expected_length; ++i) {
+    std::string why;
+    if (!parse_number(v[i], out[i], why) || !check_bound(out[i], bound, why)) {
+      const YAML::Mark m = v[i].Mark();
+      throw ConfigError(doc_->name(), one_based(m.line), one_based(m.column), join(key) + "[" + std::to_string(i) + "]", why);
+    }
+  }
+  return out;
+}
+
+}  // namespace springbok::model
