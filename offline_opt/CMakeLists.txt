@@ -6,8 +6,6 @@ add_library(springbok_offline_opt ${SPRINGBOK_OFFLINE_OPT_SOURCES})
 add_library(springbok::offline_opt ALIAS springbok_offline_opt)
 target_include_directories(springbok_offline_opt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(springbok_offline_opt PUBLIC springbok::model Eigen3::Eigen Ipopt::Ipopt nlohmann_json::nlohmann_json)
-target_compile_definitions(springbok_offline_opt PRIVATE
-  SPRINGBOK_PYTHON="${SPRINGBOK_PYTHON}" SPRINGBOK_SCRIPTS_DIR="${SPRINGBOK_SCRIPTS_DIR}")
 
 add_executable(offline_opt tools/offline_opt_main.cpp)
-target_link_libraries(offline_opt PRIVATE springbok::offline_opt CLI11::CLI11)
+target_link_libraries(offline_opt PRIVATE springbok::offline_opt springbok::cli)

@@ -1,0 +1,60 @@
+#pragma once
+// Shared by every Springbok command-line tool: one error style, one exit code for
+// user errors (2), output files that appear only when complete, plots by matplotlib.
+#include <fstream>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace springbok::cli {
+
+inline constexpr int kExitUsage = 2;  ///< bad flags, files, config: the user's to fix
+
+/// An error the user caused (a flag, a path, a value); reported in one line, exit 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs a tool's body: parses `app`, then calls `body`. Help prints and returns 0;
+/// a CLI11 parse error, UsageError or ConfigError prints "TOOL: error: ..." and
+/// returns 2; any other exception prints and returns 1.
+int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+/// Refuses (UsageError) an input path that is missing or a directory.
+void require_input_file(const std::string& flag, const std::string& path);
+
+/// A file written to a temporary name beside its target and renamed into place by
+/// commit(): a failed run never leaves a partial file that looks complete.
+class OutputFile {
+ public:
+  /// Throws UsageError naming `flag` if the directory is missing or unwritable, or
+  /// `path` is a directory.
+  OutputFile(const std::string& flag, const std::string& path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  std::ofstream& stream() { return out_; }
+  const std::string& path() const { return path_; }
+  /// Path of the not-yet-committed file (for writers that need a name, e.g. plots).
+  const std::string& temporary_path() const { return tmp_; }
+  /// Flushes and renames into place; throws std::runtime_error on I/O failure.
+  void commit();
+
+ private:
+  std::string flag_, path_, tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+/// Checks an output path now (before long work) without creating anything.
+void require_writable_output(const std::string& flag, const std::string& path);
+
+/// Runs scripts/NAME with Debian's python3 and matplotlib; `args` are passed as is.
+/// Throws std::runtime_error with the script's exit status on failure.
+void run_plot_script(const std::string& name, const std::vector<std::string>& args);
+
+}  // namespace springbok::cli
