@@ -1,6 +1,5 @@
 add_executable(model_bench model_bench.cpp)
-target_link_libraries(model_bench PRIVATE springbok::model mujoco::mujoco benchmark::benchmark)
-target_include_directories(model_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+target_link_libraries(model_bench PRIVATE springbok::model springbok_test_support benchmark::benchmark)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sqp_bench.cpp)
   add_executable(sqp_bench sqp_bench.cpp)

@@ -8,6 +8,10 @@ function(springbok_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 
+if(NOT SPRINGBOK_FIRMWARE_ONLY)
+  add_subdirectory(support)
+endif()
+
 foreach(area model sqp offline_opt sim trajectories estimation fsm firmware_app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

@@ -52,21 +52,27 @@ ImpactResult impact_sticking(const Model& m, const Vec3& q, const Vec3& v_minus)
 ImpactResult impact_coulomb(const Model& m, const Vec3& q, const Vec3& v_minus, double mu) {
   const ImpactTerms t = impact_terms(m, q);
   const Vec2 stick = -t.lambda_inv.llt().solve(t.J * v_minus);
-  if (std::abs(stick.x()) <= mu * stick.y()) return apply_impulse(t, v_minus, stick);
-  // Slide on the cone's edge: impulse direction (sigma mu, 1), its tangential part on
-  // the side the sticking impulse wanted, magnitude set so the normal velocity is zero.
-  const double sigma = stick.x() > 0 ? 1.0 : -1.0;
-  const Vec2 dir(sigma * mu, 1.0);
-  const double normal_gain = t.lambda_inv.row(1).dot(dir);
+  if (stick.y() >= 0.0 && std::abs(stick.x()) <= mu * stick.y()) return apply_impulse(t, v_minus, stick);
+  // Slide on an edge of the cone: impulse f_n (sigma mu, 1), f_n >= 0 chosen so the
+  // normal velocity becomes zero, and friction must oppose the slip that remains
+  // (sigma * tangential velocity <= 0). For one contact in the plane one edge
+  // satisfies both: the velocity-level frictional impact problem has a solution.
   const double vz = t.J.row(1).dot(v_minus);
-  if (normal_gain <= 0.0) {
-    // No sliding impulse on the cone edge can stop the normal motion (impact jam):
-    // the contact sticks, as the physical limit of Coulomb friction there.
-    return apply_impulse(t, v_minus, stick);
+  for (const double sigma : {stick.x() >= 0.0 ? 1.0 : -1.0, stick.x() >= 0.0 ? -1.0 : 1.0}) {
+    const Vec2 dir(sigma * mu, 1.0);
+    const double normal_gain = t.lambda_inv.row(1).dot(dir);
+    if (normal_gain <= 0.0) continue;
+    const double f_n = -vz / normal_gain;
+    if (f_n < 0.0) continue;
+    ImpactResult r = apply_impulse(t, v_minus, f_n * dir);
+    if (sigma * t.J.row(0).dot(r.v_plus) > 1e-12 * std::max(1.0, std::abs(vz))) continue;
+    r.sliding = true;
+    return r;
   }
-  ImpactResult r = apply_impulse(t, v_minus, dir * (-vz / normal_gain));
-  r.sliding = true;
-  return r;
+  // Neither edge works only when no impulse in the cone can stop the normal motion
+  // (impact jam, possible for mu beyond the configuration's critical value): the
+  // contact then sticks, the limiting behaviour of Coulomb friction.
+  return apply_impulse(t, v_minus, stick);
 }
 
 double impact_ratio_vertical_impulse(const Model& m, double q_hip, double q_knee) {
@@ -76,7 +82,7 @@ double impact_ratio_vertical_impulse(const Model& m, double q_hip, double q_knee
 
 double impact_ratio_sticking(const Model& m, double q_hip, double q_knee) {
   const ImpactTerms t = impact_terms(m, vertical_fall(q_hip, q_knee));
-  return -t.lambda_inv.inverse()(1, 1);
+  return -detail::inverse2<double>(t.lambda_inv)(1, 1);
 }
 
 }  // namespace springbok::model

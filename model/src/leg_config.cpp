@@ -16,9 +16,11 @@ BodyConfig read_body(const StrictNode& n) {
   // Principal moments of a real body obey the triangle inequality; MuJoCo and every
   // other 3D engine refuse a tensor that breaks it.
   const double x = b.ixx_kgm2, y = b.iyy_kgm2, z = b.izz_kgm2;
-  if (x + y < z || y + z < x || z + x < y)
-    n.fail("ixx_kgm2", "expected principal moments of a physical body (each at most the sum of the other two), got Ixx " +
-                           std::to_string(x) + ", Iyy " + std::to_string(y) + ", Izz " + std::to_string(z));
+  const auto moments = "Ixx " + std::to_string(x) + ", Iyy " + std::to_string(y) + ", Izz " + std::to_string(z);
+  const std::string why = "expected principal moments of a physical body (none above the sum of the other two), got " + moments;
+  if (x > y + z) n.fail("ixx_kgm2", why);
+  if (y > x + z) n.fail("iyy_kgm2", why);
+  if (z > x + y) n.fail("izz_kgm2", why);
   return b;
 }
 

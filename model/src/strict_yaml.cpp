@@ -97,7 +97,11 @@ bool StrictNode::has(const std::string& key) const { return node_.IsMap() && nod
 YAML::Node StrictNode::value(const std::string& key) const {
   if (!node_.IsMap()) fail("", "expected a map, got " + describe(node_));
   const YAML::Node v = node_[key];
-  if (!v) fail("", "missing required key '" + key + "'");
+  if (!v) {
+    const YAML::Mark m = node_.Mark();  // the missing key belongs to this map
+    throw ConfigError(doc_->name(), one_based(m.line), one_based(m.column), join(key),
+                      "missing required key (expected in the map at this line)");
+  }
   doc_->mark(join(key));
   return v;
 }

@@ -1,1 +1,4 @@
-springbok_add_gtest(model_tests SOURCES ad_smoke_test.cpp LIBS springbok::model)
+springbok_add_gtest(model_tests
+  SOURCES mujoco_crosscheck_test.cpp derivatives_test.cpp dynamics_test.cpp impact_test.cpp actuator_battery_test.cpp
+  LIBS springbok::model springbok_test_support)
+springbok_add_gtest(config_tests SOURCES config_test.cpp LIBS springbok::model)

@@ -1,0 +1,91 @@
+// The drive model (eqs. 2-4, 19) and the energy flow (eqs. 33-34).
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "springbok/model/actuator.hpp"
+#include "springbok/model/battery.hpp"
+
+namespace springbok::model {
+namespace {
+
+Model leg(bool rotor) {
+  return Model::from_config(load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"),
+                            ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
+}
+
+TEST(Actuator, TorqueCurrentTorqueRoundTrip) {
+  for (bool rotor : {false, true}) {
+    const Model m = leg(rotor);
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> trq(-112, 112), vel(-20, 20), acc(-500, 500);
+    for (int i = 0; i < 1000; ++i) {
+      const int j = i % 2;
+      const double tau = trq(rng), qd = vel(rng), qdd = acc(rng);
+      const double iq = current_for_torque(m, j, tau, qd, qdd);
+      EXPECT_NEAR(torque_for_current(m, j, iq, qd, qdd), tau, 1e-12 * 112);
+    }
+  }
+}
+
+// awesome_leg.md: 112 Nm at the link = 2.24 Nm at the motor = 49.8 A with Kt 0.045.
+TEST(Actuator, PeakTorqueNeedsJustUnderThePeakCurrentAtRest) {
+  const Model m = leg(false);
+  EXPECT_NEAR(current_for_torque(m, 0, 112.0, 0.0, 0.0), 112.0 * 0.02 / 0.045, 1e-12);
+  EXPECT_NEAR(current_for_torque(m, 0, 112.0, 0.0, 0.0), 49.8, 0.05);
+  EXPECT_LT(current_for_torque(m, 0, 112.0, 0.0, 0.0), current_limit_a(m, 0));
+  // Moving against friction or accelerating the rotor pushes it over the limit.
+  EXPECT_GT(current_for_torque(m, 1, 112.0, 10.0, 0.0), current_limit_a(m, 1));
+  EXPECT_GT(current_for_torque(m, 0, 112.0, 0.0, 50.0), current_limit_a(m, 0));
+  EXPECT_DOUBLE_EQ(clamp_current(m, 0, 80.0), 50.0);
+  EXPECT_DOUBLE_EQ(clamp_current(m, 0, -80.0), -50.0);
+}
+
+TEST(Actuator, FrictionIsTheSmoothCoulombPlusViscousModel) {
+  const Model m = leg(false);
+  const ActuatorConfig& knee = m.config.actuators[1];
+  EXPECT_DOUBLE_EQ(friction_torque(knee, 0.0), 0.0);
+  EXPECT_NEAR(friction_torque(knee, 2.0), 10.72 * std::tanh(40.0) + 1.77 * 2.0, 1e-12);
+  EXPECT_NEAR(friction_torque(knee, -2.0), -friction_torque(knee, 2.0), 1e-15);
+}
+
+TEST(Actuator, RotorInertiaCountedOnceWhicheverSideCarriesIt) {
+  // With the rotor inside B, a joint accelerating at qdd needs the drive torque
+  // (rigid torque + Ir/eta^2 qdd); without, the link-side model adds it itself.
+  const Model paper = leg(false), full = leg(true);
+  const double qdd = 100.0, tau_rigid = 20.0;
+  const double reflected = 6.6e-5 * 50.0 * 50.0;
+  EXPECT_NEAR(current_for_torque(paper, 0, tau_rigid, 0.0, qdd),
+              current_for_torque(full, 0, tau_rigid + reflected * qdd, 0.0, qdd), 1e-12);
+}
+
+TEST(Battery, PowerSignsAndMagnitudes) {
+  const ActuatorConfig a = leg(false).config.actuators[0];
+  // Holding still at 20 A: pure copper loss, drawn from the battery.
+  EXPECT_NEAR(battery_power_w(a, 20.0, 0.0, 0.0), -1.5 * 0.09 * 400.0, 1e-12);
+  // Braking (current against the motion) faster than the copper loss: regeneration.
+  const double p = battery_power_w(a, -10.0, 0.0, 10.0);
+  EXPECT_NEAR(p, -1.5 * 0.09 * 100.0 + 0.045 * 10.0 * 500.0, 1e-12);
+  EXPECT_GT(p, 0.0);
+  // Motoring draws power.
+  EXPECT_LT(battery_power_w(a, 10.0, 0.0, 10.0), 0.0);
+  // The inductive term: -1.5 L_q i di/dt.
+  EXPECT_NEAR(battery_power_w(a, 10.0, 1000.0, 0.0) - battery_power_w(a, 10.0, 0.0, 0.0), -1.5 * 1.56e-4 * 1e4, 1e-12);
+}
+
+TEST(Battery, BusVoltageRisesWhenRegeneratingAndSagsWhenDrawing) {
+  const BatteryConfig b = leg(false).config.battery;
+  const BusState idle = bus_state(b, 0.0);
+  EXPECT_DOUBLE_EQ(idle.voltage_v, 51.2);
+  for (double p : {-3000.0, -500.0, 200.0, 1500.0}) {
+    const BusState s = bus_state(b, p);
+    EXPECT_NEAR(s.voltage_v * s.current_a, p, 1e-9 * std::abs(p));  // P = V I at the terminals
+    EXPECT_NEAR(s.voltage_v, 51.2 + 0.04 * s.current_a, 1e-12);
+    EXPECT_EQ(s.voltage_v > 51.2, p > 0);
+  }
+  EXPECT_TRUE(bus_state(b, -3000.0).feasible);
+  EXPECT_FALSE(bus_state(b, -6000.0).feasible);  // > 100 A peak discharge
+}
+
+}  // namespace
+}  // namespace springbok::model

@@ -1,0 +1,179 @@
+// The strict leg-config loader: the real file loads; every kind of bad input is
+// refused with the file, the line and the exact key path in the message.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "springbok/model/leg_config.hpp"
+
+namespace springbok::model {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kGood = read_file(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+
+struct Mutation {
+  std::string text;
+  int line = 0;  // 1-based line of the mutated text
+};
+
+// Replaces the `occurrence`-th line that starts with `line_prefix` by `replacement`.
+Mutation replace_line(const std::string& line_prefix, const std::string& replacement, int occurrence = 1) {
+  std::istringstream in(kGood);
+  std::ostringstream out;
+  std::string line;
+  int n = 0, seen = 0, at = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.rfind(line_prefix, 0) == 0 && ++seen == occurrence) {
+      line = replacement;
+      at = n;
+    }
+    out << line << "\n";
+  }
+  EXPECT_GT(at, 0) << "no line starts with '" << line_prefix << "'";
+  return {out.str(), at};
+}
+
+int line_count(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+ConfigError refusal(const std::string& text) {
+  try {
+    parse_leg_config(text, "bad.yaml");
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "config was accepted";
+  return ConfigError("", 0, 0, "", "");
+}
+
+void expect_refused(const Mutation& m, const std::string& key, const std::string& expected_words) {
+  const ConfigError e = refusal(m.text);
+  EXPECT_EQ(e.file(), "bad.yaml");
+  EXPECT_EQ(e.key_path(), key) << e.what();
+  EXPECT_EQ(e.line(), m.line) << e.what();
+  const std::string msg = e.what();
+  EXPECT_NE(msg.find("bad.yaml:" + std::to_string(m.line) + ":"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(key), std::string::npos) << msg;
+  EXPECT_NE(msg.find(expected_words), std::string::npos) << msg;
+}
+
+TEST(LegConfig, TheShippedConfigLoadsWithThePapersNumbers) {
+  const LegConfig c = load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+  EXPECT_DOUBLE_EQ(c.base.mass_kg + c.femur.mass_kg + c.shin.mass_kg, 7.3800519 + 3.3712777 + 1.3106594);
+  EXPECT_DOUBLE_EQ(c.thigh_length_m + c.shank_length_m, 0.751);
+  EXPECT_EQ(c.joints[1].axis_sign, -1);
+  EXPECT_DOUBLE_EQ(c.actuators[1].static_friction_nm, 10.72);
+  EXPECT_DOUBLE_EQ(c.actuators[0].eta(), 0.02);
+  EXPECT_DOUBLE_EQ(c.friction_coefficient, 0.6);
+}
+
+TEST(LegConfig, UnknownKeyAppendedAtTheEnd) {
+  const Mutation m{kGood + "gravity_mps2_typo: 9.81\n", line_count(kGood) + 1};
+  expect_refused(m, "gravity_mps2_typo", "unknown key");
+}
+TEST(LegConfig, MisspeltNestedKeyBesideTheRealOne) {
+  const Mutation m = replace_line("    izz_kgm2: 0.0015274", "    izz_kgm2: 0.0015274\n    iyy_kg_m2: 0.04");
+  expect_refused({m.text, m.line + 1}, "bodies.shin.iyy_kg_m2", "unknown key");  // the inserted second line
+}
+TEST(LegConfig, YamlSyntaxError) {
+  const Mutation m = replace_line("    com_m: [-1.78e-5, -0.222821]", "    com_m: [-1.78e-5, -0.222821");
+  const ConfigError e = refusal(m.text);
+  EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+  // yaml-cpp reports an unclosed flow sequence where it gives up: at or after its line.
+  EXPECT_GE(e.line(), m.line) << e.what();
+  EXPECT_LE(e.line(), m.line + 2) << e.what();
+}
+TEST(LegConfig, MissingKey) {
+  // Dropping the knee actuator's Kt (its first key): reported where the knee's map now
+  // starts, the line after the removed one.
+  const Mutation m = replace_line("    kt_nm_per_a: 0.045", "", 2);
+  expect_refused({m.text, m.line + 1}, "actuators.knee.kt_nm_per_a", "missing required key");
+}
+TEST(LegConfig, WrongType) {
+  expect_refused(replace_line("    mass_kg: 7.3800519", "    mass_kg: heavy"), "bodies.base.mass_kg", "expected a number");
+}
+TEST(LegConfig, MapWhereANumberIsExpected) {
+  expect_refused(replace_line("    mass_kg: 1.3106594", "    mass_kg: {value: 1.31}"), "bodies.shin.mass_kg",
+                 "expected a number, got a map");
+}
+TEST(LegConfig, NaN) {
+  expect_refused(replace_line("gravity_mps2:", "gravity_mps2: .nan"), "gravity_mps2", "finite");
+}
+TEST(LegConfig, Infinity) {
+  expect_refused(replace_line("  capacity_ah:", "  capacity_ah: .inf"), "battery.capacity_ah", "finite");
+}
+TEST(LegConfig, NonPositiveMass) {
+  expect_refused(replace_line("    mass_kg: 3.3712777", "    mass_kg: 0"), "bodies.femur.mass_kg", "positive");
+}
+TEST(LegConfig, NegativeInertia) {
+  expect_refused(replace_line("    iyy_kgm2: 0.040269", "    iyy_kgm2: -0.040269"), "bodies.shin.iyy_kgm2", "positive");
+}
+TEST(LegConfig, InertiaThatNoBodyCanHave) {
+  expect_refused(replace_line("    izz_kgm2: 0.0040", "    izz_kgm2: 0.2"), "bodies.femur.izz_kgm2", "principal moments");
+}
+TEST(LegConfig, LowerLimitAboveUpper) {
+  expect_refused(replace_line("    position_limits_rad:", "    position_limits_rad: [2.4, -2.4]", 2),
+                 "joints.knee.position_limits_rad", "lower < upper");
+}
+TEST(LegConfig, NonPositiveTorqueConstant) {
+  expect_refused(replace_line("    kt_nm_per_a:", "    kt_nm_per_a: 0", 1), "actuators.hip.kt_nm_per_a", "positive");
+}
+TEST(LegConfig, NegativeResistance) {
+  expect_refused(replace_line("    phase_resistance_ohm:", "    phase_resistance_ohm: -0.09", 2),
+                 "actuators.knee.phase_resistance_ohm", "non-negative");
+}
+TEST(LegConfig, NegativeFriction) {
+  expect_refused(replace_line("    static_friction_nm:", "    static_friction_nm: -3.24", 1),
+                 "actuators.hip.static_friction_nm", "non-negative");
+}
+TEST(LegConfig, NegativeFrictionCoefficient) {
+  expect_refused(replace_line("  friction_coefficient:", "  friction_coefficient: -0.6"), "contact.friction_coefficient",
+                 "non-negative");
+}
+TEST(LegConfig, WrongListLength) {
+  expect_refused(replace_line("    com_m: [-6.05e-6, 0.06051]", "    com_m: [-6.05e-6, 0.0, 0.06051]"), "bodies.base.com_m",
+                 "list of 2 numbers");
+}
+TEST(LegConfig, NonNumberInsideAList) {
+  expect_refused(replace_line("    com_m: [9.2e-7, -0.187301]", "    com_m: [9.2e-7, minus]"), "bodies.shin.com_m[1]",
+                 "expected a number");
+}
+TEST(LegConfig, AxisSignNeitherPlusNorMinusOne) {
+  expect_refused(replace_line("    axis_sign: -1", "    axis_sign: 0"), "joints.knee.axis_sign", "+1 or -1");
+}
+TEST(LegConfig, ContinuousCurrentAbovePeak) {
+  expect_refused(replace_line("    continuous_current_a:", "    continuous_current_a: 60.0", 1),
+                 "actuators.hip.continuous_current_a", "at most peak_current_a");
+}
+TEST(LegConfig, NonPositiveGearRatio) {
+  expect_refused(replace_line("    gear_ratio:", "    gear_ratio: -50", 2), "actuators.knee.gear_ratio", "positive");
+}
+TEST(LegConfig, TopLevelMustBeAMap) {
+  const ConfigError e = refusal("- just\n- a list\n");
+  EXPECT_NE(std::string(e.what()).find("expected a YAML map at the top level"), std::string::npos) << e.what();
+}
+TEST(LegConfig, MissingFileAndDirectoryAreNamed) {
+  try {
+    load_leg_config("/nonexistent/leg.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/leg.yaml"), std::string::npos);
+  }
+  try {
+    load_leg_config(SPRINGBOK_CONFIG_DIR);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace springbok::model
