@@ -32,6 +32,11 @@ demo: build
 bench: build
 	@mkdir -p $(OUT_DIR)/bench
 	$(BUILD_DIR)/bench/model_bench --benchmark_out=$(OUT_DIR)/bench/model_bench.json --benchmark_out_format=json
+	@if [ -x $(BUILD_DIR)/bench/sqp_bench ]; then \
+	  echo "$(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json"; \
+	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json; fi
+	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
+	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench; fi
 
 clean:
 	rm -rf build $(OUT_DIR)

@@ -1,5 +1,6 @@
 add_executable(model_bench model_bench.cpp)
 target_link_libraries(model_bench PRIVATE springbok::model springbok_test_support benchmark::benchmark)
+target_compile_definitions(model_bench PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sqp_bench.cpp)
   add_executable(sqp_bench sqp_bench.cpp)
