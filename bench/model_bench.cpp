@@ -32,29 +32,19 @@ struct States {
 };
 const States states;
 
-void BM_Springbok_ForwardDynamicsStance(benchmark::State& st) {
+template <void (*Dynamics)(const model::Model&, const model::Vec3&, const model::Vec3&, const model::Vec3&, model::Data&)>
+void BM_Springbok(benchmark::State& st) {
   const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
   model::Data d;
   std::size_t i = 0;
   for (auto _ : st) {
     const std::size_t k = i++ & 255;
-    model::forward_dynamics_stance<double>(m, states.q[k], states.v[k], states.tau[k], d);
+    Dynamics(m, states.q[k], states.v[k], states.tau[k], d);
     benchmark::DoNotOptimize(d.a);
   }
 }
-BENCHMARK(BM_Springbok_ForwardDynamicsStance);
-
-void BM_Springbok_ForwardDynamicsFlight(benchmark::State& st) {
-  const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
-  model::Data d;
-  std::size_t i = 0;
-  for (auto _ : st) {
-    const std::size_t k = i++ & 255;
-    model::forward_dynamics_flight<double>(m, states.q[k], states.v[k], states.tau[k], d);
-    benchmark::DoNotOptimize(d.a);
-  }
-}
-BENCHMARK(BM_Springbok_ForwardDynamicsFlight);
+BENCHMARK(BM_Springbok<model::forward_dynamics_flight<double>>)->Name("BM_Springbok_ForwardDynamicsFlight");
+BENCHMARK(BM_Springbok<model::forward_dynamics_stance<double>>)->Name("BM_Springbok_ForwardDynamicsStance");
 
 void BM_Springbok_ForwardDynamicsWithDerivatives(benchmark::State& st) {
   const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
@@ -74,14 +64,8 @@ void BM_MuJoCo_ForwardAndFullM(benchmark::State& st) {
   std::size_t i = 0;
   for (auto _ : st) {
     const std::size_t k = i++ & 255;
-    for (int j = 0; j < 3; ++j) {
-      mj.d()->qpos[j] = states.q[k][j];
-      mj.d()->qvel[j] = states.v[k][j];
-    }
-    mj.d()->ctrl[0] = states.tau[k][1];
-    mj.d()->ctrl[1] = states.tau[k][2];
-    mj_forward(mj.m(), mj.d());
-    mj_fullM(mj.m(), M, mj.d()->qM);
+    mj.forward(states.q[k].data(), states.v[k].data(), states.tau[k][1], states.tau[k][2]);
+    mj.full_mass_matrix(M);
     benchmark::DoNotOptimize(mj.d()->qacc[0]);
   }
 }
@@ -95,12 +79,7 @@ void BM_MuJoCo_TransitionDerivativesFD(benchmark::State& st) {
   std::size_t i = 0;
   for (auto _ : st) {
     const std::size_t k = i++ & 255;
-    for (int j = 0; j < 3; ++j) {
-      mj.d()->qpos[j] = states.q[k][j];
-      mj.d()->qvel[j] = states.v[k][j];
-    }
-    mj.d()->ctrl[0] = states.tau[k][1];
-    mj.d()->ctrl[1] = states.tau[k][2];
+    mj.forward(states.q[k].data(), states.v[k].data(), states.tau[k][1], states.tau[k][2]);
     mjd_transitionFD(mj.m(), mj.d(), 1e-6, 1, A, B, nullptr, nullptr);
     benchmark::DoNotOptimize(A[0]);
   }

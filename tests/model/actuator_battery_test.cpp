@@ -3,16 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_leg.hpp"
+
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/battery.hpp"
 
 namespace springbok::model {
 namespace {
 
-Model leg(bool rotor) {
-  return Model::from_config(load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"),
-                            ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
-}
+Model leg(bool rotor = false) { return testing::shipped_leg(rotor); }
 
 TEST(Actuator, TorqueCurrentTorqueRoundTrip) {
   for (bool rotor : {false, true}) {

@@ -1,8 +1,8 @@
 // Exact (automatic) derivatives of the forward dynamics against central finite
 // differences, and first-derivative consistency of the second derivatives.
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include "test_leg.hpp"
 
 #include "springbok/model/derivatives.hpp"
 
@@ -12,15 +12,11 @@ namespace {
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Vec5 = Eigen::Matrix<double, 5, 1>;
 
-Model leg(bool rotor) {
-  return Model::from_config(load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"),
-                            ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
-}
+Model leg(bool rotor = false) { return testing::shipped_leg(rotor); }
 
-Vec9 random_point(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> ang(-2.3, 2.3), vel(-15.0, 15.0), trq(-100.0, 100.0);
+Vec9 random_point(testing::RandomLegStates& gen) {
   Vec9 x;
-  x << 0.4, ang(rng), ang(rng), vel(rng) * 0.2, vel(rng), vel(rng), 0.0, trq(rng), trq(rng);
+  x << gen.q(), gen.v(), gen.tau();
   return x;
 }
 
@@ -36,9 +32,9 @@ class DerivativesTest : public ::testing::TestWithParam<std::tuple<ContactMode, 
 TEST_P(DerivativesTest, JacobianMatchesCentralDifferences) {
   const auto [mode, rotor] = GetParam();
   const Model m = leg(rotor);
-  std::mt19937_64 rng(3);
+  testing::RandomLegStates gen(3);
   for (int trial = 0; trial < 20; ++trial) {
-    const Vec9 x = random_point(rng);
+    const Vec9 x = random_point(gen);
     ForwardDynamicsDerivatives der;
     forward_dynamics_derivatives(m, mode, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), der);
     Eigen::Matrix<double, 5, 9> J_ad;
@@ -53,19 +49,22 @@ TEST_P(DerivativesTest, JacobianMatchesCentralDifferences) {
     EXPECT_LE((J_ad - J_fd).cwiseAbs().maxCoeff(), kRelTol * std::max(1.0, J_fd.cwiseAbs().maxCoeff()))
         << "trial " << trial << "\nAD\n" << J_ad << "\nFD\n" << J_fd;
     const Vec5 y = forward_dynamics_outputs<double>(m, mode, x);
-    EXPECT_TRUE(der.a.isApprox(y.head<3>(), 1e-14));
+    // Same formulas on both paths, but Eigen vectorises the double path and not the
+    // AutoDiff one, so sums round differently; the stance solve amplifies that by the
+    // conditioning of J B^-1 J^T (up to ~1e4 in bent poses): 1e-10, not 1e-16.
+    EXPECT_TRUE(der.a.isApprox(y.head<3>(), 1e-10));
   }
 }
 
 TEST_P(DerivativesTest, HessianMatchesDifferencesOfTheJacobian) {
   const auto [mode, rotor] = GetParam();
   const Model m = leg(rotor);
-  std::mt19937_64 rng(5);
+  testing::RandomLegStates gen(5);
   std::uniform_real_distribution<double> w(-1.0, 1.0);
   for (int trial = 0; trial < 10; ++trial) {
-    const Vec9 x = random_point(rng);
-    const Vec3 wa(w(rng), w(rng), w(rng));
-    const Vec2 wf(w(rng), w(rng));
+    const Vec9 x = random_point(gen);
+    const Vec3 wa(w(gen.rng), w(gen.rng), w(gen.rng));
+    const Vec2 wf(w(gen.rng), w(gen.rng));
     Vec5 wv;
     wv << wa, wf;
     const Eigen::Matrix<double, 9, 9> H = forward_dynamics_weighted_hessian(m, mode, x.segment<3>(0), x.segment<3>(3),
@@ -102,10 +101,9 @@ INSTANTIATE_TEST_SUITE_P(Modes, DerivativesTest,
 // derivative of J v along the motion.
 TEST(KinematicsDerivatives, JacobiansAndJdotVMatchDifferences) {
   const Model m = leg(false);
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> ang(-2.3, 2.3), vel(-10.0, 10.0);
+  testing::RandomLegStates gen(11, 0.5);
   for (int trial = 0; trial < 20; ++trial) {
-    const Vec3 q(0.2, ang(rng), ang(rng)), v(vel(rng), vel(rng), vel(rng));
+    const Vec3 q = gen.q(0.2), v = gen.v();
     Kinematics k, kp, km;
     forward_kinematics<double>(m, q, v, k);
     for (int i = 0; i < 3; ++i) {

@@ -1,27 +1,23 @@
 // Internal consistency of the dynamics: forward vs inverse dynamics, the stance
 // constraint, and the power balance (which checks the Coriolis terms independently
 // of MuJoCo).
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include "test_leg.hpp"
 
 #include "springbok/model/leg_model.hpp"
 
 namespace springbok::model {
 namespace {
 
-Model leg(bool rotor) {
-  return Model::from_config(load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"),
-                            ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
-}
+Model leg(bool rotor = false) { return testing::shipped_leg(rotor); }
 
 TEST(Dynamics, StanceForwardAndInverseDynamicsAgreeAndHoldTheTip) {
   const Model m = leg(true);
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> ang(-2.3, 2.3), vel(-15.0, 15.0), trq(-112.0, 112.0);
+  testing::RandomLegStates gen(1);
   Data d;
   for (int trial = 0; trial < 100; ++trial) {
-    const Vec3 q(0.5, ang(rng), ang(rng)), v(vel(rng) * 0.2, vel(rng), vel(rng)), tau(0.0, trq(rng), trq(rng));
+    const Vec3 q = gen.q(), v = gen.v(), tau = gen.tau();
     forward_dynamics_stance<double>(m, q, v, tau, d);
     const Vec3 a = d.a;
     const Vec2 f = d.contact_force;
@@ -34,11 +30,10 @@ TEST(Dynamics, StanceForwardAndInverseDynamicsAgreeAndHoldTheTip) {
 
 TEST(Dynamics, FlightForwardAndInverseDynamicsAgree) {
   const Model m = leg(false);
-  std::mt19937_64 rng(2);
-  std::uniform_real_distribution<double> ang(-2.3, 2.3), vel(-15.0, 15.0), trq(-112.0, 112.0);
+  testing::RandomLegStates gen(2);
   Data d;
   for (int trial = 0; trial < 100; ++trial) {
-    const Vec3 q(0.5, ang(rng), ang(rng)), v(vel(rng) * 0.2, vel(rng), vel(rng)), tau(0.0, trq(rng), trq(rng));
+    const Vec3 q = gen.q(), v = gen.v(), tau = gen.tau();
     forward_dynamics_flight<double>(m, q, v, tau, d);
     const Vec3 a = d.a;
     const Vec3 tau_back = inverse_dynamics<double>(m, q, v, a, Vec2::Zero().eval(), d);
@@ -52,12 +47,11 @@ TEST(Dynamics, FlightForwardAndInverseDynamicsAgree) {
 TEST(Dynamics, FlightPowerBalance) {
   for (bool rotor : {false, true}) {
     const Model m = leg(rotor);
-    std::mt19937_64 rng(9);
-    std::uniform_real_distribution<double> ang(-2.3, 2.3), vel(-15.0, 15.0), trq(-112.0, 112.0);
+    testing::RandomLegStates gen(9);
     Data d;
     const double dt = 1e-5;
     for (int trial = 0; trial < 50; ++trial) {
-      const Vec3 q(0.5, ang(rng), ang(rng)), v(vel(rng) * 0.2, vel(rng), vel(rng)), tau(0.0, trq(rng), trq(rng));
+      const Vec3 q = gen.q(), v = gen.v(), tau = gen.tau();
       forward_dynamics_flight<double>(m, q, v, tau, d);
       auto energy = [&](double t) {
         const Vec3 qt = q + t * v, vt = v + t * d.a;

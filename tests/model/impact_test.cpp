@@ -3,15 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include "test_leg.hpp"
+
 #include "springbok/model/impact.hpp"
 
 namespace springbok::model {
 namespace {
 
-Model leg(bool rotor = false) {
-  return Model::from_config(load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"),
-                            ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
-}
+Model leg(bool rotor = false) { return testing::shipped_leg(rotor); }
 
 Mat23 tip_jacobian(const Model& m, const Vec3& q) {
   Kinematics k;

@@ -1,10 +1,9 @@
 // The leg model against MuJoCo 2.2.2 on the same leg (MJCF built from the same
 // config): mass matrix, bias forces, tip position and Jacobian, CoM, at random states.
-#include <random>
-
 #include <gtest/gtest.h>
 
 #include "leg_mjcf.hpp"
+#include "test_leg.hpp"
 #include "springbok/model/leg_model.hpp"
 
 namespace springbok::model {
@@ -20,26 +19,19 @@ class MujocoCrossCheck : public ::testing::TestWithParam<bool> {};
 
 TEST_P(MujocoCrossCheck, DynamicsAndKinematicsAgreeAtRandomStates) {
   const bool rotor = GetParam();
-  const LegConfig config = load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
-  const Model model = Model::from_config(config, ModelOptions{.rotor_inertia_in_mass_matrix = rotor});
-  testing::MujocoLeg mj(config, testing::MjcfOptions{.rotor_inertia_as_armature = rotor});
+  const Model model = testing::shipped_leg(rotor);
+  testing::MujocoLeg mj(testing::shipped_leg_config(), testing::MjcfOptions{.rotor_inertia_as_armature = rotor});
   ASSERT_EQ(mj.m()->nv, 3);
 
-  std::mt19937_64 rng(42);
-  std::uniform_real_distribution<double> z(-0.5, 1.5), ang(-2.4, 2.4), vel(-20.0, 20.0);
+  testing::RandomLegStates gen(42, 1.0);
+  std::uniform_real_distribution<double> z(-0.5, 1.5);
   Data d;
   for (int trial = 0; trial < 200; ++trial) {
-    const Vec3 q(z(rng), ang(rng), ang(rng));
-    const Vec3 v(vel(rng) * 0.2, vel(rng), vel(rng));
+    const Vec3 q = gen.q(z(gen.rng)), v = gen.v();
     compute_dynamics_terms<double>(model, q, v, d);
-
-    for (int i = 0; i < 3; ++i) {
-      mj.d()->qpos[i] = q[i];
-      mj.d()->qvel[i] = v[i];
-    }
-    mj_forward(mj.m(), mj.d());
+    mj.forward(q.data(), v.data());
     double M[9];
-    mj_fullM(mj.m(), M, mj.d()->qM);
+    mj.full_mass_matrix(M);
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> B_mj(M);
     const Eigen::Map<const Vec3> h_mj(mj.d()->qfrc_bias);
     EXPECT_LE((d.B - B_mj).norm(), kRelTol * B_mj.norm()) << "trial " << trial << "\n" << d.B << "\n" << B_mj;
@@ -65,22 +57,14 @@ INSTANTIATE_TEST_SUITE_P(RotorInertia, MujocoCrossCheck, ::testing::Values(false
 
 // Forward dynamics in flight against MuJoCo's qacc under the same joint torques.
 TEST(MujocoCrossCheck, FlightAccelerationMatchesQacc) {
-  const LegConfig config = load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
-  const Model model = Model::from_config(config, ModelOptions{.rotor_inertia_in_mass_matrix = true});
-  testing::MujocoLeg mj(config, testing::MjcfOptions{.rotor_inertia_as_armature = true});
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> ang(-2.4, 2.4), vel(-15.0, 15.0), trq(-112.0, 112.0);
+  const Model model = testing::shipped_leg(true);
+  testing::MujocoLeg mj(testing::shipped_leg_config(), testing::MjcfOptions{.rotor_inertia_as_armature = true});
+  testing::RandomLegStates gen(7);
   Data d;
   for (int trial = 0; trial < 100; ++trial) {
-    const Vec3 q(0.3, ang(rng), ang(rng)), v(vel(rng) * 0.2, vel(rng), vel(rng)), tau(0.0, trq(rng), trq(rng));
+    const Vec3 q = gen.q(0.3), v = gen.v(), tau = gen.tau();
     forward_dynamics_flight<double>(model, q, v, tau, d);
-    for (int i = 0; i < 3; ++i) {
-      mj.d()->qpos[i] = q[i];
-      mj.d()->qvel[i] = v[i];
-    }
-    mj.d()->ctrl[0] = tau[1];
-    mj.d()->ctrl[1] = tau[2];
-    mj_forward(mj.m(), mj.d());
+    mj.forward(q.data(), v.data(), tau[1], tau[2]);
     const Eigen::Map<const Vec3> a_mj(mj.d()->qacc);
     EXPECT_LE((d.a - a_mj).norm(), kRelTol * std::max(1.0, a_mj.norm())) << "trial " << trial;
   }
@@ -89,24 +73,19 @@ TEST(MujocoCrossCheck, FlightAccelerationMatchesQacc) {
 // The comparison above must be able to fail: a 1 % error in one body's mass or a
 // flipped knee axis in the reference shows up far above the tolerance.
 TEST(MujocoCrossCheck, DetectsAModellingError) {
-  const LegConfig config = load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
-  const Model model = Model::from_config(config);
-  LegConfig heavier = config;
+  const Model model = testing::shipped_leg();
+  LegConfig heavier = testing::shipped_leg_config();
   heavier.femur.mass_kg *= 1.01;
-  LegConfig flipped = config;
+  LegConfig flipped = testing::shipped_leg_config();
   flipped.joints[1].axis_sign = -flipped.joints[1].axis_sign;
   const Vec3 q(0.1, 0.7, 0.9), v(0.5, 3.0, -2.0);
   Data d;
   compute_dynamics_terms<double>(model, q, v, d);
   for (const LegConfig* wrong : {&heavier, &flipped}) {
     testing::MujocoLeg mj(*wrong);
-    for (int i = 0; i < 3; ++i) {
-      mj.d()->qpos[i] = q[i];
-      mj.d()->qvel[i] = v[i];
-    }
-    mj_forward(mj.m(), mj.d());
+    mj.forward(q.data(), v.data());
     double M[9];
-    mj_fullM(mj.m(), M, mj.d()->qM);
+    mj.full_mass_matrix(M);
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> B_mj(M);
     EXPECT_GT((d.B - B_mj).norm(), 1e3 * kRelTol * B_mj.norm());
   }

@@ -65,6 +65,16 @@ MujocoLeg::MujocoLeg(const model::LegConfig& config, const MjcfOptions& options)
   base_body_ = mj_name2id(m_, mjOBJ_BODY, "base");
 }
 
+void MujocoLeg::forward(const double* q, const double* v, double tau_hip, double tau_knee) {
+  for (int i = 0; i < 3; ++i) {
+    d_->qpos[i] = q[i];
+    d_->qvel[i] = v[i];
+  }
+  d_->ctrl[0] = tau_hip;
+  d_->ctrl[1] = tau_knee;
+  mj_forward(m_, d_);
+}
+
 MujocoLeg::~MujocoLeg() {
   if (d_) mj_deleteData(d_);
   if (m_) mj_deleteModel(m_);

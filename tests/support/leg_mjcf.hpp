@@ -30,6 +30,10 @@ class MujocoLeg {
   mjModel* m() const { return m_; }
   mjData* d() const { return d_; }
   int tip_site() const { return tip_site_; }
+  /// Sets qpos, qvel and the two joint motors' torques, then runs mj_forward.
+  void forward(const double* q, const double* v, double tau_hip = 0.0, double tau_knee = 0.0);
+  /// The dense 3x3 mass matrix, row-major, of the last forward().
+  void full_mass_matrix(double* M) const { mj_fullM(m_, M, d_->qM); }
   int base_body() const { return base_body_; }
 
  private:
