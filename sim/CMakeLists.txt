@@ -1,0 +1,16 @@
+# springbok::sim: the event-exact SUNDIALS leg simulator (docs/sim.md) and leg_sim.
+add_library(springbok_sim
+  src/sim_config.cpp
+  src/sensors.cpp
+  src/leg_sim.cpp
+  src/drop.cpp)
+add_library(springbok::sim ALIAS springbok_sim)
+target_include_directories(springbok_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(springbok_sim
+  PUBLIC springbok::model
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
+
+add_executable(leg_sim tools/leg_sim_main.cpp)
+target_link_libraries(leg_sim PRIVATE springbok::sim springbok::cli nlohmann_json::nlohmann_json)
+target_compile_definitions(leg_sim PRIVATE SPRINGBOK_DEFAULT_SIM_CONFIG="${SPRINGBOK_CONFIG_DIR}/sim.yaml")

@@ -1,0 +1,781 @@
+#include "springbok/sim/leg_sim.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include <Eigen/LU>
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "springbok/model/actuator.hpp"
+#include "springbok/model/battery.hpp"
+#include "springbok/model/impact.hpp"
+
+namespace springbok::sim {
+
+using model::Vec2;
+using model::Vec3;
+
+namespace {
+
+// ODE state: q (3), v (3), then energy integrals, all in the error control.
+constexpr int kNy = 11;
+constexpr int kQ = 0, kV = 3, kEBatt = 6, kERegen = 7, kECopper = 8, kEFric = 9, kEContact = 10;
+
+// Root functions; the meaning of 0-2 depends on the phase (see root_values()).
+constexpr int kNumRoots = 10;
+constexpr int kRootPrimary = 0;   // flight: tip z; stick/slide: normal force; compliant: tip z
+constexpr int kRootSecond = 1;    // stick: mu fn - ft; slide: tip tangential velocity
+constexpr int kRootThird = 2;     // stick: mu fn + ft
+constexpr int kRootHipMax = 3, kRootHipMin = 4, kRootKneeMax = 5, kRootKneeMin = 6;
+constexpr int kRootKnee = 7, kRootHip = 8, kRootGuide = 9;
+
+}  // namespace
+
+const char* to_string(Phase p) {
+  switch (p) {
+    case Phase::kFlight: return "flight";
+    case Phase::kStick: return "stick";
+    case Phase::kSlide: return "slide";
+    case Phase::kCompliant: return "compliant_contact";
+  }
+  return "?";
+}
+
+const char* to_string(EventKind k) {
+  switch (k) {
+    case EventKind::kTouchdown: return "touchdown";
+    case EventKind::kLiftoff: return "liftoff";
+    case EventKind::kSlip: return "slip";
+    case EventKind::kStick: return "stick";
+    case EventKind::kSlideReversal: return "slide_reversal";
+    case EventKind::kEndStop: return "end_stop";
+    case EventKind::kKneeGround: return "knee_ground";
+    case EventKind::kHipGround: return "hip_ground";
+    case EventKind::kGuideEnd: return "guide_lower_end";
+    case EventKind::kContactStart: return "contact_start";
+    case EventKind::kContactEnd: return "contact_end";
+  }
+  return "?";
+}
+
+const char* to_string(Termination t) {
+  switch (t) {
+    case Termination::kDuration: return "duration";
+    case Termination::kSettled: return "settled";
+    case Termination::kKneeGround: return "knee_ground";
+    case Termination::kHipGround: return "hip_ground";
+    case Termination::kGuideEnd: return "guide_lower_end";
+    case Termination::kTooManyEvents: return "too_many_events";
+    case Termination::kIntegratorFailure: return "integrator_failure";
+  }
+  return "?";
+}
+
+const Event* RunResult::first(EventKind k) const {
+  for (const Event& e : events)
+    if (e.kind == k) return &e;
+  return nullptr;
+}
+
+double mechanical_energy(const model::Model& m, const LegState& s) {
+  return model::kinetic_energy(m, s.q, s.v) + model::potential_energy(m, s.q);
+}
+
+struct LegSimulator::Impl {
+  model::Model m;
+  SimConfig cfg;
+  double tick_s;
+  double compliant_damping_n_s_per_m;
+
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, abstol = nullptr;
+  void* adams = nullptr;
+  void* bdf = nullptr;
+  void* mem = nullptr;  // the active one
+  SUNMatrix A_adams = nullptr, A_bdf = nullptr;
+  SUNLinearSolver LS_adams = nullptr, LS_bdf = nullptr;
+  SUNNonlinearSolver NLS_adams = nullptr;
+  std::string last_error;
+
+  // Hybrid state besides y.
+  Phase phase = Phase::kFlight;
+  JointCommands cmd{};
+  Vec2 anchor = Vec2::Zero();  // stick: the held tip point
+  double slide_sigma = 1;      // slide: direction of the tip's tangential velocity
+  model::Data d;               // workspace
+  long rhs_evals = 0, root_evals = 0;
+
+  struct Eval {
+    Vec3 a = Vec3::Zero();
+    Vec2 f = Vec2::Zero();
+    std::array<double, 2> iq{}, tau{}, fric{};
+    double p_batt = 0, copper = 0, fric_power = 0, contact_power = 0;
+    Vec2 tip = Vec2::Zero(), tip_v = Vec2::Zero();
+    double knee_z = 0;
+  };
+
+  Impl(const model::LegConfig& leg, const SimConfig& c)
+      : m(model::Model::from_config(leg, model::ModelOptions{.rotor_inertia_in_mass_matrix = true})),
+        cfg(c),
+        tick_s(1.0 / c.control_rate_hz) {
+    compliant_damping_n_s_per_m = 2.0 * c.contact.compliant.damping_ratio *
+                                  std::sqrt(c.contact.compliant.stiffness_n_per_m * m.total_mass_kg);
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+    y = N_VNew_Serial(kNy, ctx);
+    abstol = N_VNew_Serial(kNy, ctx);
+    double* at = N_VGetArrayPointer(abstol);
+    for (int i = 0; i < kNy; ++i) at[i] = i < kEBatt ? cfg.integrator.absolute_tolerance_si : cfg.integrator.energy_absolute_tolerance_j;
+    N_VConst(0.0, y);
+    adams = create(CV_ADAMS, cfg.integrator.adams_solver == AdamsSolver::kNewton, A_adams, LS_adams, NLS_adams);
+    if (cfg.contact.model == ContactModel::kCompliant) {
+      SUNNonlinearSolver unused = nullptr;
+      bdf = create(CV_BDF, true, A_bdf, LS_bdf, unused);
+    }
+    mem = adams;
+  }
+
+  ~Impl() {
+    if (adams) CVodeFree(&adams);
+    if (bdf) CVodeFree(&bdf);
+    if (LS_adams) SUNLinSolFree(LS_adams);
+    if (LS_bdf) SUNLinSolFree(LS_bdf);
+    if (A_adams) SUNMatDestroy(A_adams);
+    if (A_bdf) SUNMatDestroy(A_bdf);
+    if (NLS_adams) SUNNonlinSolFree(NLS_adams);
+    if (y) N_VDestroy(y);
+    if (abstol) N_VDestroy(abstol);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+
+  static void check(int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string("CVODE setup failed: ") + what);
+  }
+
+  static void error_handler(int, const char* module, const char* function, char* msg, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->last_error = std::string(module) + "." + function + ": " + msg;
+  }
+
+  void* create(int lmm, bool newton, SUNMatrix& A, SUNLinearSolver& LS, SUNNonlinearSolver& NLS) {
+    void* cv = CVodeCreate(lmm, ctx);
+    if (!cv) throw std::runtime_error("CVodeCreate failed");
+    check(CVodeInit(cv, &Impl::rhs, 0.0, y), "CVodeInit");
+    check(CVodeSVtolerances(cv, cfg.integrator.relative_tolerance, abstol), "CVodeSVtolerances");
+    check(CVodeSetUserData(cv, this), "CVodeSetUserData");
+    check(CVodeSetErrHandlerFn(cv, &Impl::error_handler, this), "CVodeSetErrHandlerFn");
+    check(CVodeRootInit(cv, kNumRoots, &Impl::roots), "CVodeRootInit");
+    check(CVodeSetNoInactiveRootWarn(cv), "CVodeSetNoInactiveRootWarn");
+    check(CVodeSetMaxOrd(cv, lmm == CV_ADAMS ? cfg.integrator.adams_max_order : cfg.integrator.bdf_max_order),
+          "CVodeSetMaxOrd");
+    check(CVodeSetMaxHnilWarns(cv, -1), "CVodeSetMaxHnilWarns");
+    if (newton) {
+      A = SUNDenseMatrix(kNy, kNy, ctx);
+      LS = SUNLinSol_Dense(y, A, ctx);
+      check(CVodeSetLinearSolver(cv, LS, A), "CVodeSetLinearSolver");
+    } else {
+      NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
+      check(CVodeSetNonlinearSolver(cv, NLS), "CVodeSetNonlinearSolver");
+    }
+    return cv;
+  }
+
+  // ---- dynamics -------------------------------------------------------------
+  void drive(const Vec3& q, const Vec3& v, Eval& e) const {
+    for (int j = 0; j < 2; ++j) {
+      const DriveCommand& c = cmd[j];
+      const model::ActuatorConfig& act = m.config.actuators[j];
+      const double qj = q[j + 1], vj = v[j + 1];
+      const double tau_cmd = c.kp_nm_per_rad * (c.position_rad - qj) + c.kd_nm_s_per_rad * (c.velocity_rad_per_s - vj) +
+                             c.torque_ff_nm;
+      // The drive turns the commanded link torque into i_q by Kt and the gear alone
+      // (it knows no friction): current_for_torque at zero speed and acceleration.
+      const double iq = model::clamp_current(m, j, model::current_for_torque(m, j, tau_cmd, 0.0, 0.0));
+      e.iq[j] = iq;
+      e.tau[j] = model::torque_for_current(m, j, iq, vj, 0.0);  // Kt i_q / eta - friction
+      e.fric[j] = model::friction_torque(act, vj);
+      e.p_batt += model::battery_power_w(act, iq, 0.0, vj);  // inductive term dropped (paper)
+      e.copper += model::copper_loss_w(act, iq);
+      e.fric_power += e.fric[j] * vj;
+    }
+  }
+
+  void evaluate(const double* Y, Eval& e) {
+    const Vec3 q(Y[kQ], Y[kQ + 1], Y[kQ + 2]);
+    const Vec3 v(Y[kV], Y[kV + 1], Y[kV + 2]);
+    e = Eval{};
+    drive(q, v, e);
+    const Vec3 tau(0.0, e.tau[0], e.tau[1]);
+    const double mu = m.config.friction_coefficient;
+    switch (phase) {
+      case Phase::kFlight:
+        model::forward_dynamics_flight<double>(m, q, v, tau, d);
+        e.a = d.a;
+        break;
+      case Phase::kStick:
+        model::forward_dynamics_stance<double>(m, q, v, tau, d);
+        e.a = d.a;
+        e.f = d.contact_force;
+        break;
+      case Phase::kSlide: {
+        // Normal tip motion held, friction on the cone's edge against the sliding
+        // direction: f = fn (-sigma mu, 1); fn from the normal acceleration constraint
+        // using model/'s free acceleration and tip inverse inertia J B^-1 J^T.
+        model::forward_dynamics_flight<double>(m, q, v, tau, d);
+        const Vec2 dir(-slide_sigma * mu, 1.0);
+        const double gain = d.tip_inverse_inertia.row(1).dot(dir);
+        const double fn = -(d.kin.J_tip.row(1).dot(d.a) + d.kin.Jdot_v_tip.y()) / gain;
+        e.f = fn * dir;
+        e.a = d.a + d.B.llt().solve(d.kin.J_tip.transpose() * e.f);
+        break;
+      }
+      case Phase::kCompliant: {
+        model::forward_kinematics<double>(m, q, v, d.kin);
+        const Vec2 tip_v = d.kin.J_tip * v;
+        const auto& cc = cfg.contact.compliant;
+        const double pen = -d.kin.tip.y();
+        const double fn = std::max(0.0, cc.stiffness_n_per_m * pen - compliant_damping_n_s_per_m * tip_v.y());
+        e.f = Vec2(-mu * fn * std::tanh(tip_v.x() / cc.friction_regularisation_velocity_mps), fn);
+        const Vec3 tau_c = tau + d.kin.J_tip.transpose() * e.f;
+        model::forward_dynamics_flight<double>(m, q, v, tau_c, d);
+        e.a = d.a;
+        break;
+      }
+    }
+    e.tip = d.kin.tip;
+    e.tip_v = d.kin.J_tip * v;
+    e.knee_z = d.kin.knee.y();
+    e.contact_power = e.f.dot(e.tip_v);
+  }
+
+  static int rhs(sunrealtype, N_Vector yv, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const double* Y = N_VGetArrayPointer(yv);
+    double* D = N_VGetArrayPointer(ydot);
+    Eval e;
+    self->evaluate(Y, e);
+    ++self->rhs_evals;
+    for (int i = 0; i < 3; ++i) {
+      D[kQ + i] = Y[kV + i];
+      D[kV + i] = e.a[i];
+    }
+    D[kEBatt] = e.p_batt;
+    D[kERegen] = std::max(0.0, e.p_batt);
+    D[kECopper] = e.copper;
+    D[kEFric] = e.fric_power;
+    D[kEContact] = e.contact_power;
+    return std::isfinite(e.a.sum()) ? 0 : 1;  // recoverable: CVODE retries a smaller step
+  }
+
+  void root_values(const double* Y, double* g) {
+    Eval e;
+    evaluate(Y, e);
+    const double mu = m.config.friction_coefficient;
+    for (int i = 0; i < kNumRoots; ++i) g[i] = 1.0;
+    switch (phase) {
+      case Phase::kFlight:
+      case Phase::kCompliant:
+        g[kRootPrimary] = e.tip.y();
+        break;
+      case Phase::kStick:
+        g[kRootPrimary] = e.f.y();
+        g[kRootSecond] = mu * e.f.y() - e.f.x();
+        g[kRootThird] = mu * e.f.y() + e.f.x();
+        break;
+      case Phase::kSlide:
+        g[kRootPrimary] = e.f.y();
+        g[kRootSecond] = e.tip_v.x();
+        break;
+    }
+    const auto& jh = m.config.joints[0];
+    const auto& jk = m.config.joints[1];
+    g[kRootHipMax] = Y[kQ + 1] - jh.position_max_rad;
+    g[kRootHipMin] = Y[kQ + 1] - jh.position_min_rad;
+    g[kRootKneeMax] = Y[kQ + 2] - jk.position_max_rad;
+    g[kRootKneeMin] = Y[kQ + 2] - jk.position_min_rad;
+    g[kRootKnee] = e.knee_z;
+    g[kRootHip] = Y[kQ];
+    g[kRootGuide] = Y[kQ] - cfg.guide_lower_end_hip_height_m;
+  }
+
+  static int roots(sunrealtype, N_Vector yv, sunrealtype* g, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    ++self->root_evals;
+    self->root_values(N_VGetArrayPointer(yv), g);
+    return 0;
+  }
+
+  void set_root_directions() {
+    int dir[kNumRoots] = {-1, 0, 0, +1, -1, +1, -1, -1, -1, -1};
+    switch (phase) {
+      case Phase::kFlight: break;
+      case Phase::kStick: dir[kRootSecond] = -1; dir[kRootThird] = -1; break;
+      case Phase::kSlide: break;
+      case Phase::kCompliant: dir[kRootPrimary] = +1; break;
+    }
+    check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
+  }
+
+  /// Restarts the integrator at t from y, on the method the phase wants.
+  void reinit(double t, double t_stop, IntegratorStats& stats) {
+    mem = (phase == Phase::kCompliant && bdf) ? bdf : adams;
+    check(CVodeReInit(mem, t, y), "CVodeReInit");
+    set_root_directions();
+    check(CVodeSetStopTime(mem, t_stop), "CVodeSetStopTime");
+    ++stats.reinits;
+  }
+
+  LegState state() const {
+    const double* Y = N_VGetArrayPointer(y);
+    LegState s;
+    s.q = Vec3(Y[kQ], Y[kQ + 1], Y[kQ + 2]);
+    s.v = Vec3(Y[kV], Y[kV + 1], Y[kV + 2]);
+    return s;
+  }
+  void set_state(const LegState& s) {
+    double* Y = N_VGetArrayPointer(y);
+    for (int i = 0; i < 3; ++i) {
+      Y[kQ + i] = s.q[i];
+      Y[kV + i] = s.v[i];
+    }
+  }
+
+  EnergyLedger ledger(const EnergyLedger& discrete) const {
+    const double* Y = N_VGetArrayPointer(y);
+    EnergyLedger l = discrete;
+    l.battery_net_j = Y[kEBatt];
+    l.regen_j = Y[kERegen];
+    l.copper_j = Y[kECopper];
+    l.friction_j = Y[kEFric];
+    l.contact_work_j = Y[kEContact];
+    return l;
+  }
+
+  /// Projects the state onto the stance constraints (stick: tip at the anchor, tip
+  /// velocity zero; slide: normal components only) in the metric of B, which is the
+  /// impulsive (physically consistent) correction. Returns the mechanical energy removed.
+  double project(LegState& s) const {
+    const double e0 = mechanical_energy(m, s);
+    model::Data w;
+    for (int it = 0; it < 3; ++it) {
+      model::compute_dynamics_terms<double>(m, s.q, Vec3::Zero(), w);
+      if (phase == Phase::kStick) {
+        const Vec2 err = w.kin.tip - anchor;
+        const Eigen::Matrix<double, 3, 2> BiJt = w.B.llt().solve(w.kin.J_tip.transpose());
+        s.q -= BiJt * (w.kin.J_tip * BiJt).inverse() * err;
+      } else {
+        const double err = w.kin.tip.y();
+        const Vec3 BiJt = w.B.llt().solve(w.kin.J_tip.row(1).transpose());
+        s.q -= BiJt * (err / w.kin.J_tip.row(1).dot(BiJt));
+      }
+    }
+    model::compute_dynamics_terms<double>(m, s.q, Vec3::Zero(), w);
+    if (phase == Phase::kStick) {
+      const Eigen::Matrix<double, 3, 2> BiJt = w.B.llt().solve(w.kin.J_tip.transpose());
+      s.v -= BiJt * (w.kin.J_tip * BiJt).inverse() * (w.kin.J_tip * s.v);
+    } else {
+      const Vec3 BiJt = w.B.llt().solve(w.kin.J_tip.row(1).transpose());
+      s.v -= BiJt * (w.kin.J_tip.row(1).dot(s.v) / w.kin.J_tip.row(1).dot(BiJt));
+    }
+    return e0 - mechanical_energy(m, s);
+  }
+
+  bool drift_exceeds() const {
+    if (phase != Phase::kStick && phase != Phase::kSlide) return false;
+    const LegState s = state();
+    model::Kinematics k;
+    model::forward_kinematics<double>(m, s.q, s.v, k);
+    const Vec2 tv = k.J_tip * s.v;
+    const double pt = cfg.contact.projection_position_tolerance_m, vt = cfg.contact.projection_velocity_tolerance_mps;
+    if (std::abs(k.tip.y()) > pt || std::abs(tv.y()) > vt) return true;
+    if (phase == Phase::kStick && (std::abs(k.tip.x() - anchor.x()) > pt || std::abs(tv.x()) > vt)) return true;
+    return false;
+  }
+
+  model::ImpactResult impact(const LegState& s) const {
+    switch (cfg.contact.impact_map) {
+      case ImpactMap::kCoulomb: return model::impact_coulomb(m, s.q, s.v, m.config.friction_coefficient);
+      case ImpactMap::kSticking: return model::impact_sticking(m, s.q, s.v);
+      case ImpactMap::kVerticalImpulse: return model::impact_vertical_impulse(m, s.q, s.v);
+    }
+    return {};
+  }
+};
+
+LegSimulator::LegSimulator(const model::LegConfig& leg, const SimConfig& config)
+    : impl_(std::make_unique<Impl>(leg, config)) {}
+LegSimulator::~LegSimulator() = default;
+const model::Model& LegSimulator::model() const { return impl_->m; }
+const SimConfig& LegSimulator::config() const { return impl_->cfg; }
+
+RunResult LegSimulator::run(const LegState& initial, Controller& controller, double duration_s,
+                            const RunOptions& options) {
+  Impl& s = *impl_;
+  const model::Model& m = s.m;
+  const double mu = m.config.friction_coefficient;
+  RunResult r;
+  EnergyLedger discrete;  // impact and projection losses (not ODE states)
+  s.rhs_evals = s.root_evals = 0;
+  N_VConst(0.0, s.y);
+  s.set_state(initial);
+  s.cmd = JointCommands{};
+  s.mem = s.adams;
+  if (options.record_log) r.log.reserve(static_cast<std::size_t>(duration_s * s.cfg.control_rate_hz) + 64);
+
+  // Initial phase from the tip height.
+  {
+    model::Kinematics k;
+    model::forward_kinematics<double>(m, initial.q, initial.v, k);
+    if (k.tip.y() > 0) {
+      s.phase = Phase::kFlight;
+    } else if (s.cfg.contact.model == ContactModel::kCompliant) {
+      s.phase = Phase::kCompliant;
+    } else {
+      s.phase = Phase::kStick;
+      s.anchor = Vec2(k.tip.x(), 0.0);
+      LegState st = initial;
+      discrete.projection_loss_j += s.project(st);
+      s.set_state(st);
+    }
+  }
+  r.initial_mechanical_energy_j = mechanical_energy(m, initial);
+
+  SensorModel sensors(s.cfg.sensors, s.tick_s);
+  {
+    const LegState st = s.state();
+    sensors.reset({st.q[1], st.q[2]});
+  }
+  SensorReadings readings;
+  Impl::Eval e;
+
+  auto make_row = [&](double t, int event_index) {
+    if (!options.record_log) return;
+    Impl::Eval ev;
+    s.evaluate(N_VGetArrayPointer(s.y), ev);
+    LogRow row;
+    row.time_s = t;
+    row.phase = s.phase;
+    const LegState st = s.state();
+    row.q = st.q;
+    row.v = st.v;
+    row.command = s.cmd;
+    row.iq_a = ev.iq;
+    row.joint_torque_nm = ev.tau;
+    row.measured_q_rad = readings.position_rad;
+    row.measured_v_rad_per_s = readings.velocity_rad_per_s;
+    row.measured_iq_a = readings.current_a;
+    row.contact_force_n = ev.f;
+    row.tip_m = ev.tip;
+    row.battery_power_w = ev.p_batt;
+    const model::BusState bus = model::bus_state(m.config.battery, ev.p_batt);
+    row.bus_voltage_v = bus.voltage_v;
+    row.bus_current_a = bus.current_a;
+    row.mechanical_energy_j = mechanical_energy(m, st);
+    row.energy = s.ledger(discrete);
+    row.event = event_index;
+    r.log.push_back(row);
+  };
+
+  auto read_sensors = [&](double t) {
+    s.evaluate(N_VGetArrayPointer(s.y), e);
+    const LegState st = s.state();
+    const double bus_v = model::bus_state(m.config.battery, e.p_batt).voltage_v;
+    readings = sensors.read(t, {st.q[1], st.q[2]}, e.iq, bus_v);
+  };
+
+  auto add_event = [&](double t, EventKind kind, Phase before, const LegState& st) -> Event& {
+    Event ev;
+    ev.time_s = t;
+    ev.kind = kind;
+    ev.phase_before = before;
+    ev.phase_after = s.phase;
+    ev.q = st.q;
+    ev.v_minus = st.v;
+    ev.v_plus = st.v;
+    r.events.push_back(ev);
+    return r.events.back();
+  };
+
+  // Makes a freshly entered contact phase consistent with its forces: stick with a
+  // force outside the cone slips, any contact with a pulling normal force lifts off.
+  auto resolve_contact = [&](double t) {
+    for (int it = 0; it < 4; ++it) {
+      if (s.phase != Phase::kStick && s.phase != Phase::kSlide) return;
+      Impl::Eval ev;
+      s.evaluate(N_VGetArrayPointer(s.y), ev);
+      const Phase before = s.phase;
+      if (ev.f.y() < 0) {
+        s.phase = Phase::kFlight;
+        add_event(t, EventKind::kLiftoff, before, s.state());
+        return;
+      }
+      if (s.phase == Phase::kStick && std::abs(ev.f.x()) > mu * ev.f.y()) {
+        s.slide_sigma = ev.f.x() > 0 ? -1.0 : 1.0;
+        s.phase = Phase::kSlide;
+        add_event(t, EventKind::kSlip, before, s.state());
+        continue;
+      }
+      return;
+    }
+  };
+
+  // Handles the roots CVODE found at t; returns false when the run must end.
+  auto handle_roots = [&](double t) -> bool {
+    int found[kNumRoots] = {};
+    CVodeGetRootInfo(s.mem, found);
+    const LegState st = s.state();
+    const int n_events_before = static_cast<int>(r.events.size());
+    make_row(t, n_events_before);
+    // Run-ending contacts first.
+    const struct {
+      int root;
+      EventKind kind;
+      Termination term;
+    } ends[] = {{kRootKnee, EventKind::kKneeGround, Termination::kKneeGround},
+                {kRootHip, EventKind::kHipGround, Termination::kHipGround},
+                {kRootGuide, EventKind::kGuideEnd, Termination::kGuideEnd}};
+    for (const auto& en : ends) {
+      if (found[en.root] != 0) {
+        add_event(t, en.kind, s.phase, st);
+        r.termination = en.term;
+        return false;
+      }
+    }
+    const int stops[4] = {kRootHipMax, kRootHipMin, kRootKneeMax, kRootKneeMin};
+    for (int i = 0; i < 4; ++i) {
+      if (found[stops[i]] != 0) {
+        Event& ev = add_event(t, EventKind::kEndStop, s.phase, st);
+        ev.joint = i / 2;
+        ++r.end_stop_hits;
+      }
+    }
+    bool changed = false;
+    const Phase before = s.phase;
+    if (found[kRootPrimary] != 0) {
+      changed = true;
+      switch (s.phase) {
+        case Phase::kFlight:
+          if (s.cfg.contact.model == ContactModel::kCompliant) {
+            s.phase = Phase::kCompliant;
+            add_event(t, EventKind::kContactStart, before, st);
+          } else {
+            const model::ImpactResult ir = s.impact(st);
+            LegState post = st;
+            post.v = ir.v_plus;
+            s.set_state(post);
+            discrete.impact_loss_j += ir.energy_lost_j;
+            model::Kinematics k;
+            model::forward_kinematics<double>(m, post.q, post.v, k);
+            const double vt = (k.J_tip * post.v).x();
+            if (ir.sliding && vt != 0.0) {
+              s.phase = Phase::kSlide;
+              s.slide_sigma = vt > 0 ? 1.0 : -1.0;
+            } else {
+              s.phase = Phase::kStick;
+              s.anchor = Vec2(k.tip.x(), 0.0);
+            }
+            Event& ev = add_event(t, EventKind::kTouchdown, before, st);
+            ev.v_plus = ir.v_plus;
+            ev.impulse_ns = ir.impulse_ns;
+            ev.energy_lost_j = ir.energy_lost_j;
+            ev.sliding = ir.sliding;
+            resolve_contact(t);
+          }
+          break;
+        case Phase::kCompliant:
+          s.phase = Phase::kFlight;
+          add_event(t, EventKind::kContactEnd, before, st);
+          break;
+        case Phase::kStick:
+        case Phase::kSlide:
+          s.phase = Phase::kFlight;
+          add_event(t, EventKind::kLiftoff, before, st);
+          break;
+      }
+    } else if (s.phase == Phase::kStick && (found[kRootSecond] != 0 || found[kRootThird] != 0)) {
+      changed = true;
+      // mu fn - ft = 0: the ground pushes +x at the cone's limit, the tip slides -x.
+      s.slide_sigma = found[kRootSecond] != 0 ? -1.0 : 1.0;
+      s.phase = Phase::kSlide;
+      add_event(t, EventKind::kSlip, before, st);
+      resolve_contact(t);
+    } else if (s.phase == Phase::kSlide && found[kRootSecond] != 0) {
+      changed = true;
+      // The sliding velocity is zero: stick if the cone holds the sticking force.
+      model::Kinematics k;
+      model::forward_kinematics<double>(m, st.q, st.v, k);
+      s.phase = Phase::kStick;
+      s.anchor = Vec2(k.tip.x(), 0.0);
+      LegState p = st;
+      discrete.projection_loss_j += s.project(p);
+      s.set_state(p);
+      Impl::Eval ev;
+      s.evaluate(N_VGetArrayPointer(s.y), ev);
+      if (std::abs(ev.f.x()) > mu * ev.f.y()) {
+        s.phase = Phase::kSlide;
+        s.slide_sigma = ev.f.x() > 0 ? -1.0 : 1.0;
+        add_event(t, EventKind::kSlideReversal, before, p);
+      } else {
+        add_event(t, EventKind::kStick, before, p);
+      }
+      resolve_contact(t);
+    }
+    if (changed) make_row(t, n_events_before);
+    if (static_cast<int>(r.events.size()) > s.cfg.max_events) {
+      r.termination = Termination::kTooManyEvents;
+      return false;
+    }
+    return true;
+  };
+
+  // Tick 0: first readings (drives idle), first command.
+  read_sensors(0.0);
+  s.cmd = controller.step(readings);
+  make_row(0.0, -1);
+  double t = 0.0;
+  long tick = 0;
+  const long n_ticks = static_cast<long>(std::llround(duration_s * s.cfg.control_rate_hz));
+  double settle_time = 0;
+  s.reinit(0.0, 1.0 / s.cfg.control_rate_hz, r.stats);
+  bool running = n_ticks > 0;
+  auto track = [&]() {
+    Impl::Eval ev;
+    s.evaluate(N_VGetArrayPointer(s.y), ev);
+    r.peak_normal_force_n = std::max(r.peak_normal_force_n, ev.f.y());
+    r.max_abs_iq_a = std::max({r.max_abs_iq_a, std::abs(ev.iq[0]), std::abs(ev.iq[1])});
+  };
+  track();
+  while (running) {
+    const double t_next = static_cast<double>(tick + 1) / s.cfg.control_rate_hz;
+    long steps = 0;
+    while (true) {
+      // Landing exactly on an event at the tick (to below a femtosecond) counts as the tick.
+      if (t_next - t <= 1e-15 * std::max(1.0, t_next)) break;
+      const int flag = CVode(s.mem, t_next, s.y, &t, CV_ONE_STEP);
+      if (flag < 0) {
+        r.termination = Termination::kIntegratorFailure;
+        r.message = s.last_error.empty() ? "CVode failed with flag " + std::to_string(flag) : s.last_error;
+        running = false;
+        break;
+      }
+      track();
+      ++r.stats.steps;
+      if (++steps > s.cfg.integrator.max_steps_per_tick) {
+        r.termination = Termination::kIntegratorFailure;
+        r.message = "more than max_steps_per_tick steps in one tick at t = " + std::to_string(t);
+        running = false;
+        break;
+      }
+      if (flag == CV_ROOT_RETURN) {
+        if (!handle_roots(t)) {
+          running = false;
+          break;
+        }
+        s.reinit(t, t_next, r.stats);
+        continue;
+      }
+      if (flag == CV_TSTOP_RETURN || t >= t_next) break;
+    }
+    if (!running) break;
+    t = t_next;
+    ++tick;
+    bool restart = false;
+    if (s.drift_exceeds()) {
+      LegState st = s.state();
+      discrete.projection_loss_j += s.project(st);
+      s.set_state(st);
+      ++r.stats.projections;
+      restart = true;
+    }
+    read_sensors(t);
+    const JointCommands next = controller.step(readings);
+    if (!(next == s.cmd)) restart = true;  // the right-hand side jumps: restart the multistep method
+    s.cmd = next;
+    make_row(t, -1);
+    const LegState st = s.state();
+    if (s.phase == Phase::kStick && st.v.cwiseAbs().maxCoeff() < s.cfg.settle_velocity_threshold_si)
+      settle_time += s.tick_s;
+    else
+      settle_time = 0;
+    r.settled = settle_time >= s.cfg.settle_duration_s - 1e-12;
+    if (tick >= n_ticks) {
+      r.termination = Termination::kDuration;
+      break;
+    }
+    if (r.settled && options.stop_when_settled) {
+      r.termination = Termination::kSettled;
+      break;
+    }
+    if (restart) {
+      s.reinit(t, static_cast<double>(tick + 1) / s.cfg.control_rate_hz, r.stats);
+    } else {
+      Impl::check(CVodeSetStopTime(s.mem, static_cast<double>(tick + 1) / s.cfg.control_rate_hz), "CVodeSetStopTime");
+    }
+  }
+  if (r.termination != Termination::kIntegratorFailure && options.record_log && (r.log.empty() || r.log.back().time_s != t))
+    make_row(t, -1);
+  r.stats.rhs_evals = s.rhs_evals;
+  r.stats.root_evals = s.root_evals;
+  r.end_time_s = t;
+  r.final_state = s.state();
+  r.final_phase = s.phase;
+  r.energy = s.ledger(discrete);
+  r.final_mechanical_energy_j = mechanical_energy(m, r.final_state);
+  return r;
+}
+
+void write_csv(std::ostream& out, const RunResult& r) {
+  out << "time_s,phase,z_base_m,q_hip_rad,q_knee_rad,v_base_mps,v_hip_rad_per_s,v_knee_rad_per_s";
+  for (const char* j : {"hip", "knee"})
+    out << ",cmd_" << j << "_position_rad,cmd_" << j << "_velocity_rad_per_s,cmd_" << j << "_kp_nm_per_rad,cmd_" << j
+        << "_kd_nm_s_per_rad,cmd_" << j << "_torque_ff_nm";
+  out << ",iq_hip_a,iq_knee_a,tau_hip_nm,tau_knee_nm"
+         ",meas_q_hip_rad,meas_q_knee_rad,meas_v_hip_rad_per_s,meas_v_knee_rad_per_s,meas_iq_hip_a,meas_iq_knee_a"
+         ",contact_fx_n,contact_fz_n,tip_x_m,tip_z_m,battery_power_w,bus_voltage_v,bus_current_a,mechanical_energy_j"
+         ",battery_net_energy_j,regen_energy_j,copper_loss_j,friction_loss_j,contact_work_j,impact_loss_j"
+         ",projection_loss_j,event\n";
+  char buf[32];
+  auto num = [&](double x) {
+    std::snprintf(buf, sizeof buf, ",%.17g", x);
+    out << buf;
+  };
+  for (const LogRow& w : r.log) {
+    std::snprintf(buf, sizeof buf, "%.17g", w.time_s);
+    out << buf << ',' << static_cast<int>(w.phase);
+    for (int i = 0; i < 3; ++i) num(w.q[i]);
+    for (int i = 0; i < 3; ++i) num(w.v[i]);
+    for (const DriveCommand& c : w.command) {
+      num(c.position_rad);
+      num(c.velocity_rad_per_s);
+      num(c.kp_nm_per_rad);
+      num(c.kd_nm_s_per_rad);
+      num(c.torque_ff_nm);
+    }
+    for (double x : w.iq_a) num(x);
+    for (double x : w.joint_torque_nm) num(x);
+    for (double x : w.measured_q_rad) num(x);
+    for (double x : w.measured_v_rad_per_s) num(x);
+    for (double x : w.measured_iq_a) num(x);
+    num(w.contact_force_n.x());
+    num(w.contact_force_n.y());
+    num(w.tip_m.x());
+    num(w.tip_m.y());
+    num(w.battery_power_w);
+    num(w.bus_voltage_v);
+    num(w.bus_current_a);
+    num(w.mechanical_energy_j);
+    const EnergyLedger& l = w.energy;
+    for (double x : {l.battery_net_j, l.regen_j, l.copper_j, l.friction_j, l.contact_work_j, l.impact_loss_j,
+                     l.projection_loss_j})
+      num(x);
+    out << ',' << w.event << '\n';
+  }
+}
+
+}  // namespace springbok::sim

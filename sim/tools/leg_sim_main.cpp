@@ -1,0 +1,322 @@
+// leg_sim: dropdown tests of the leg in the event-exact simulator (docs/sim.md).
+//   leg_sim drop --config config/awesome_leg.yaml --height 0.5 --q-landing 0.6,0.6
+//                --kp 300,300 --kd 10,10 [--duration 2] [--json F] [--csv F] [--plot F.png]
+//   leg_sim drop-sweep --config config/awesome_leg.yaml --out-dir DIR [--height 0.5]
+// Every input is checked before anything runs or is written; outputs appear only
+// complete (springbok::cli::OutputFile).
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "springbok/cli/cli.hpp"
+#include "springbok/model/impact.hpp"
+#include "springbok/model/leg_config.hpp"
+#include "springbok/sim/drop.hpp"
+
+namespace {
+
+using springbok::cli::UsageError;
+namespace sim = springbok::sim;
+namespace model = springbok::model;
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+
+/// Strict number: the whole text, finite.
+bool parse_number(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return errno == 0 && end == text.c_str() + text.size() && std::isfinite(out);
+}
+
+double number_flag(const std::string& flag, const std::string& text, double lo, double hi, bool lo_open,
+                   const std::string& unit) {
+  double x = 0;
+  const std::string range = std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "] " + unit;
+  if (!parse_number(text, x)) throw UsageError(flag + ": expected a finite number in " + range + ", got '" + text + "'");
+  if (x < lo || x > hi || (lo_open && x == lo))
+    throw UsageError(flag + ": expected a number in " + range + ", got " + text);
+  return x;
+}
+
+std::array<double, 2> pair_flag(const std::string& flag, const std::string& text, std::array<double, 2> lo,
+                                std::array<double, 2> hi, const std::string& unit) {
+  const auto comma = text.find(',');
+  const std::string range = "[" + fmt(lo[0]) + ", " + fmt(hi[0]) + "] (hip) and [" + fmt(lo[1]) + ", " + fmt(hi[1]) +
+                            "] (knee) " + unit;
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
+    throw UsageError(flag + ": expected two numbers 'hip,knee' in " + range + ", got '" + text + "'");
+  const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  std::array<double, 2> out{};
+  const char* names[2] = {"hip", "knee"};
+  for (int j = 0; j < 2; ++j) {
+    double x = 0;
+    if (!parse_number(parts[j], x))
+      throw UsageError(flag + ": " + names[j] + " value: expected a finite number in " + range + ", got '" + parts[j] + "'");
+    if (x < lo[j] || x > hi[j])
+      throw UsageError(flag + ": " + names[j] + " value " + parts[j] + " outside the allowed range " + range);
+    out[j] = x;
+  }
+  return out;
+}
+
+struct Common {
+  std::string config, sim_config = SPRINGBOK_DEFAULT_SIM_CONFIG, seed;
+};
+
+void add_common(CLI::App* app, Common& c) {
+  app->add_option("--config", c.config, "leg config (config/awesome_leg.yaml)")->required();
+  app->add_option("--sim-config", c.sim_config, "simulator settings")->capture_default_str();
+  app->add_option("--seed", c.seed, "sensor noise seed (overrides the sim config)");
+}
+
+struct Loaded {
+  model::LegConfig leg;
+  sim::SimConfig sim;
+};
+
+Loaded load(const Common& c) {
+  springbok::cli::require_input_file("--config", c.config);
+  springbok::cli::require_input_file("--sim-config", c.sim_config);
+  Loaded l{model::load_leg_config(c.config), sim::load_sim_config(c.sim_config)};
+  if (!c.seed.empty()) l.sim.sensors.seed = static_cast<std::uint64_t>(number_flag("--seed", c.seed, 0, 2147483647, false, ""));
+  return l;
+}
+
+nlohmann::json summary_json(const sim::DropSummary& s) {
+  nlohmann::json j;
+  j["touchdown_time_s"] = s.touchdown_time_s;
+  j["closed_form_touchdown_time_s"] = s.closed_form_touchdown_time_s;
+  j["touchdown_time_error_s"] = s.touchdown_time_s - s.closed_form_touchdown_time_s;
+  j["impact_velocity_mps"] = s.impact_velocity_mps;
+  j["closed_form_impact_velocity_mps"] = s.closed_form_impact_velocity_mps;
+  j["impact_velocity_error_mps"] = s.impact_velocity_mps - s.closed_form_impact_velocity_mps;
+  j["impulse_ns"] = s.impulse_normal_ns;
+  j["impulse_tangential_ns"] = s.impulse_tangential_ns;
+  j["sliding_at_impact"] = s.sliding_at_impact;
+  j["energy_lost_at_impact_j"] = s.energy_lost_at_impact_j;
+  j["peak_normal_force_n"] = s.peak_normal_force_n;
+  j["regen_energy_j"] = s.regen_energy_j;
+  j["net_battery_energy_j"] = s.net_battery_energy_j;
+  j["copper_loss_j"] = s.copper_loss_j;
+  j["friction_loss_j"] = s.friction_loss_j;
+  j["max_abs_iq_a"] = s.max_abs_iq_a;
+  j["end_stop_hits"] = s.end_stop_hits;
+  j["touchdowns"] = s.touchdowns;
+  j["settled"] = s.settled;
+  j["final_hip_height_m"] = s.final_hip_height_m;
+  j["end_time_s"] = s.end_time_s;
+  j["termination"] = s.termination;
+  return j;
+}
+
+std::string temp_csv_path() {
+  char tmpl[] = "/tmp/leg_sim_XXXXXX.csv";
+  const int fd = mkstemps(tmpl, 4);
+  if (fd < 0) throw std::runtime_error("cannot create a temporary file in /tmp");
+  close(fd);
+  return tmpl;
+}
+
+int run_drop_command(const Common& common, const std::string& height_s, const std::string& q_s, const std::string& kp_s,
+                     const std::string& kd_s, const std::string& duration_s, const std::string& json_path,
+                     const std::string& csv_path, const std::string& plot_path) {
+  // 1. Everything checked before anything runs or is written.
+  if (!json_path.empty()) springbok::cli::require_writable_output("--json", json_path);
+  if (!csv_path.empty()) springbok::cli::require_writable_output("--csv", csv_path);
+  if (!plot_path.empty()) springbok::cli::require_writable_output("--plot", plot_path);
+  const Loaded l = load(common);
+  sim::DropSpec spec;
+  spec.height_m = number_flag("--height", height_s, 0.0, 5.0, true, "m (tip above the ground)");
+  const auto& jh = l.leg.joints[0];
+  const auto& jk = l.leg.joints[1];
+  spec.q_landing_rad = pair_flag("--q-landing", q_s, {jh.position_min_rad, jk.position_min_rad},
+                                 {jh.position_max_rad, jk.position_max_rad}, "rad (the joint limits)");
+  spec.kp_nm_per_rad = pair_flag("--kp", kp_s, {0, 0}, {10000, 10000}, "Nm/rad");
+  spec.kd_nm_s_per_rad = pair_flag("--kd", kd_s, {0, 0}, {1000, 1000}, "Nm s/rad");
+  spec.duration_s = number_flag("--duration", duration_s, 0.0, 60.0, true, "s");
+
+  // 2. Open outputs (temporary names), run, commit.
+  std::unique_ptr<springbok::cli::OutputFile> json_out, csv_out, plot_out;
+  if (!json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", json_path);
+  if (!csv_path.empty()) csv_out = std::make_unique<springbok::cli::OutputFile>("--csv", csv_path);
+  if (!plot_path.empty()) plot_out = std::make_unique<springbok::cli::OutputFile>("--plot", plot_path);
+
+  sim::LegSimulator simulator(l.leg, l.sim);
+  const sim::RunResult r = sim::run_drop(simulator, spec);
+  if (r.termination == sim::Termination::kIntegratorFailure) throw std::runtime_error("integration failed: " + r.message);
+  const sim::DropSummary s = sim::summarize_drop(simulator.model(), spec, r);
+  nlohmann::json j = summary_json(s);
+  j["config"] = common.config;
+  j["sim_config"] = common.sim_config;
+  j["height_m"] = spec.height_m;
+  j["q_landing_rad"] = spec.q_landing_rad;
+  j["kp_nm_per_rad"] = spec.kp_nm_per_rad;
+  j["kd_nm_s_per_rad"] = spec.kd_nm_s_per_rad;
+  j["impact_map"] = sim::to_string(l.sim.contact.impact_map);
+  j["contact_model"] = sim::to_string(l.sim.contact.model);
+  j["integrator"] = {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"root_evals", r.stats.root_evals},
+                     {"reinits", r.stats.reinits}, {"projections", r.stats.projections}};
+  j["energy_balance"] = {
+      {"mechanical_loss_j", r.initial_mechanical_energy_j - r.final_mechanical_energy_j},
+      {"accounted_j", r.energy.battery_net_j + r.energy.copper_j + r.energy.friction_j - r.energy.contact_work_j +
+                          r.energy.impact_loss_j + r.energy.projection_loss_j}};
+
+  std::cout << j.dump(2) << "\n";
+  if (json_out) json_out->stream() << j.dump(2) << "\n";
+  if (csv_out) sim::write_csv(csv_out->stream(), r);
+  if (plot_out) {
+    std::string csv_for_plot;
+    std::string tmp;
+    if (csv_out) {
+      csv_out->stream().flush();
+      csv_for_plot = csv_out->temporary_path();
+    } else {
+      tmp = temp_csv_path();
+      std::ofstream f(tmp);
+      sim::write_csv(f, r);
+      csv_for_plot = tmp;
+    }
+    plot_out->stream().close();
+    std::ostringstream title;
+    title << "drop " << spec.height_m << " m, q_landing [" << spec.q_landing_rad[0] << ", " << spec.q_landing_rad[1]
+          << "], kp [" << spec.kp_nm_per_rad[0] << ", " << spec.kp_nm_per_rad[1] << "], kd [" << spec.kd_nm_s_per_rad[0]
+          << ", " << spec.kd_nm_s_per_rad[1] << "]";
+    try {
+      springbok::cli::run_plot_script("plot_drop.py", {csv_for_plot, plot_out->temporary_path(), title.str()});
+    } catch (...) {
+      if (!tmp.empty()) std::remove(tmp.c_str());
+      throw;
+    }
+    if (!tmp.empty()) std::remove(tmp.c_str());
+  }
+  if (json_out) json_out->commit();
+  if (csv_out) csv_out->commit();
+  if (plot_out) plot_out->commit();
+  return 0;
+}
+
+int run_sweep_command(const Common& common, const std::string& height_s, const std::string& duration_s,
+                      const std::string& out_dir) {
+  struct stat st{};
+  if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw UsageError("--out-dir: expected an existing directory, got '" + out_dir + "'");
+  const Loaded l = load(common);
+  const double height = number_flag("--height", height_s, 0.0, 5.0, true, "m (tip above the ground)");
+  const double duration = number_flag("--duration", duration_s, 0.0, 60.0, true, "s");
+  const std::string dir = out_dir + "/";
+  springbok::cli::OutputFile fig6_csv("--out-dir", dir + "fig6_table.csv"), fig7_csv("--out-dir", dir + "fig7_table.csv");
+  springbok::cli::OutputFile series("--out-dir", dir + "drop_sweep_timeseries.csv");
+  springbok::cli::OutputFile json_out("--out-dir", dir + "drop_sweep.json");
+  springbok::cli::OutputFile fig6_png("--out-dir", dir + "fig6_regen.png"), fig7_png("--out-dir", dir + "fig7_regen.png");
+
+  sim::LegSimulator simulator(l.leg, l.sim);
+  series.stream() << "study,case,time_s,regen_energy_j,net_battery_energy_j,hip_height_m,phase\n";
+  nlohmann::json all;
+  const char* header =
+      "case,q_hip_rad,q_knee_rad,kp_hip,kp_knee,kd_hip,kd_knee,impact_ratio_vertical_nss_per_m,impulse_ns,"
+      "energy_lost_at_impact_j,sliding_at_impact,peak_normal_force_n,regen_energy_j,net_battery_energy_j,copper_loss_j,"
+      "max_abs_iq_a,end_stop_hits,settled,final_hip_height_m,termination\n";
+  auto study = [&](const char* name, const std::vector<sim::DropCase>& cases, springbok::cli::OutputFile& table) {
+    table.stream() << header;
+    std::printf("\n%s (drop from %.3f m)\n%-22s %11s %11s %11s %9s %9s %9s %8s %s\n", name, height, "case", "impulse_Ns",
+                "E_impact_J", "regen_J", "net_J", "Fn_pk_N", "iq_pk_A", "settled", "termination");
+    for (const sim::DropCase& c : cases) {
+      const sim::RunResult r = sim::run_drop(simulator, c.spec);
+      if (r.termination == sim::Termination::kIntegratorFailure)
+        throw std::runtime_error(c.name + ": integration failed: " + r.message);
+      const sim::DropSummary s = sim::summarize_drop(simulator.model(), c.spec, r);
+      const double rho = model::impact_ratio_vertical_impulse(simulator.model(), c.spec.q_landing_rad[0], c.spec.q_landing_rad[1]);
+      char line[1024];
+      std::snprintf(line, sizeof line, "%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%.9g,%s\n",
+                    c.name.c_str(), c.spec.q_landing_rad[0], c.spec.q_landing_rad[1], c.spec.kp_nm_per_rad[0],
+                    c.spec.kp_nm_per_rad[1], c.spec.kd_nm_s_per_rad[0], c.spec.kd_nm_s_per_rad[1], rho, s.impulse_normal_ns,
+                    s.energy_lost_at_impact_j, s.sliding_at_impact ? 1 : 0, s.peak_normal_force_n, s.regen_energy_j,
+                    s.net_battery_energy_j, s.copper_loss_j, s.max_abs_iq_a, s.end_stop_hits, s.settled ? 1 : 0,
+                    s.final_hip_height_m, s.termination.c_str());
+      table.stream() << line;
+      std::printf("%-22s %11.4f %11.4f %11.4f %9.3f %9.1f %9.2f %8s %s\n", c.name.c_str(), s.impulse_normal_ns,
+                  s.energy_lost_at_impact_j, s.regen_energy_j, s.net_battery_energy_j, s.peak_normal_force_n,
+                  s.max_abs_iq_a, s.settled ? "yes" : "no", s.termination.c_str());
+      for (const sim::LogRow& w : r.log) {
+        if (w.event >= 0) continue;
+        std::snprintf(line, sizeof line, "%s,%s,%.9g,%.9g,%.9g,%.9g,%d\n", name, c.name.c_str(), w.time_s, w.energy.regen_j,
+                      w.energy.battery_net_j, w.q[0], static_cast<int>(w.phase));
+        series.stream() << line;
+      }
+      nlohmann::json j = summary_json(s);
+      j["case"] = c.name;
+      j["q_landing_rad"] = c.spec.q_landing_rad;
+      j["kp_nm_per_rad"] = c.spec.kp_nm_per_rad;
+      j["kd_nm_s_per_rad"] = c.spec.kd_nm_s_per_rad;
+      j["impact_ratio_vertical_nss_per_m"] = rho;
+      all[name].push_back(j);
+    }
+  };
+  study("fig6", sim::fig6_cases(height, duration), fig6_csv);
+  study("fig7", sim::fig7_cases(height, duration), fig7_csv);
+  all["height_m"] = height;
+  all["impact_map"] = sim::to_string(l.sim.contact.impact_map);
+  json_out.stream() << all.dump(2) << "\n";
+  series.stream().flush();
+  fig6_png.stream().close();
+  fig7_png.stream().close();
+  springbok::cli::run_plot_script("plot_drop_sweep.py",
+                                  {series.temporary_path(), fig6_png.temporary_path(), fig7_png.temporary_path()});
+  fig6_csv.commit();
+  fig7_csv.commit();
+  series.commit();
+  json_out.commit();
+  fig6_png.commit();
+  fig7_png.commit();
+  std::printf("\nwrote %s{fig6_table.csv, fig7_table.csv, drop_sweep_timeseries.csv, drop_sweep.json, fig6_regen.png, fig7_regen.png}\n",
+              dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"leg_sim: event-exact dropdown tests of the leg (SUNDIALS CVODE)", "leg_sim"};
+  app.require_subcommand(1);
+
+  Common drop_common;
+  std::string height, q_landing, kp, kd, duration = "2.0", json_path, csv_path, plot_path;
+  CLI::App* drop = app.add_subcommand("drop", "drop the leg once and report impact, braking and battery energy");
+  add_common(drop, drop_common);
+  drop->add_option("--height", height, "tip height above the ground at release [m], in (0, 5]")->required();
+  drop->add_option("--q-landing", q_landing, "landing configuration 'hip,knee' [rad], within the joint limits")->required();
+  drop->add_option("--kp", kp, "joint stiffness 'hip,knee' [Nm/rad], >= 0")->required();
+  drop->add_option("--kd", kd, "joint damping 'hip,knee' [Nm s/rad], >= 0")->required();
+  drop->add_option("--duration", duration, "simulated time at most [s], in (0, 60]")->capture_default_str();
+  drop->add_option("--json", json_path, "summary JSON");
+  drop->add_option("--csv", csv_path, "log CSV");
+  drop->add_option("--plot", plot_path, "plot PNG");
+
+  Common sweep_common;
+  std::string sweep_height = "0.5", sweep_duration = "2.0", out_dir;
+  CLI::App* sweep = app.add_subcommand("drop-sweep", "the paper's Fig. 6 and Fig. 7 dropdown studies");
+  add_common(sweep, sweep_common);
+  sweep->add_option("--height", sweep_height, "tip height above the ground at release [m]")->capture_default_str();
+  sweep->add_option("--duration", sweep_duration, "simulated time per drop at most [s]")->capture_default_str();
+  sweep->add_option("--out-dir", out_dir, "directory for the tables and plots")->required();
+
+  return springbok::cli::run(app, argc, argv, [&]() -> int {
+    if (drop->parsed())
+      return run_drop_command(drop_common, height, q_landing, kp, kd, duration, json_path, csv_path, plot_path);
+    return run_sweep_command(sweep_common, sweep_height, sweep_duration, out_dir);
+  });
+}
