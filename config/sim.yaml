@@ -20,7 +20,11 @@ contact:
   projection_velocity_tolerance_mps: 1.0e-9
   compliant:                     # spring-damper normal force, regularised friction
     stiffness_n_per_m: 1.0e5
-    damping_ratio: 1.0           # c = 2 zeta sqrt(k M_total)
+    # c = 2 zeta sqrt(k M_total). A clamped spring-damper (no pulling) rebounds with
+    # restitution ~0.13 at zeta = 1 and unloads the foot after the impact peak by
+    # ~ M v omega / (8 zeta^3); zeta = 5 keeps the contact plastic and loaded up to
+    # k = 1e7 N/m, as the rigid model's inelastic impact assumes (docs/sim.md).
+    damping_ratio: 5.0
     friction_regularisation_velocity_mps: 1.0e-3
 
 sensors:

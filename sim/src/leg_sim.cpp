@@ -316,7 +316,9 @@ struct LegSimulator::Impl {
     switch (phase) {
       case Phase::kFlight: break;
       case Phase::kStick: dir[kRootSecond] = -1; dir[kRootThird] = -1; break;
-      case Phase::kSlide: break;
+      // Sliding ends when the tangential velocity returns through zero: only that
+      // direction, so the ~1e-17 m/s left at a slip's start cannot re-trigger.
+      case Phase::kSlide: dir[kRootSecond] = slide_sigma > 0 ? -1 : +1; break;
       case Phase::kCompliant: dir[kRootPrimary] = +1; break;
     }
     check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");

@@ -1,0 +1,106 @@
+// Contact: the friction-cone impact, sliding stance, compliant contact versus rigid.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "sim_test_util.hpp"
+#include "springbok/model/impact.hpp"
+
+namespace springbok {
+namespace {
+
+using simtest::sim_config;
+
+// The Coulomb impact sticks exactly when the sticking impulse lies inside the cone
+// |p_t| <= mu p_n; otherwise the impulse lies on the cone's edge and the tip slides,
+// and the simulator continues in the sliding stance.
+TEST(Contact, CoulombImpactSticksOrSlidesAsTheConeSays) {
+  for (const auto& q : {std::array<double, 2>{0.6, 0.6}, std::array<double, 2>{0.8, 0.4}, std::array<double, 2>{1.2, 1.2}}) {
+    for (double mu : {0.02, 0.1, 0.3, 0.6, 1.0}) {
+      model::LegConfig legc = simtest::leg();
+      legc.friction_coefficient = mu;
+      sim::LegSimulator simulator(legc, sim_config());
+      sim::DropSpec spec = simtest::must_show_drop();
+      spec.q_landing_rad = q;
+      spec.duration_s = 0.35;
+      const sim::RunResult r = sim::run_drop(simulator, spec);
+      const sim::Event* td = r.first(sim::EventKind::kTouchdown);
+      ASSERT_TRUE(td);
+      const model::ImpactResult stick = model::impact_sticking(simulator.model(), td->q, td->v_minus);
+      const bool inside = std::abs(stick.impulse_ns.x()) <= mu * stick.impulse_ns.y();
+      EXPECT_EQ(td->sliding, !inside) << "mu " << mu << " q " << q[0] << "," << q[1];
+      if (inside) {
+        EXPECT_LT((td->impulse_ns - stick.impulse_ns).norm(), 1e-12 * stick.impulse_ns.norm());
+        EXPECT_EQ(td->phase_after == sim::Phase::kStick || td->phase_after == sim::Phase::kSlide, true);
+      } else {
+        EXPECT_NEAR(std::abs(td->impulse_ns.x()), mu * td->impulse_ns.y(), 1e-12 * td->impulse_ns.y());
+        EXPECT_EQ(td->phase_after, sim::Phase::kSlide);
+      }
+    }
+  }
+}
+
+// While sliding, the ground force stays on the cone's edge, opposing the sliding
+// velocity, and the tip stays on the ground.
+TEST(Contact, SlidingStanceKeepsTheForceOnTheConeEdge) {
+  model::LegConfig legc = simtest::leg();
+  legc.friction_coefficient = 0.02;
+  sim::LegSimulator simulator(legc, sim_config());
+  sim::DropSpec spec = simtest::must_show_drop();
+  spec.duration_s = 0.6;
+  const sim::RunResult r = sim::run_drop(simulator, spec);
+  int sliding_rows = 0;
+  for (const sim::LogRow& w : r.log) {
+    if (w.phase != sim::Phase::kSlide) continue;
+    ++sliding_rows;
+    EXPECT_NEAR(std::abs(w.contact_force_n.x()), 0.02 * w.contact_force_n.y(), 1e-9 * (1 + w.contact_force_n.y()));
+    EXPECT_NEAR(w.tip_m.y(), 0.0, 1e-8);
+  }
+  EXPECT_GT(sliding_rows, 5);
+  // Sliding friction dissipates: the ground's work on the tip is negative.
+  EXPECT_LT(r.energy.contact_work_j, 0.0);
+}
+
+// The compliant contact (spring-damper, regularised friction, BDF) tends to the
+// rigid result as the stiffness grows: the state 0.1 s after touchdown approaches
+// the rigid run's. The penetration scales as M g / k and the contact transient as
+// sqrt(M / k), so the error should shrink steadily with k. The damping ratio is the
+// shipped one (5: plastic, no unloading, see config/sim.yaml): with zeta ~ 1 the
+// clamped spring-damper rebounds and unloads the foot, which then slips, and it
+// does NOT converge to the plastic, sticking rigid impact (we measured the error
+// growing with k at zeta = 1).
+TEST(Contact, CompliantContactConvergesToRigid) {
+  sim::DropSpec spec = simtest::must_show_drop();
+  const double t_td = std::sqrt(2 * spec.height_m / simtest::leg().gravity_mps2);
+  spec.duration_s = 0.45;
+  auto state_at = [&](const sim::RunResult& r, double t) {
+    for (const sim::LogRow& w : r.log)
+      if (w.event < 0 && std::abs(w.time_s - t) < 1e-9) return sim::LegState{w.q, w.v};
+    ADD_FAILURE() << "no row at " << t;
+    return sim::LegState{};
+  };
+  const double t_cmp = std::round((t_td + 0.1) * 1000) / 1000;
+  sim::LegSimulator rigid(simtest::leg(), sim_config());
+  const sim::LegState ref = state_at(sim::run_drop(rigid, spec), t_cmp);
+
+  double prev = INFINITY;
+  for (double k : {1e4, 1e5, 1e6, 1e7}) {
+    sim::SimConfig cfg = sim_config();
+    cfg.contact.model = sim::ContactModel::kCompliant;
+    cfg.contact.compliant.stiffness_n_per_m = k;
+    cfg.contact.compliant.friction_regularisation_velocity_mps = 1e-4;
+    sim::LegSimulator soft(simtest::leg(), cfg);
+    const sim::RunResult r = sim::run_drop(soft, spec);
+    ASSERT_NE(r.termination, sim::Termination::kIntegratorFailure) << r.message;
+    const sim::LegState s = state_at(r, t_cmp);
+    const double err = (s.q - ref.q).norm();
+    std::printf("compliant k %.0e N/m: |q - q_rigid| at touchdown + 0.1 s = %.3g\n", k, err);
+    EXPECT_LT(err, 0.7 * prev) << "k " << k;
+    prev = err;
+  }
+  EXPECT_LT(prev, 2e-3);
+}
+
+}  // namespace
+}  // namespace springbok
