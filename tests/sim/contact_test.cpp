@@ -99,7 +99,11 @@ TEST(Contact, CompliantContactConvergesToRigid) {
     EXPECT_LT(err, 0.7 * prev) << "k " << k;
     prev = err;
   }
-  EXPECT_LT(prev, 2e-3);
+  // At k = 1e7 the static penetration M g / k is 1.2e-5 m: the state should differ
+  // from the rigid one by a few penetrations, not more.
+  const model::LegConfig& c = simtest::leg();
+  const double mass = c.base.mass_kg + c.femur.mass_kg + c.shin.mass_kg;
+  EXPECT_LT(prev, 8 * mass * c.gravity_mps2 / 1e7);
 }
 
 }  // namespace
