@@ -29,12 +29,13 @@ constexpr int kNy = 11;
 constexpr int kQ = 0, kV = 3, kEBatt = 6, kERegen = 7, kECopper = 8, kEFric = 9, kEContact = 10;
 
 // Root functions; the meaning of 0-2 depends on the phase (see root_values()).
-constexpr int kNumRoots = 10;
+constexpr int kNumRoots = 12;
 constexpr int kRootPrimary = 0;   // flight: tip z; stick/slide: normal force; compliant: tip z
 constexpr int kRootSecond = 1;    // stick: mu fn - ft; slide: tip tangential velocity
 constexpr int kRootThird = 2;     // stick: mu fn + ft
 constexpr int kRootHipMax = 3, kRootHipMin = 4, kRootKneeMax = 5, kRootKneeMin = 6;
 constexpr int kRootKnee = 7, kRootHip = 8, kRootGuide = 9;
+constexpr int kRootCurrentHip = 10, kRootCurrentKnee = 11;  // |i_q demanded| = limit: the clamp's kink
 
 }  // namespace
 
@@ -116,6 +117,7 @@ struct LegSimulator::Impl {
     Vec3 a = Vec3::Zero();
     Vec2 f = Vec2::Zero();
     std::array<double, 2> iq{}, tau{}, fric{};
+    std::array<double, 2> iq_demand{};  ///< before the current clamp
     double p_batt = 0, copper = 0, fric_power = 0, contact_power = 0;
     Vec2 tip = Vec2::Zero(), tip_v = Vec2::Zero();
     double knee_z = 0;
@@ -196,7 +198,8 @@ struct LegSimulator::Impl {
                              c.torque_ff_nm;
       // The drive turns the commanded link torque into i_q by Kt and the gear alone
       // (it knows no friction): current_for_torque at zero speed and acceleration.
-      const double iq = model::clamp_current(m, j, model::current_for_torque(m, j, tau_cmd, 0.0, 0.0));
+      e.iq_demand[j] = model::current_for_torque(m, j, tau_cmd, 0.0, 0.0);
+      const double iq = model::clamp_current(m, j, e.iq_demand[j]);
       e.iq[j] = iq;
       e.tau[j] = model::torque_for_current(m, j, iq, vj, 0.0);  // Kt i_q / eta - friction
       e.fric[j] = model::friction_torque(act, vj);
@@ -302,6 +305,8 @@ struct LegSimulator::Impl {
     g[kRootKnee] = e.knee_z;
     g[kRootHip] = Y[kQ];
     g[kRootGuide] = Y[kQ] - cfg.guide_lower_end_hip_height_m;
+    g[kRootCurrentHip] = std::abs(e.iq_demand[0]) - model::current_limit_a(m, 0);
+    g[kRootCurrentKnee] = std::abs(e.iq_demand[1]) - model::current_limit_a(m, 1);
   }
 
   static int roots(sunrealtype, N_Vector yv, sunrealtype* g, void* user) {
@@ -312,7 +317,7 @@ struct LegSimulator::Impl {
   }
 
   void set_root_directions() {
-    int dir[kNumRoots] = {-1, 0, 0, +1, -1, +1, -1, -1, -1, -1};
+    int dir[kNumRoots] = {-1, 0, 0, +1, -1, +1, -1, -1, -1, -1, 0, 0};
     switch (phase) {
       case Phase::kFlight: break;
       case Phase::kStick: dir[kRootSecond] = -1; dir[kRootThird] = -1; break;
@@ -531,6 +536,12 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   auto handle_roots = [&](double t) -> bool {
     int found[kNumRoots] = {};
     CVodeGetRootInfo(s.mem, found);
+    // The current clamp engaging or releasing is a kink of the right-hand side, not
+    // an event of the leg: the caller restarts the integrator there, nothing else.
+    if (found[kRootCurrentHip] != 0 || found[kRootCurrentKnee] != 0) ++r.stats.current_limit_switches;
+    bool any_event = false;
+    for (int i = 0; i < kRootCurrentHip; ++i) any_event |= found[i] != 0;
+    if (!any_event) return true;
     const LegState st = s.state();
     const int n_events_before = static_cast<int>(r.events.size());
     make_row(t, n_events_before);

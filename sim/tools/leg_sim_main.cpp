@@ -169,7 +169,8 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   j["impact_map"] = sim::to_string(l.sim.contact.impact_map);
   j["contact_model"] = sim::to_string(l.sim.contact.model);
   j["integrator"] = {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"root_evals", r.stats.root_evals},
-                     {"reinits", r.stats.reinits}, {"projections", r.stats.projections}};
+                     {"reinits", r.stats.reinits}, {"projections", r.stats.projections},
+                     {"current_limit_switches", r.stats.current_limit_switches}};
   j["energy_balance"] = {
       {"mechanical_loss_j", r.initial_mechanical_energy_j - r.final_mechanical_energy_j},
       {"accounted_j", r.energy.battery_net_j + r.energy.copper_j + r.energy.friction_j - r.energy.contact_work_j +

@@ -108,3 +108,73 @@ TEST(Contact, CompliantContactConvergesToRigid) {
 
 }  // namespace
 }  // namespace springbok
+
+namespace springbok {
+namespace {
+
+/// Holds [0.6, 0.6] (kp 300, kd 10); from t = 0.6 s swings the hip set point back by
+/// 0.4 rad, which pushes the foot sideways harder than the cone allows.
+class Shove final : public sim::Controller {
+ public:
+  sim::JointCommands step(const sim::SensorReadings& r) override {
+    sim::JointCommands c{};
+    for (int j = 0; j < 2; ++j) c[j] = sim::DriveCommand{0.6, 0.0, 300.0, 10.0, 0.0};
+    if (r.time_s >= 0.6) c[0].position_rad -= 0.4;
+    return c;
+  }
+};
+
+// Stick, then slip during stance where the force reaches the cone (located by the
+// root finder where |f_t| = mu f_n), then stick again when the sliding stops.
+TEST(Contact, StanceSlipsWhereTheForceReachesTheConeAndSticksAgain) {
+  sim::LegSimulator simulator(simtest::leg(), simtest::sim_config());
+  sim::DropSpec spec = simtest::must_show_drop();
+  Shove ctrl;
+  const sim::RunResult r =
+      simulator.run(sim::drop_initial_state(simulator.model(), spec), ctrl, 1.2, {.stop_when_settled = false});
+  const double mu = simtest::leg().friction_coefficient;
+  const sim::Event* td = r.first(sim::EventKind::kTouchdown);
+  ASSERT_TRUE(td);
+  EXPECT_FALSE(td->sliding);
+  int slip = -1;
+  for (std::size_t i = 0; i < r.events.size(); ++i)
+    if (r.events[i].kind == sim::EventKind::kSlip) {
+      slip = static_cast<int>(i);
+      break;
+    }
+  ASSERT_GE(slip, 0);
+  EXPECT_EQ(r.events[slip].phase_before, sim::Phase::kStick);
+  EXPECT_GT(r.events[slip].time_s, 0.6);
+  bool checked = false;
+  for (const sim::LogRow& w : r.log) {
+    if (w.event != slip) continue;
+    // The stance force at the event sits on the cone: forces of ~1e2 N, the root
+    // located to ~1e-14 s, the state to the integrator's 1e-10: 1e-6 N is loose.
+    EXPECT_NEAR(std::abs(w.contact_force_n.x()), mu * w.contact_force_n.y(), 1e-6);
+    checked = true;
+    break;
+  }
+  EXPECT_TRUE(checked);
+  bool stuck_again = false;
+  for (std::size_t i = slip; i < r.events.size(); ++i) stuck_again |= r.events[i].kind == sim::EventKind::kStick;
+  EXPECT_TRUE(stuck_again);
+  EXPECT_LT(r.energy.contact_work_j, 0.0);  // sliding friction dissipated
+}
+
+// The current clamp: a drop stiff enough to saturate the drives is restarted at each
+// kink, and the current never exceeds the limit.
+TEST(Contact, CurrentClampIsHonouredAndLocated) {
+  sim::LegSimulator simulator(simtest::leg(), simtest::sim_config());
+  sim::DropSpec spec = simtest::must_show_drop();
+  spec.q_landing_rad = {0.6, 1.2};
+  spec.kp_nm_per_rad = {2000, 2000};
+  spec.kd_nm_s_per_rad = {30, 30};
+  const sim::RunResult r = sim::run_drop(simulator, spec);
+  EXPECT_NEAR(r.max_abs_iq_a, simtest::leg().actuators[0].peak_current_a, 1e-12);
+  EXPECT_GE(r.stats.current_limit_switches, 2);
+  for (const sim::LogRow& w : r.log)
+    for (double i : w.iq_a) EXPECT_LE(std::abs(i), simtest::leg().actuators[0].peak_current_a);
+}
+
+}  // namespace
+}  // namespace springbok
