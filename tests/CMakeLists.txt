@@ -13,7 +13,7 @@ if(NOT SPRINGBOK_FIRMWARE_ONLY)
 endif()
 
 foreach(area model sqp offline_opt sim trajectories estimation fsm firmware_app)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SPRINGBOK_EXCLUDE)
     add_subdirectory(${area})
   endif()
 endforeach()

@@ -6,6 +6,7 @@
 #include "test_leg.hpp"
 
 #include "springbok/model/actuator.hpp"
+#include "springbok/model/autodiff.hpp"
 #include "springbok/model/battery.hpp"
 
 namespace springbok::model {
@@ -46,6 +47,23 @@ TEST(Actuator, FrictionIsTheSmoothCoulombPlusViscousModel) {
   EXPECT_DOUBLE_EQ(friction_torque(knee, 0.0), 0.0);
   EXPECT_NEAR(friction_torque(knee, 2.0), 10.72 * std::tanh(40.0) + 1.77 * 2.0, 1e-12);
   EXPECT_NEAR(friction_torque(knee, -2.0), -friction_torque(knee, 2.0), 1e-15);
+}
+
+// Second derivatives of the friction model stay finite at full speed (k v = 20 x 20 =
+// 400: tanh's derivative 1/cosh^2 overflows there in nested AutoDiff) and are exact
+// zeros past the plateau, where tanh is 1 to within 1e-17.
+TEST(Actuator, FrictionDerivativesStayFiniteAtFullSpeed) {
+  const ActuatorConfig knee = leg(false).config.actuators[1];
+  for (double v : {-20.0, -0.5, 0.0, 0.01, 0.5, 19.3, 20.0}) {
+    Eigen::Matrix<double, 1, 1> x(v), w(1.0);
+    const Eigen::Matrix<double, 1, 1> H = ad::weighted_hessian<1, 1>(
+        [&](const auto& xx) { return Eigen::Matrix<typename std::decay_t<decltype(xx)>::Scalar, 1, 1>(friction_torque(knee, xx[0])); },
+        x, w);
+    ASSERT_TRUE(std::isfinite(H(0, 0))) << v;
+    const double z = 20.0 * v;
+    const double exact = std::abs(z) > 20 ? 0.0 : 10.72 * 400.0 * (-2.0 * std::tanh(z) * (1 - std::tanh(z) * std::tanh(z)));
+    EXPECT_NEAR(H(0, 0), exact, 1e-9 * std::max(1.0, std::abs(exact))) << v;
+  }
 }
 
 TEST(Actuator, RotorInertiaCountedOnceWhicheverSideCarriesIt) {

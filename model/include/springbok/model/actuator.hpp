@@ -13,11 +13,22 @@
 
 namespace springbok::model {
 
+/// The smooth sign of the friction model, signh(z) = tanh(z). Beyond |z| = 20 tanh is
+/// +-1 to within 1e-17; returning the constant there keeps AutoDiff derivatives finite
+/// (their tanh' is 1 / cosh^2, whose square overflows to inf / inf for |z| > ~355).
+template <class S>
+S smooth_sign(const S& z) {
+  using std::tanh;
+  if (z > S(20.0)) return S(1.0);
+  if (z < S(-20.0)) return S(-1.0);
+  return tanh(z);
+}
+
 /// Friction torque the drive must overcome at link speed `qdot` (opposes motion).
 template <class S>
 S friction_torque(const ActuatorConfig& a, const S& qdot) {
-  using std::tanh;
-  return a.static_friction_nm * tanh(a.sign_smoothing_s_per_rad * qdot) + a.viscous_friction_nm_s_per_rad * qdot;
+  return S(a.static_friction_nm) * smooth_sign<S>(S(a.sign_smoothing_s_per_rad) * qdot) +
+         S(a.viscous_friction_nm_s_per_rad) * qdot;
 }
 
 /// Rotor inertia term at the link, unless the model already carries it in B.
