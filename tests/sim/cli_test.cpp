@@ -54,6 +54,20 @@ TEST_F(LegSimCli, DropPlotIsWritten) {
   EXPECT_EQ(files(), 1u) << "no temporary files left behind";
 }
 
+TEST_F(LegSimCli, SameSeedGivesIdenticalCsvFiles) {
+  const std::string base = std::string(LEG_SIM_EXE) + " drop" + cfg() +
+                           " --height 0.2 --q-landing 0.6,1.2 --kp 100,100 --kd 5,5 --duration 0.5 --seed 7 --csv ";
+  ASSERT_EQ(testing::run_tool(base + dir_ + "/a.csv").exit_code, 0);
+  ASSERT_EQ(testing::run_tool(base + dir_ + "/b.csv").exit_code, 0);
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string a = slurp(dir_ + "/a.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == slurp(dir_ + "/b.csv"));
+}
+
 struct BadInput {
   const char* args;
   const char* flag;
