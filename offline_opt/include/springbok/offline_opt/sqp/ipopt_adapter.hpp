@@ -1,0 +1,29 @@
+#pragma once
+// The same Nlp solved by Ipopt (MUMPS, exact Hessian): the reference of the tests and
+// of sqp_bench.
+#include <Eigen/Core>
+#include <string>
+
+#include "springbok/offline_opt/sqp/nlp.hpp"
+
+namespace springbok::offline_opt::sqp {
+
+struct IpoptOptions {
+  double tolerance = 1e-6;
+  int max_iterations = 3000;
+  int print_level = 0;
+};
+
+struct IpoptResult {
+  bool converged = false;   ///< Solve_Succeeded
+  bool acceptable = false;  ///< Solved_To_Acceptable_Level
+  int status_code = 0;      ///< Ipopt::ApplicationReturnStatus
+  int iterations = 0;
+  double objective = 0.0;
+  std::string message;
+  Eigen::VectorXd x, lambda, z;  ///< z = z_U - z_L
+};
+
+IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options = {});
+
+}  // namespace springbok::offline_opt::sqp

@@ -1,0 +1,94 @@
+#pragma once
+// Optimal-control problems with stages k = 0..N, each with state x_k, control u_k
+// (nu_N may be 0) and path constraints g_lo <= g_k(x_k, u_k, p) <= g_hi, global
+// parameters p (e.g. free phase durations), dynamics x_{k+1} = F_k(x_k, u_k, p) for
+// k < N and cost sum_k l_k(x_k, u_k, p). Dimensions may differ between stages.
+// Stage functions work on w = (x_k, u_k, p) and supply dense values, Jacobians and
+// Hessians (typically from springbok::model::ad). The SQP keeps this structure and
+// solves its QPs by a Riccati recursion; OcpAsNlp presents the same problem as a
+// general Nlp (for Ipopt and the general sparse path) with the identical layout:
+//   variables   [x_0, u_0, x_1, u_1, ..., x_N, u_N, p]
+//   constraints [g_0, d_0, g_1, d_1, ..., g_N],  d_k = x_{k+1} - F_k(x_k, u_k, p).
+#include <vector>
+
+#include "springbok/offline_opt/sqp/nlp.hpp"
+
+namespace springbok::offline_opt::sqp {
+
+struct StageDimensions {
+  int states = 0;
+  int controls = 0;
+  int path_constraints = 0;
+};
+
+class OcpProblem {
+ public:
+  virtual ~OcpProblem() = default;
+  virtual std::string name() const { return "ocp"; }
+  virtual int num_stages() const = 0;  ///< N: stages 0..N, N dynamics transitions
+  virtual int num_parameters() const { return 0; }
+  virtual StageDimensions dimensions(int stage) const = 0;
+  virtual void stage_bounds(int stage, Vec x_lo, Vec x_hi, Vec u_lo, Vec u_hi, Vec g_lo, Vec g_hi) const = 0;
+  virtual void parameter_bounds(Vec /*p_lo*/, Vec /*p_hi*/) const {}
+  virtual void initial_guess(int stage, Vec x, Vec u) const = 0;
+  virtual void initial_parameters(Vec /*p*/) const {}
+  /// Cost l_k, next state F_k (empty at k = N) and path constraints g_k.
+  virtual bool evaluate(int stage, ConstVec x, ConstVec u, ConstVec p, double& cost, Vec next_state, Vec path) = 0;
+  /// d l_k / dw, d F_k / dw (nx_{k+1} x nw), d g_k / dw (ng x nw), w = (x, u, p).
+  virtual bool evaluate_derivatives(int stage, ConstVec x, ConstVec u, ConstVec p, Vec cost_gradient, Mat dynamics_jacobian,
+                                    Mat path_jacobian) = 0;
+  /// Full symmetric nw x nw Hessian of  cost_weight l_k + dynamics_weights' F_k + path_weights' g_k.
+  virtual bool evaluate_hessian(int stage, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
+                                ConstVec path_weights, Mat hessian) = 0;
+};
+
+/// Where each stage lives in the flat NLP vectors.
+struct OcpLayout {
+  struct Stage {
+    int nx, nu, ng;
+    int nx_next;     ///< states of stage k+1 (0 at k = N)
+    int x_offset;    ///< x_k, followed by u_k
+    int g_offset;    ///< g_k, followed by d_k
+    int d_offset;
+  };
+  std::vector<Stage> stages;
+  int num_parameters = 0;
+  int p_offset = 0;
+  int num_variables = 0;
+  int num_constraints = 0;
+  explicit OcpLayout(const OcpProblem& ocp);
+  OcpLayout() = default;
+};
+
+/// Gathers all bounds and the initial guess of an OCP into flat vectors.
+void ocp_bounds(const OcpProblem& ocp, const OcpLayout& layout, Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi);
+void ocp_initial_point(const OcpProblem& ocp, const OcpLayout& layout, Vec x);
+/// Empty string when the OCP's dimensions are consistent, otherwise what is wrong.
+std::string validate_ocp(const OcpProblem& ocp);
+
+class OcpAsNlp final : public Nlp {
+ public:
+  explicit OcpAsNlp(OcpProblem& ocp);
+  std::string name() const override { return ocp_.name(); }
+  int num_variables() const override { return layout_.num_variables; }
+  int num_constraints() const override { return layout_.num_constraints; }
+  void bounds(Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi) const override;
+  void initial_point(Vec x) const override;
+  void jacobian_structure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  void hessian_structure(std::vector<int>& rows, std::vector<int>& cols) const override;
+  bool objective(ConstVec x, double& f) override;
+  bool gradient(ConstVec x, Vec grad) override;
+  bool constraints(ConstVec x, Vec g) override;
+  bool jacobian(ConstVec x, Vec values) override;
+  bool hessian(ConstVec x, double objective_factor, ConstVec lambda, Vec values) override;
+  const OcpLayout& layout() const { return layout_; }
+  OcpProblem& ocp() { return ocp_; }
+
+ private:
+  OcpProblem& ocp_;
+  OcpLayout layout_;
+  std::vector<Eigen::VectorXd> next_, path_, grad_;
+  std::vector<Eigen::MatrixXd> dyn_jac_, path_jac_, hess_;
+};
+
+}  // namespace springbok::offline_opt::sqp

@@ -1,0 +1,255 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "springbok/offline_opt/sqp/qp.hpp"
+
+namespace springbok::offline_opt::sqp {
+
+const char* to_string(QpStatus s) {
+  switch (s) {
+    case QpStatus::solved: return "solved";
+    case QpStatus::infeasible: return "infeasible";
+    case QpStatus::iteration_limit: return "iteration_limit";
+    case QpStatus::numerical_failure: return "numerical_failure";
+  }
+  return "?";
+}
+
+void InteriorPointQp::Sides::resize(int n) {
+  for (Eigen::VectorXd* v : {&lo, &hi, &s_lo, &z_lo, &s_hi, &z_hi, &ds_lo, &dz_lo, &ds_hi, &dz_hi, &r_lo, &r_hi, &rc_lo, &rc_hi,
+                             &sigma, &q, &value, &dvalue})
+    v->setZero(n);
+  has_lo.assign(n, 0);
+  has_hi.assign(n, 0);
+}
+
+void InteriorPointQp::setup(int num_variables, int num_rows) {
+  n_ = num_variables;
+  m_ = num_rows;
+  var_.resize(n_);
+  row_.resize(m_);
+  exact_row_.assign(m_, 0);
+  no_exact_var_.assign(n_, 0);
+  for (Eigen::VectorXd* v : {&d_, &z_, &g_, &r_d_, &rhs_d_, &dd_, &work_n_}) v->setZero(n_);
+  for (Eigen::VectorXd* v : {&y_, &lambda_, &r_e_, &rhs_e_, &dy_, &work_m_}) v->setZero(m_);
+}
+
+// Slacks start at the current distance to the bound, at least 1; multipliers at 1.
+void InteriorPointQp::initialise(Sides& s) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    s.s_lo[i] = s.has_lo[i] ? std::max(s.value[i] - s.lo[i], 1.0) : 0.0;
+    s.z_lo[i] = s.has_lo[i] ? 1.0 : 0.0;
+    s.s_hi[i] = s.has_hi[i] ? std::max(s.hi[i] - s.value[i], 1.0) : 0.0;
+    s.z_hi[i] = s.has_hi[i] ? 1.0 : 0.0;
+  }
+}
+
+double InteriorPointQp::complementarity_sum(const Sides& s, int& count) const {
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    if (s.has_lo[i]) sum += s.s_lo[i] * s.z_lo[i], ++count;
+    if (s.has_hi[i]) sum += s.s_hi[i] * s.z_hi[i], ++count;
+  }
+  return sum;
+}
+
+void InteriorPointQp::residuals(Sides& s) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    s.r_lo[i] = s.has_lo[i] ? s.value[i] - s.s_lo[i] - s.lo[i] : 0.0;
+    s.r_hi[i] = s.has_hi[i] ? s.value[i] + s.s_hi[i] - s.hi[i] : 0.0;
+    s.sigma[i] = (s.has_lo[i] ? s.z_lo[i] / s.s_lo[i] : 0.0) + (s.has_hi[i] ? s.z_hi[i] / s.s_hi[i] : 0.0);
+  }
+}
+
+// Eliminating ds and dz leaves  C'(Sigma C dd + q)  in the stationarity row.
+void InteriorPointQp::condense(Sides& s) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i)
+    s.q[i] = (s.has_hi[i] ? (s.z_hi[i] * s.r_hi[i] - s.rc_hi[i]) / s.s_hi[i] : 0.0) +
+             (s.has_lo[i] ? (s.rc_lo[i] + s.z_lo[i] * s.r_lo[i]) / s.s_lo[i] : 0.0);
+}
+
+void InteriorPointQp::recover(Sides& s) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    if (s.has_lo[i]) {
+      s.ds_lo[i] = s.dvalue[i] + s.r_lo[i];
+      s.dz_lo[i] = -(s.rc_lo[i] + s.z_lo[i] * s.ds_lo[i]) / s.s_lo[i];
+    }
+    if (s.has_hi[i]) {
+      s.ds_hi[i] = -s.dvalue[i] - s.r_hi[i];
+      s.dz_hi[i] = -(s.rc_hi[i] + s.z_hi[i] * s.ds_hi[i]) / s.s_hi[i];
+    }
+  }
+}
+
+double InteriorPointQp::max_step(const Sides& s, bool primal) const {
+  double a = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd& vlo = primal ? s.s_lo : s.z_lo;
+  const Eigen::VectorXd& dlo = primal ? s.ds_lo : s.dz_lo;
+  const Eigen::VectorXd& vhi = primal ? s.s_hi : s.z_hi;
+  const Eigen::VectorXd& dhi = primal ? s.ds_hi : s.dz_hi;
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    if (s.has_lo[i] && dlo[i] < 0.0) a = std::min(a, -vlo[i] / dlo[i]);
+    if (s.has_hi[i] && dhi[i] < 0.0) a = std::min(a, -vhi[i] / dhi[i]);
+  }
+  return a;
+}
+
+double InteriorPointQp::step_complementarity(const Sides& s, double ap, double ad) const {
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    if (s.has_lo[i]) sum += (s.s_lo[i] + ap * s.ds_lo[i]) * (s.z_lo[i] + ad * s.dz_lo[i]);
+    if (s.has_hi[i]) sum += (s.s_hi[i] + ap * s.ds_hi[i]) * (s.z_hi[i] + ad * s.dz_hi[i]);
+  }
+  return sum;
+}
+
+void InteriorPointQp::corrector_rhs(Sides& s, double target) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    s.rc_lo[i] = s.has_lo[i] ? s.s_lo[i] * s.z_lo[i] + s.ds_lo[i] * s.dz_lo[i] - target : 0.0;
+    s.rc_hi[i] = s.has_hi[i] ? s.s_hi[i] * s.z_hi[i] + s.ds_hi[i] * s.dz_hi[i] - target : 0.0;
+  }
+}
+
+void InteriorPointQp::take_step(Sides& s, double a) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    if (s.has_lo[i]) s.s_lo[i] += a * s.ds_lo[i], s.z_lo[i] += a * s.dz_lo[i];
+    if (s.has_hi[i]) s.s_hi[i] += a * s.ds_hi[i], s.z_hi[i] += a * s.dz_hi[i];
+  }
+}
+
+void InteriorPointQp::combine_multipliers() {
+  for (int i = 0; i < m_; ++i) lambda_[i] = exact_row_[i] ? y_[i] : row_.z_hi[i] - row_.z_lo[i];
+  for (int i = 0; i < n_; ++i) z_[i] = var_.z_hi[i] - var_.z_lo[i];
+}
+
+// Diverging multipliers w with C'w ~ 0 and hi'w_hi - lo'w_lo < 0 prove, by Farkas'
+// lemma, that no d satisfies lo <= C d <= hi.
+bool InteriorPointQp::farkas_certificate(QpKktSystem& kkt) {
+  double big = 0.0;
+  for (int i = 0; i < m_; ++i) big = std::max(big, std::abs(lambda_[i]));
+  for (int i = 0; i < n_; ++i) big = std::max(big, std::abs(z_[i]));
+  if (big < 1e6) return false;
+  work_m_ = lambda_ / big;
+  kkt.jacobian_transpose_times(work_m_, work_n_);
+  work_n_ += z_ / big;
+  if (work_n_.lpNorm<Eigen::Infinity>() > 1e-7) return false;
+  double value = 0.0;
+  auto add = [&](const Sides& s) {
+    for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+      if (s.has_lo[i]) value -= s.lo[i] * s.z_lo[i] / big;
+      if (s.has_hi[i]) value += s.hi[i] * s.z_hi[i] / big;
+    }
+  };
+  add(var_);
+  add(row_);
+  for (int i = 0; i < m_; ++i)
+    if (exact_row_[i]) value += row_.lo[i] * y_[i] / big;
+  return value < -1e-6;
+}
+
+QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, ConstVec d_hi, ConstVec r_lo, ConstVec r_hi,
+                                const QpOptions& options) {
+  double bound_scale = 1.0;
+  auto set_sides = [&](Sides& s, ConstVec lo, ConstVec hi, const std::vector<char>& exact) {
+    for (Eigen::Index i = 0; i < lo.size(); ++i) {
+      double l = lo[i], h = hi[i];
+      s.has_lo[i] = !exact[i] && is_finite_bound(l);
+      s.has_hi[i] = !exact[i] && is_finite_bound(h);
+      if (exact[i]) l = h = lo[i];
+      if (s.has_lo[i] && s.has_hi[i]) {  // no interior when l == h: relax like Ipopt
+        const double mid = 0.5 * (l + h), half = options.equality_relaxation * std::max(1.0, std::abs(mid));
+        l = std::min(l, mid - half);
+        h = std::max(h, mid + half);
+      }
+      s.lo[i] = l;
+      s.hi[i] = h;
+      if (s.has_lo[i]) bound_scale = std::max(bound_scale, std::abs(l));
+      if (s.has_hi[i]) bound_scale = std::max(bound_scale, std::abs(h));
+    }
+  };
+  for (int i = 0; i < m_; ++i) exact_row_[i] = kkt.row_is_equality(i) ? 1 : 0;
+  set_sides(var_, d_lo, d_hi, no_exact_var_);
+  set_sides(row_, r_lo, r_hi, exact_row_);
+  for (int i = 0; i < m_; ++i)
+    if (exact_row_[i]) bound_scale = std::max(bound_scale, std::abs(r_lo[i]));
+  g_ = g;
+  const double g_scale = 1.0 + g_.lpNorm<Eigen::Infinity>();
+  d_.setZero();
+  y_.setZero();
+  var_.value.setZero();
+  row_.value.setZero();
+  initialise(var_);
+  initialise(row_);
+  int count = 0;
+  complementarity_sum(var_, count);
+  complementarity_sum(row_, count);
+  const double tol = options.tolerance;
+  double primal_inf = 0.0;
+  for (iterations_ = 0; iterations_ <= options.max_iterations; ++iterations_) {
+    var_.value = d_;
+    kkt.jacobian_times(d_, row_.value);
+    residuals(var_);
+    residuals(row_);
+    combine_multipliers();
+    kkt.hessian_times(d_, r_d_);
+    r_d_ += g_ + z_;
+    kkt.jacobian_transpose_times(lambda_, work_n_);
+    r_d_ += work_n_;
+    for (int i = 0; i < m_; ++i) r_e_[i] = exact_row_[i] ? row_.value[i] - r_lo[i] : 0.0;
+    int c = 0;
+    const double mu = count > 0 ? (complementarity_sum(var_, c) + complementarity_sum(row_, c)) / count : 0.0;
+    const double dual_inf = r_d_.lpNorm<Eigen::Infinity>();
+    primal_inf = std::max({r_e_.lpNorm<Eigen::Infinity>(), var_.r_lo.lpNorm<Eigen::Infinity>(),
+                           var_.r_hi.lpNorm<Eigen::Infinity>(), row_.r_lo.lpNorm<Eigen::Infinity>(),
+                           row_.r_hi.lpNorm<Eigen::Infinity>()});
+    if (dual_inf <= tol * g_scale && primal_inf <= tol * bound_scale && mu <= tol) return QpStatus::solved;
+    if (iterations_ == options.max_iterations) break;
+    if (iterations_ > 0 && farkas_certificate(kkt)) return QpStatus::infeasible;
+    if (!kkt.factor(var_.sigma, row_.sigma)) return QpStatus::numerical_failure;
+
+    // Predictor: the affine-scaling direction.
+    for (Sides* s : {&var_, &row_}) {
+      s->rc_lo = s->s_lo.cwiseProduct(s->z_lo);
+      s->rc_hi = s->s_hi.cwiseProduct(s->z_hi);
+    }
+    double ap = 1.0, ad = 1.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      condense(var_);
+      condense(row_);
+      kkt.jacobian_transpose_times(row_.q, rhs_d_);
+      rhs_d_ = -(r_d_ + var_.q + rhs_d_);
+      rhs_e_ = -r_e_;
+      kkt.solve(rhs_d_, rhs_e_, dd_, dy_);
+      if (!dd_.allFinite() || !dy_.allFinite()) return QpStatus::numerical_failure;
+      var_.dvalue = dd_;
+      kkt.jacobian_times(dd_, row_.dvalue);
+      recover(var_);
+      recover(row_);
+      ap = std::min({1.0, max_step(var_, true), max_step(row_, true)});
+      ad = std::min({1.0, max_step(var_, false), max_step(row_, false)});
+      if (pass == 0 && count > 0) {
+        // Corrector: centring by (mu_aff / mu)^3 and the second-order term ds dz.
+        const double mu_aff = (step_complementarity(var_, ap, ad) + step_complementarity(row_, ap, ad)) / count;
+        const double centring = std::pow(mu_aff / mu, 3);
+        corrector_rhs(var_, centring * mu);
+        corrector_rhs(row_, centring * mu);
+      } else if (pass == 0) {
+        break;  // no inequalities: the Newton step solves the QP
+      }
+    }
+    // One step length for primal and dual: the dual residual couples them via H d.
+    const double tau = std::max(0.995, 1.0 - mu);
+    const double ap_max = std::min(max_step(var_, true), max_step(row_, true));
+    const double ad_max = std::min(max_step(var_, false), max_step(row_, false));
+    const double a = std::min(1.0, tau * std::min(ap_max, ad_max));
+    d_ += a * dd_;
+    y_ += a * dy_;
+    take_step(var_, a);
+    take_step(row_, a);
+  }
+  combine_multipliers();
+  return primal_inf > 1e3 * tol * bound_scale ? QpStatus::infeasible : QpStatus::iteration_limit;
+}
+
+}  // namespace springbok::offline_opt::sqp

@@ -1,0 +1,118 @@
+#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <vector>
+
+namespace springbok::offline_opt::sqp {
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+class NlpAsTnlp final : public Ipopt::TNLP {
+ public:
+  NlpAsTnlp(Nlp& nlp, IpoptResult& result) : nlp_(nlp), result_(result), n_(nlp.num_variables()), m_(nlp.num_constraints()) {
+    nlp.jacobian_structure(jac_rows_, jac_cols_);
+    nlp.hessian_structure(hess_rows_, hess_cols_);
+  }
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess, IndexStyleEnum& style) override {
+    n = n_;
+    m = m_;
+    nnz_jac = static_cast<Index>(jac_rows_.size());
+    nnz_hess = static_cast<Index>(hess_rows_.size());
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
+    Eigen::Map<Eigen::VectorXd> xl(x_l, n), xu(x_u, n), gl(g_l, m), gu(g_u, m);
+    Eigen::VectorXd a(n), b(n), c(m), d(m);
+    nlp_.bounds(a, b, c, d);
+    xl = a;
+    xu = b;
+    gl = c;
+    gu = d;
+    return true;
+  }
+  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    if (!init_x) return false;
+    Eigen::VectorXd x0(n);
+    nlp_.initial_point(x0);
+    Eigen::Map<Eigen::VectorXd>(x, n) = x0;
+    return true;
+  }
+  bool eval_f(Index n, const Number* x, bool, Number& f) override { return nlp_.objective(Eigen::Map<const Eigen::VectorXd>(x, n), f); }
+  bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    Eigen::Map<Eigen::VectorXd> g(grad, n);
+    return nlp_.gradient(Eigen::Map<const Eigen::VectorXd>(x, n), g);
+  }
+  bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    Eigen::Map<Eigen::VectorXd> gm(g, m);
+    return nlp_.constraints(Eigen::Map<const Eigen::VectorXd>(x, n), gm);
+  }
+  bool eval_jac_g(Index n, const Number* x, bool, Index, Index nele, Index* rows, Index* cols, Number* values) override {
+    if (values == nullptr) {
+      for (Index k = 0; k < nele; ++k) rows[k] = jac_rows_[k], cols[k] = jac_cols_[k];
+      return true;
+    }
+    Eigen::Map<Eigen::VectorXd> v(values, nele);
+    return nlp_.jacobian(Eigen::Map<const Eigen::VectorXd>(x, n), v);
+  }
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda, bool, Index nele, Index* rows,
+              Index* cols, Number* values) override {
+    if (values == nullptr) {
+      for (Index k = 0; k < nele; ++k) rows[k] = hess_rows_[k], cols[k] = hess_cols_[k];
+      return true;
+    }
+    Eigen::Map<Eigen::VectorXd> v(values, nele);
+    return nlp_.hessian(Eigen::Map<const Eigen::VectorXd>(x, n), obj_factor, Eigen::Map<const Eigen::VectorXd>(lambda, m), v);
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L, const Number* z_U, Index m, const Number*,
+                         const Number* lambda, Number obj_value, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    result_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
+    result_.z = Eigen::Map<const Eigen::VectorXd>(z_U, n) - Eigen::Map<const Eigen::VectorXd>(z_L, n);
+    result_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
+    result_.objective = obj_value;
+  }
+
+ private:
+  Nlp& nlp_;
+  IpoptResult& result_;
+  int n_, m_;
+  std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
+};
+
+}  // namespace
+
+IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
+  IpoptResult result;
+  const std::string error = validate_nlp(nlp);
+  if (!error.empty()) {
+    result.status_code = static_cast<int>(Ipopt::Invalid_Problem_Definition);
+    result.message = error;
+    return result;
+  }
+  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = new NlpAsTnlp(nlp, result);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetNumericValue("tol", options.tolerance);
+  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+  app->Options()->SetIntegerValue("print_level", options.print_level);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetStringValue("hessian_approximation", "exact");
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    result.message = "Ipopt failed to initialise";
+    return result;
+  }
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(tnlp);
+  result.status_code = static_cast<int>(status);
+  result.converged = status == Ipopt::Solve_Succeeded;
+  result.acceptable = status == Ipopt::Solved_To_Acceptable_Level;
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats))
+    result.iterations = stats->IterationCount();
+  result.message = result.converged ? "Ipopt: optimal solution found" : "Ipopt: return status " + std::to_string(result.status_code);
+  return result;
+}
+
+}  // namespace springbok::offline_opt::sqp

@@ -1,0 +1,458 @@
+#include "springbok/offline_opt/sqp/sqp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+namespace springbok::offline_opt::sqp {
+
+const char* to_string(SqpStatus s) {
+  switch (s) {
+    case SqpStatus::converged: return "converged";
+    case SqpStatus::acceptable: return "acceptable";
+    case SqpStatus::infeasible: return "infeasible";
+    case SqpStatus::iteration_limit: return "iteration_limit";
+    case SqpStatus::numerical_failure: return "numerical_failure";
+    case SqpStatus::invalid_problem: return "invalid_problem";
+  }
+  return "?";
+}
+
+namespace {
+
+// Filter line-search constants (Waechter & Biegler 2006, Ipopt's defaults).
+constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-5, kSwitchDelta = 1.0, kSwitchSTheta = 1.1, kSwitchSPhi = 2.3,
+                 kArmijoEta = 1e-4, kGammaAlpha = 0.05;
+// Inertia correction (Ipopt's defaults).
+constexpr double kDeltaFirst = 1e-4, kDeltaMin = 1e-20, kDeltaMax = 1e20, kDeltaDecrease = 1.0 / 3.0, kDeltaIncreaseFirst = 100.0,
+                 kDeltaIncrease = 8.0;
+
+/// Feasibility restoration NLP (elastic l1):
+///   min rho 1'(p + q) + zeta/2 |D (x - x_R)|^2 + eps/2 |(p, q)|^2
+///   s.t. g_lo <= g(x) - p + q <= g_hi,  x_lo <= x <= x_hi,  p, q >= 0.
+class RestorationNlp final : public Nlp {
+ public:
+  explicit RestorationNlp(Nlp& original) : nlp_(original), n_(original.num_variables()), m_(original.num_constraints()) {
+    original.jacobian_structure(jac_rows_, jac_cols_);
+    original.hessian_structure(hess_rows_, hess_cols_);
+    x_ref_.setZero(n_);
+    scale_.setOnes(n_);
+    start_.setZero(n_ + 2 * m_);
+  }
+  void reset(ConstVec x_ref, ConstVec g, ConstVec g_lo, ConstVec g_hi) {
+    x_ref_ = x_ref;
+    for (int i = 0; i < n_; ++i) scale_[i] = std::min(1.0, 1.0 / std::max(1e-8, std::abs(x_ref[i])));
+    start_.head(n_) = x_ref;
+    for (int i = 0; i < m_; ++i) {
+      start_[n_ + i] = is_finite_bound(g_hi[i]) ? std::max(0.0, g[i] - g_hi[i]) : 0.0;
+      start_[n_ + m_ + i] = is_finite_bound(g_lo[i]) ? std::max(0.0, g_lo[i] - g[i]) : 0.0;
+    }
+  }
+  const Eigen::VectorXd& start() const { return start_; }
+  std::string name() const override { return nlp_.name() + " (restoration)"; }
+  int num_variables() const override { return n_ + 2 * m_; }
+  int num_constraints() const override { return m_; }
+  void bounds(Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi) const override {
+    nlp_.bounds(x_lo.head(n_), x_hi.head(n_), g_lo, g_hi);
+    x_lo.tail(2 * m_).setZero();
+    x_hi.tail(2 * m_).setConstant(kInfinity);
+  }
+  void initial_point(Vec x) const override { x = start_; }
+  void jacobian_structure(std::vector<int>& rows, std::vector<int>& cols) const override {
+    rows = jac_rows_;
+    cols = jac_cols_;
+    for (int i = 0; i < m_; ++i) rows.push_back(i), cols.push_back(n_ + i);
+    for (int i = 0; i < m_; ++i) rows.push_back(i), cols.push_back(n_ + m_ + i);
+  }
+  void hessian_structure(std::vector<int>& rows, std::vector<int>& cols) const override {
+    rows = hess_rows_;
+    cols = hess_cols_;
+    for (int i = 0; i < n_ + 2 * m_; ++i) rows.push_back(i), cols.push_back(i);
+  }
+  bool objective(ConstVec x, double& f) override {
+    f = kRho * x.tail(2 * m_).sum() + 0.5 * kZeta * (scale_.cwiseProduct(x.head(n_) - x_ref_)).squaredNorm() +
+        0.5 * kElasticCurvature * x.tail(2 * m_).squaredNorm();
+    return std::isfinite(f);
+  }
+  bool gradient(ConstVec x, Vec grad) override {
+    grad.head(n_) = kZeta * scale_.cwiseAbs2().cwiseProduct(x.head(n_) - x_ref_);
+    grad.tail(2 * m_) = kElasticCurvature * x.tail(2 * m_);
+    grad.tail(2 * m_).array() += kRho;
+    return true;
+  }
+  bool constraints(ConstVec x, Vec g) override {
+    if (!nlp_.constraints(x.head(n_), g)) return false;
+    g += x.tail(m_) - x.segment(n_, m_);
+    return true;
+  }
+  bool jacobian(ConstVec x, Vec values) override {
+    const auto nj = static_cast<Eigen::Index>(jac_rows_.size());
+    if (!nlp_.jacobian(x.head(n_), values.head(nj))) return false;
+    values.segment(nj, m_).setConstant(-1.0);
+    values.tail(m_).setConstant(1.0);
+    return true;
+  }
+  bool hessian(ConstVec x, double objective_factor, ConstVec lambda, Vec values) override {
+    const auto nh = static_cast<Eigen::Index>(hess_rows_.size());
+    if (!nlp_.hessian(x.head(n_), 0.0, lambda, values.head(nh))) return false;
+    values.segment(nh, n_) = objective_factor * kZeta * scale_.cwiseAbs2();
+    values.tail(2 * m_).setConstant(objective_factor * kElasticCurvature);
+    return true;
+  }
+
+ private:
+  static constexpr double kRho = 1.0, kZeta = 1e-4, kElasticCurvature = 1e-8;
+  Nlp& nlp_;
+  int n_, m_;
+  std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
+  Eigen::VectorXd x_ref_, scale_, start_;
+};
+
+}  // namespace
+
+SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), options_(options) {
+  setup_error_ = model.validation_error();
+  n_ = setup_error_.empty() ? model.num_variables() : 0;
+  m_ = setup_error_.empty() ? model.num_constraints() : 0;
+  for (Eigen::VectorXd* v : {&x_lo_, &x_hi_, &x_, &z_, &grad_, &d_, &x_trial_, &dual_residual_, &qp_d_lo_, &qp_d_hi_, &qp_z_,
+                             &result_.x, &result_.z})
+    v->setZero(n_);
+  for (Eigen::VectorXd* v : {&g_lo_, &g_hi_, &lambda_, &g_, &g_trial_, &g_soc_, &qp_r_lo_, &qp_r_hi_, &jd_, &qp_lambda_,
+                             &result_.lambda})
+    v->setZero(m_);
+  if (!setup_error_.empty()) return;
+  model.bounds(x_lo_, x_hi_, g_lo_, g_hi_);
+  fixed_.assign(n_, 0);
+  for (int i = 0; i < n_; ++i) fixed_[i] = x_lo_[i] == x_hi_[i];
+  qp_.setup(n_, m_);
+  filter_.reserve(kFilterCapacity);
+}
+
+SqpSolver::~SqpSolver() = default;
+
+void SqpSolver::project_to_bounds(Vec x) const { x = x.cwiseMax(x_lo_).cwiseMin(x_hi_); }
+
+double SqpSolver::violation(ConstVec g) const {
+  double theta = 0.0;
+  for (int i = 0; i < m_; ++i) theta += std::max({0.0, g_lo_[i] - g[i], g[i] - g_hi_[i]});
+  return theta;
+}
+
+double SqpSolver::max_violation(ConstVec g) const {
+  double v = 0.0;
+  for (int i = 0; i < m_; ++i) v = std::max({v, g_lo_[i] - g[i], g[i] - g_hi_[i]});
+  return v;
+}
+
+// Ipopt's optimality error: dual and complementarity residuals scaled by the size
+// of the multipliers, primal residual unscaled.
+void SqpSolver::kkt_error(Errors& e) {
+  model_.kkt().jacobian_transpose_times(lambda_, dual_residual_);
+  dual_residual_ += grad_ + z_;
+  e.dual = dual_residual_.lpNorm<Eigen::Infinity>();
+  e.primal = max_violation(g_);
+  e.complementarity = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const double slack = z_[i] > 0.0 ? x_hi_[i] - x_[i] : x_[i] - x_lo_[i];
+    e.complementarity = std::max(e.complementarity, std::abs(z_[i]) * (is_finite_bound(slack) ? std::abs(slack) : 1.0));
+  }
+  for (int i = 0; i < m_; ++i) {
+    if (g_lo_[i] == g_hi_[i]) continue;
+    const double slack = lambda_[i] > 0.0 ? g_hi_[i] - g_[i] : g_[i] - g_lo_[i];
+    e.complementarity = std::max(e.complementarity, std::abs(lambda_[i]) * (is_finite_bound(slack) ? std::abs(slack) : 1.0));
+  }
+  const double s_max = 100.0;
+  const double s_d = std::max(s_max, (lambda_.lpNorm<1>() + z_.lpNorm<1>()) / std::max(1, n_ + m_)) / s_max;
+  const double s_c = std::max(s_max, z_.lpNorm<1>() / std::max(1, n_)) / s_max;
+  e.overall = std::max({e.dual / s_d, e.primal, e.complementarity / s_c});
+}
+
+bool SqpSolver::acceptable_to_filter(double theta, double phi) const {
+  for (const FilterEntry& e : filter_)
+    if (theta >= e.theta && phi >= e.phi) return false;
+  return true;
+}
+
+void SqpSolver::add_to_filter(double theta, double phi) {
+  const FilterEntry entry{(1.0 - kGammaTheta) * theta, phi - kGammaPhi * theta};
+  // Entries the new one dominates are redundant; dropping them bounds the filter.
+  std::erase_if(filter_, [&](const FilterEntry& e) { return e.theta >= entry.theta && e.phi >= entry.phi; });
+  if (filter_.size() == kFilterCapacity) filter_.pop_back();
+  filter_.push_back(entry);
+}
+
+bool SqpSolver::regularise() {
+  QpKktSystem& kkt = model_.kkt();
+  kkt.set_regularisation(0.0);
+  if (kkt.is_convex(fixed_)) return true;
+  double delta = delta_last_ == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDecrease * delta_last_);
+  const double increase = delta_last_ == 0.0 ? kDeltaIncreaseFirst : kDeltaIncrease;
+  for (; delta <= kDeltaMax; delta *= increase) {
+    kkt.set_regularisation(delta);
+    if (kkt.is_convex(fixed_)) {
+      delta_last_ = delta;
+      return true;
+    }
+  }
+  return false;
+}
+
+QpStatus SqpSolver::solve_qp(ConstVec g_linearised) {
+  for (int i = 0; i < n_; ++i) {
+    qp_d_lo_[i] = is_finite_bound(x_lo_[i]) ? x_lo_[i] - x_[i] : -kInfinity;
+    qp_d_hi_[i] = is_finite_bound(x_hi_[i]) ? x_hi_[i] - x_[i] : kInfinity;
+  }
+  for (int i = 0; i < m_; ++i) {
+    qp_r_lo_[i] = is_finite_bound(g_lo_[i]) ? g_lo_[i] - g_linearised[i] : -kInfinity;
+    qp_r_hi_[i] = is_finite_bound(g_hi_[i]) ? g_hi_[i] - g_linearised[i] : kInfinity;
+  }
+  const QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, options_.qp);
+  qp_iterations_total_ += qp_.iterations();
+  iteration_qp_ += qp_.iterations();
+  return status;
+}
+
+const SqpResult& SqpSolver::finish(SqpStatus status, const char* message, int iteration) {
+  result_.status = status;
+  result_.message = message;
+  result_.iterations = iteration;
+  result_.qp_iterations = qp_iterations_total_;
+  result_.objective = f_;
+  if (n_ > 0) {
+    Errors e;
+    kkt_error(e);
+    result_.kkt_error = e.overall;
+    result_.constraint_violation = e.primal;
+  }
+  result_.x = x_;
+  result_.lambda = lambda_;
+  result_.z = z_;
+  if (options_.log) {
+    char line[160];
+    std::snprintf(line, sizeof line, "SQP: %s after %d iterations (%d QP iterations): %s, objective %.10e\n", to_string(status),
+                  iteration, qp_iterations_total_, message, f_);
+    *options_.log << line;
+  }
+  return result_;
+}
+
+bool SqpSolver::restore(double theta, double phi, SqpStatus& status, const char*& message) {
+  status = SqpStatus::infeasible;
+  if (!options_.restoration) {
+    message = "no acceptable step and restoration disabled";
+    return false;
+  }
+  if (theta <= 0.0) {
+    status = SqpStatus::numerical_failure;
+    message = "line search failed at a feasible point";
+    return false;
+  }
+  if (!restoration_solver_) {  // created once, on first need
+    auto nlp = std::make_unique<RestorationNlp>(model_.as_nlp());
+    restoration_model_ = std::make_unique<GeneralModel>(*nlp);
+    restoration_nlp_ = std::move(nlp);
+    SqpOptions inner = options_;
+    inner.restoration = false;
+    inner.log = nullptr;
+    restoration_solver_ = std::make_unique<SqpSolver>(*restoration_model_, inner);
+    restoration_start_.setZero(n_ + 2 * m_);
+    restoration_solver_->stop_early = [this](ConstVec xr) {
+      x_trial_ = xr.head(n_);
+      double f_trial = 0.0;
+      if (!model_.evaluate_values(x_trial_, f_trial, g_trial_)) return false;
+      const double theta_trial = violation(g_trial_);
+      return theta_trial <= options_.constraint_violation_tolerance * 1e-2 ||
+             (theta_trial <= 0.9 * restoration_theta_ && acceptable_to_filter(theta_trial, f_trial));
+    };
+  }
+  add_to_filter(theta, phi);
+  restoration_theta_ = theta;
+  auto& restoration_nlp = static_cast<RestorationNlp&>(*restoration_nlp_);
+  restoration_nlp.reset(x_, g_, g_lo_, g_hi_);
+  restoration_start_ = restoration_nlp.start();
+  const SqpResult& r = restoration_solver_->solve(WarmStart{&restoration_start_, nullptr, nullptr});
+  qp_iterations_total_ += r.qp_iterations;
+  x_ = r.x.head(n_);
+  if (!model_.evaluate_values(x_, f_, g_)) {
+    status = SqpStatus::numerical_failure;
+    message = "restoration ended at a point where the functions are not finite";
+    return false;
+  }
+  const double theta_new = violation(g_);
+  if (!restoration_solver_->stopped_early_ && theta_new > options_.constraint_violation_tolerance) {
+    message = r.status == SqpStatus::converged || r.status == SqpStatus::acceptable
+                  ? "locally infeasible: restoration converged to a minimiser of the constraint violation"
+                  : "restoration phase made no progress";
+    return false;
+  }
+  lambda_.setZero();
+  z_.setZero();
+  if (!model_.evaluate_derivatives(x_, lambda_, grad_)) {
+    status = SqpStatus::numerical_failure;
+    message = "derivatives not finite after restoration";
+    return false;
+  }
+  return true;
+}
+
+void SqpSolver::log_iteration(int iteration, const Errors& e, double step_norm, double alpha, char kind) {
+  if (!options_.log) return;
+  char line[200];
+  if (iteration % 10 == 0) {
+    std::snprintf(line, sizeof line, "%5s %16s %9s %9s %9s %9s %9s %5s\n", "iter", "objective", "inf_pr", "inf_du", "|d|", "alpha",
+                  "delta", "qp_it");
+    *options_.log << line;
+  }
+  std::snprintf(line, sizeof line, "%5d %16.9e %9.2e %9.2e %9.2e %9.2e%c %9.2e %5d\n", iteration, f_, e.primal, e.dual, step_norm,
+                alpha, kind, model_.kkt().regularisation(), iteration_qp_);
+  *options_.log << line;
+}
+
+const SqpResult& SqpSolver::solve(const WarmStart& warm) {
+  qp_iterations_total_ = 0;
+  stopped_early_ = false;
+  f_ = 0.0;
+  if (!setup_error_.empty()) return finish(SqpStatus::invalid_problem, setup_error_.c_str(), 0);
+  if ((warm.x && warm.x->size() != n_) || (warm.lambda && warm.lambda->size() != m_) || (warm.z && warm.z->size() != n_))
+    return finish(SqpStatus::invalid_problem, "warm start vectors do not match the problem's dimensions", 0);
+  if (warm.x)
+    x_ = *warm.x;
+  else
+    model_.initial_point(x_);
+  project_to_bounds(x_);
+  if (warm.lambda)
+    lambda_ = *warm.lambda;
+  else
+    lambda_.setZero();
+  if (warm.z)
+    z_ = *warm.z;
+  else
+    z_.setZero();
+  if (!x_.allFinite() || !model_.evaluate_values(x_, f_, g_))
+    return finish(SqpStatus::numerical_failure, "objective or constraints not finite at the starting point", 0);
+  if (!model_.evaluate_derivatives(x_, lambda_, grad_))
+    return finish(SqpStatus::numerical_failure, "derivatives not finite at the starting point", 0);
+  const double theta0 = violation(g_);
+  theta_max_ = 1e4 * std::max(1.0, theta0);
+  theta_min_ = 1e-4 * std::max(1.0, theta0);
+  filter_.clear();
+  delta_last_ = 0.0;
+  int acceptable_count = 0;
+  double step_norm = 0.0, alpha = 0.0;
+  char kind = ' ';
+  for (int iteration = 0;; ++iteration) {
+    Errors e;
+    kkt_error(e);
+    log_iteration(iteration, e, step_norm, alpha, kind);
+    iteration_qp_ = 0;
+    if (e.overall <= options_.tolerance && e.primal <= options_.constraint_violation_tolerance && e.dual <= 1.0)
+      return finish(SqpStatus::converged, "scaled KKT error below tolerance", iteration);
+    acceptable_count = e.overall <= options_.acceptable_tolerance ? acceptable_count + 1 : 0;
+    if (acceptable_count >= options_.acceptable_iterations)
+      return finish(SqpStatus::acceptable, "KKT error below the acceptable tolerance for several iterations", iteration);
+    if (iteration >= options_.max_iterations) return finish(SqpStatus::iteration_limit, "iteration limit reached", iteration);
+    if (!regularise()) return finish(SqpStatus::numerical_failure, "no regularisation makes the QP convex", iteration);
+
+    const double theta = violation(g_), phi = f_;
+    QpStatus qp_status = solve_qp(g_);
+    // A singular Newton matrix or a stalled QP: regularise harder and retry.
+    for (int retry = 0; (qp_status == QpStatus::numerical_failure || qp_status == QpStatus::iteration_limit) && retry < 6;
+         ++retry) {
+      model_.kkt().set_regularisation(std::max(10.0 * model_.kkt().regularisation(), kDeltaFirst));
+      qp_status = solve_qp(g_);
+    }
+    if (qp_status == QpStatus::numerical_failure) return finish(SqpStatus::numerical_failure, "QP solver failed", iteration);
+    bool accepted = false;
+    bool f_type = false;
+    if (qp_status == QpStatus::solved) {
+      d_ = qp_.primal();
+      qp_lambda_ = qp_.row_multipliers();
+      qp_z_ = qp_.variable_multipliers();
+      const double slope = grad_.dot(d_);
+      auto acceptable_trial = [&](double theta_trial, double f_trial, double a) {
+        if (theta_trial > theta_max_ || !acceptable_to_filter(theta_trial, f_trial)) return false;
+        const bool switching = slope < 0.0 && a * std::pow(-slope, kSwitchSPhi) > kSwitchDelta * std::pow(theta, kSwitchSTheta);
+        f_type = theta <= theta_min_ && switching;
+        if (f_type) return f_trial <= phi + kArmijoEta * a * slope;
+        return theta_trial <= (1.0 - kGammaTheta) * theta || f_trial <= phi - kGammaPhi * theta;
+      };
+      double alpha_min = kGammaTheta;
+      if (slope < 0.0) {
+        alpha_min = std::min(alpha_min, kGammaPhi * theta / -slope);
+        if (theta <= theta_min_) alpha_min = std::min(alpha_min, kSwitchDelta * std::pow(theta, kSwitchSTheta) / std::pow(-slope, kSwitchSPhi));
+      }
+      alpha_min = std::max(kGammaAlpha * alpha_min, 1e-12);
+      double f_trial = 0.0;
+      kind = ' ';
+      for (alpha = 1.0; alpha >= alpha_min; alpha *= 0.5) {
+        x_trial_ = x_ + alpha * d_;
+        project_to_bounds(x_trial_);
+        if (!model_.evaluate_values(x_trial_, f_trial, g_trial_)) continue;  // outside the domain: shorten
+        const double theta_trial = violation(g_trial_);
+        if (acceptable_trial(theta_trial, f_trial, alpha)) {
+          accepted = true;
+          break;
+        }
+        if (alpha == 1.0 && theta_trial >= theta) {
+          // Second-order correction: re-linearise the constraints at the trial point.
+          model_.kkt().jacobian_times(d_, jd_);
+          g_soc_ = g_trial_ - jd_;
+          if (solve_qp(g_soc_) == QpStatus::solved) {
+            x_trial_ = x_ + qp_.primal();
+            project_to_bounds(x_trial_);
+            double f_soc = 0.0;
+            if (model_.evaluate_values(x_trial_, f_soc, g_soc_) && acceptable_trial(violation(g_soc_), f_soc, 1.0)) {
+              d_ = qp_.primal();
+              qp_lambda_ = qp_.row_multipliers();
+              qp_z_ = qp_.variable_multipliers();
+              g_trial_ = g_soc_;
+              f_trial = f_soc;
+              accepted = true;
+              kind = 's';
+              break;
+            }
+          }
+        }
+      }
+      if (accepted) {
+        if (!f_type) add_to_filter(theta, phi);
+        step_norm = alpha * d_.lpNorm<Eigen::Infinity>();
+        lambda_ += alpha * (qp_lambda_ - lambda_);
+        z_ += alpha * (qp_z_ - z_);
+        x_ = x_trial_;
+        f_ = f_trial;
+        g_ = g_trial_;
+      }
+    }
+    if (!accepted) {
+      SqpStatus status;
+      const char* message;
+      if (!restore(theta, phi, status, message)) return finish(status, message, iteration);
+      kind = 'r';
+      alpha = 1.0;
+      step_norm = 0.0;
+      continue;
+    }
+    if (!model_.evaluate_derivatives(x_, lambda_, grad_))
+      return finish(SqpStatus::numerical_failure, "derivatives not finite at an accepted iterate", iteration);
+    if (stop_early && stop_early(x_)) {
+      stopped_early_ = true;
+      return finish(SqpStatus::converged, "stopped by the caller's criterion", iteration + 1);
+    }
+  }
+}
+
+SqpResult solve_sqp(Nlp& nlp, const SqpOptions& options) {
+  GeneralModel model(nlp);
+  SqpSolver solver(model, options);
+  return solver.solve();
+}
+
+SqpResult solve_sqp(OcpProblem& ocp, const SqpOptions& options) {
+  OcpModel model(ocp);
+  SqpSolver solver(model, options);
+  return solver.solve();
+}
+
+}  // namespace springbok::offline_opt::sqp
