@@ -36,11 +36,19 @@ void InteriorPointQp::setup(int num_variables, int num_rows) {
 }
 
 // Slacks start at the current distance to the bound, at least 1; multipliers at 1.
+// Narrow two-sided ranges (fixed variables, relaxed equalities) start at their true
+// distances instead, so that their barrier curvature Sigma is large from the first
+// Newton step, as the SQP's convexity test assumed.
 void InteriorPointQp::initialise(Sides& s) const {
   for (Eigen::Index i = 0; i < s.value.size(); ++i) {
     s.s_lo[i] = s.has_lo[i] ? std::max(s.value[i] - s.lo[i], 1.0) : 0.0;
-    s.z_lo[i] = s.has_lo[i] ? 1.0 : 0.0;
     s.s_hi[i] = s.has_hi[i] ? std::max(s.hi[i] - s.value[i], 1.0) : 0.0;
+    if (s.has_lo[i] && s.has_hi[i] && s.hi[i] - s.lo[i] < 1.0) {
+      const bool inside = s.lo[i] < s.value[i] && s.value[i] < s.hi[i];
+      s.s_lo[i] = inside ? s.value[i] - s.lo[i] : 0.5 * (s.hi[i] - s.lo[i]);
+      s.s_hi[i] = inside ? s.hi[i] - s.value[i] : 0.5 * (s.hi[i] - s.lo[i]);
+    }
+    s.z_lo[i] = s.has_lo[i] ? 1.0 : 0.0;
     s.z_hi[i] = s.has_hi[i] ? 1.0 : 0.0;
   }
 }

@@ -503,18 +503,19 @@ class DoubleIntegrator final : public AdOcp<DoubleIntegrator, 2, 1, 0, 0> {
 
 class PendulumSwingUp final : public AdOcp<PendulumSwingUp, 2, 1, 0, 0> {
  public:
-  explicit PendulumSwingUp(int stages) : AdOcp(stages), dt_(kHorizon / stages) {}
+  PendulumSwingUp(int stages, double horizon_s, double torque_max)
+      : AdOcp(stages), horizon_(horizon_s), torque_max_(torque_max), dt_(horizon_s / stages) {}
   std::string name() const override { return "pendulum_swing_up_N" + std::to_string(stages_); }
   void stage_bounds(int k, Vec xl, Vec xu, Vec ul, Vec uu, Vec, Vec) const override {
     xl.setConstant(-inf);
     xu.setConstant(inf);
     if (k == 0) xl << 0, 0, xu << 0, 0;
     if (k == stages_) xl << pi, 0, xu << pi, 0;
-    ul.setConstant(-kTorqueMax);
-    uu.setConstant(kTorqueMax);
+    ul.setConstant(-torque_max_);
+    uu.setConstant(torque_max_);
   }
   void initial_guess(int k, Vec x, Vec u) const override {
-    x << pi * k / stages_, pi / kHorizon;
+    x << pi * k / stages_, pi / horizon_;
     u.setZero();
   }
   template <class X, class U, class P> typename X::Scalar cost(const X&, const U& u, const P&) const { return 0.5 * dt_ * sq(u[0]); }
@@ -538,8 +539,8 @@ class PendulumSwingUp final : public AdOcp<PendulumSwingUp, 2, 1, 0, 0> {
   template <class X, class U, class P> auto path(const X&, const U&, const P&) const { return Eigen::Matrix<typename X::Scalar, 0, 1>(); }
 
  private:
-  static constexpr double kHorizon = 5.0, kTorqueMax = 5.0, kGravity = 9.81, kDamping = 0.1;
-  double dt_;
+  static constexpr double kGravity = 9.81, kDamping = 0.1;
+  double horizon_, torque_max_, dt_;
 };
 
 class MinTimeDoubleIntegrator final : public AdOcp<MinTimeDoubleIntegrator, 2, 1, 1, 1> {
@@ -643,7 +644,9 @@ double double_integrator_continuous_optimum(double u_max) {
   return u_max * u_max * (0.5 - 2.0 * s1 / 3.0);
 }
 
-std::unique_ptr<OcpProblem> make_pendulum_swing_up(int stages) { return std::make_unique<PendulumSwingUp>(stages); }
+std::unique_ptr<OcpProblem> make_pendulum_swing_up(int stages, double horizon_s, double torque_max) {
+  return std::make_unique<PendulumSwingUp>(stages, horizon_s, torque_max);
+}
 
 std::unique_ptr<OcpProblem> make_min_time_double_integrator(int stages, double v_max, double energy_weight) {
   return std::make_unique<MinTimeDoubleIntegrator>(stages, v_max, energy_weight);

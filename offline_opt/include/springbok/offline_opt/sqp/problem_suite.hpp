@@ -27,9 +27,10 @@ double double_integrator_discrete_optimum(int stages);
 /// The continuous optimum with |u| <= u_max (saturated linear control); 6 if u_max >= 6.
 double double_integrator_continuous_optimum(double u_max);
 
-/// Pendulum swing-up 0 -> pi in 4 s with |u| <= 5 N m (less than m g l: it must
-/// swing), cost sum 1/2 u^2 dt, RK4 dynamics.
-std::unique_ptr<OcpProblem> make_pendulum_swing_up(int stages);
+/// Pendulum (unit mass and length, g = 9.81, damping 0.1) swung up from hanging at
+/// rest to upright at rest in horizon_s with |u| <= torque_max (below m g l = 9.81 it
+/// must swing), cost sum 1/2 u^2 dt, RK4 dynamics.
+std::unique_ptr<OcpProblem> make_pendulum_swing_up(int stages, double horizon_s = 4.0, double torque_max = 6.0);
 
 /// Minimum time T (a parameter) for the double integrator 0 -> 1 with |u| <= 1 and the
 /// path constraint v <= v_max, plus energy_weight * sum 1/2 u^2 dt.
