@@ -95,3 +95,27 @@ LegConfig parse_leg_config(const std::string& yaml_text, const std::string& name
 }
 
 }  // namespace springbok::model
+
+#include "springbok/model/config_hash.hpp"
+
+namespace springbok::model {
+
+std::uint64_t leg_config_hash(const LegConfig& c) {
+  Fingerprint f;
+  f.add(c.gravity_mps2);
+  for (const BodyConfig* b : {&c.base, &c.femur, &c.shin})
+    f.add(b->mass_kg).add(b->com_m[0]).add(b->com_m[1]).add(b->iyy_kgm2).add(b->ixx_kgm2).add(b->izz_kgm2);
+  f.add(c.thigh_length_m).add(c.shank_length_m);
+  for (const JointConfig& j : c.joints)
+    f.add(j.axis_sign).add(j.position_min_rad).add(j.position_max_rad).add(j.velocity_limit_rad_per_s).add(j.torque_limit_nm);
+  for (const ActuatorConfig& a : c.actuators)
+    f.add(a.kt_nm_per_a).add(a.gear_ratio).add(a.rotor_inertia_kgm2).add(a.phase_resistance_ohm).add(a.phase_inductance_h)
+        .add(a.q_axis_inductance_h).add(a.peak_current_a).add(a.continuous_current_a).add(a.static_friction_nm)
+        .add(a.viscous_friction_nm_s_per_rad).add(a.sign_smoothing_s_per_rad);
+  f.add(c.battery.nominal_voltage_v).add(c.battery.internal_resistance_ohm).add(c.battery.capacity_ah)
+      .add(c.battery.peak_discharge_current_a);
+  f.add(c.friction_coefficient);
+  return f.value();
+}
+
+}  // namespace springbok::model

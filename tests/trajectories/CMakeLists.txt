@@ -1,0 +1,1 @@
+springbok_add_gtest(trajectories_tests SOURCES thrust_table_test.cpp LIBS springbok::trajectories springbok::model)
