@@ -1,1 +1,309 @@
+// The interior-point QP against dense references: random strictly convex QPs with a
+// planted KKT point, checked by a dense Eigen KKT solve on the active set; the Riccati
+// backend against the sparse-LDL' backend on an OCP-structured QP; degenerate and
+// infeasible QPs.
 #include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/offline_opt/sqp/qp.hpp"
+
+namespace sqp = springbok::offline_opt::sqp;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+constexpr double inf = sqp::kInfinity;
+
+// A dense QP  min 1/2 d'Hd + g'd,  r_lo <= A d <= r_hi,  d_lo <= d <= d_hi.
+struct DenseQp {
+  MatrixXd H, A;
+  VectorXd g, d_lo, d_hi, r_lo, r_hi;
+};
+
+sqp::SparseKkt sparse_kkt(const DenseQp& qp) {
+  const int n = static_cast<int>(qp.H.rows()), m = static_cast<int>(qp.A.rows());
+  std::vector<int> hr, hc, jr, jc;
+  for (int j = 0; j < n; ++j)
+    for (int i = j; i < n; ++i) hr.push_back(i), hc.push_back(j);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) jr.push_back(i), jc.push_back(j);
+  std::vector<char> eq(m);
+  for (int i = 0; i < m; ++i) eq[i] = qp.r_lo[i] == qp.r_hi[i];
+  sqp::SparseKkt kkt(n, m, hr, hc, jr, jc, eq);
+  int e = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = j; i < n; ++i) kkt.hessian_values()[e++] = qp.H(i, j);
+  e = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) kkt.jacobian_values()[e++] = qp.A(i, j);
+  return kkt;
+}
+
+// Planted solution: x*, an active set with signed multipliers (some zero when
+// degenerate), and g chosen so that H x* + g + A' lambda + z = 0.
+struct Planted {
+  DenseQp qp;
+  VectorXd x, lambda, z;
+};
+
+Planted random_qp(std::mt19937& rng, int n, int m_eq, int m_in, bool degenerate) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto rnd = [&](int r, int c) { return MatrixXd(MatrixXd::NullaryExpr(r, c, [&] { return U(rng); })); };
+  Planted p;
+  const int m = m_eq + m_in;
+  const MatrixXd M = rnd(n, n);
+  p.qp.H = M.transpose() * M + 0.1 * MatrixXd::Identity(n, n);
+  p.qp.A = rnd(m, n);
+  p.x = rnd(n, 1);
+  const VectorXd Ax = p.qp.A * p.x;
+  p.lambda.setZero(m);
+  p.z.setZero(n);
+  p.qp.r_lo.resize(m);
+  p.qp.r_hi.resize(m);
+  p.qp.d_lo.resize(n);
+  p.qp.d_hi.resize(n);
+  for (int i = 0; i < m; ++i) {
+    if (i < m_eq) {
+      p.qp.r_lo[i] = p.qp.r_hi[i] = Ax[i];
+      p.lambda[i] = U(rng);
+      continue;
+    }
+    switch (i % 3) {
+      case 0:  // active at the lower side
+        p.qp.r_lo[i] = Ax[i];
+        p.qp.r_hi[i] = Ax[i] + 1.0;
+        p.lambda[i] = (degenerate && i % 2 == 0) ? 0.0 : -(0.5 + std::abs(U(rng)));
+        break;
+      case 1:  // active at the upper side, no lower side
+        p.qp.r_lo[i] = -inf;
+        p.qp.r_hi[i] = Ax[i];
+        p.lambda[i] = (degenerate && i % 2 == 0) ? 0.0 : 0.5 + std::abs(U(rng));
+        break;
+      default:  // inactive
+        p.qp.r_lo[i] = Ax[i] - 0.5 - std::abs(U(rng));
+        p.qp.r_hi[i] = Ax[i] + 0.5 + std::abs(U(rng));
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (j % 4 == 0) {  // lower bound active
+      p.qp.d_lo[j] = p.x[j];
+      p.qp.d_hi[j] = inf;
+      p.z[j] = -(0.5 + std::abs(U(rng)));
+    } else {
+      p.qp.d_lo[j] = p.x[j] - 1.0;
+      p.qp.d_hi[j] = p.x[j] + 1.0;
+    }
+  }
+  p.qp.g = -(p.qp.H * p.x + p.qp.A.transpose() * p.lambda + p.z);
+  return p;
+}
+
+// Dense reference: the equality-constrained QP on the active set, by a full KKT solve.
+VectorXd dense_active_set_solution(const Planted& p) {
+  const int n = static_cast<int>(p.x.size());
+  std::vector<std::pair<VectorXd, double>> rows;
+  for (int i = 0; i < p.qp.A.rows(); ++i) {
+    const double v = p.qp.A.row(i) * p.x;
+    if (v == p.qp.r_lo[i] || v == p.qp.r_hi[i]) rows.emplace_back(p.qp.A.row(i).transpose(), v);
+  }
+  for (int j = 0; j < n; ++j)
+    if (p.x[j] == p.qp.d_lo[j]) rows.emplace_back(VectorXd::Unit(n, j), p.x[j]);
+  const int k = static_cast<int>(rows.size());
+  MatrixXd K = MatrixXd::Zero(n + k, n + k);
+  VectorXd rhs(n + k);
+  K.topLeftCorner(n, n) = p.qp.H;
+  rhs.head(n) = -p.qp.g;
+  for (int r = 0; r < k; ++r) {
+    K.block(n + r, 0, 1, n) = rows[r].first.transpose();
+    K.block(0, n + r, n, 1) = rows[r].first;
+    rhs[n + r] = rows[r].second;
+  }
+  return K.fullPivLu().solve(rhs).head(n);
+}
+
+TEST(InteriorPointQp, RandomConvexQpsMatchDenseReference) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const bool degenerate = trial % 2 == 1;
+    const Planted p = random_qp(rng, 10, 2, 6, degenerate);
+    sqp::SparseKkt kkt = sparse_kkt(p.qp);
+    sqp::InteriorPointQp ip(10, 8);
+    // A weakly active constraint has s, z -> 0 together, s ~ z ~ sqrt(mu): the primal
+    // error is O(sqrt(tol)) there, so degenerate QPs are solved to mu = 1e-10 and
+    // compared at 1e-4 (about 10 sqrt(mu)); nondegenerate ones converge quadratically, error O(tol).
+    sqp::QpOptions options;
+    options.tolerance = degenerate ? 1e-10 : 1e-9;
+    const double primal_tol = degenerate ? 1e-4 : 1e-7, dual_tol = degenerate ? 1e-3 : 1e-6;
+    ASSERT_EQ(ip.solve(kkt, p.qp.g, p.qp.d_lo, p.qp.d_hi, p.qp.r_lo, p.qp.r_hi, options), sqp::QpStatus::solved) << "trial " << trial;
+    const VectorXd reference = dense_active_set_solution(p);
+    EXPECT_LE((reference - p.x).lpNorm<Eigen::Infinity>(), 1e-10);  // the reference reproduces the plant
+    EXPECT_LE((ip.primal() - reference).lpNorm<Eigen::Infinity>(), primal_tol) << "trial " << trial;
+    // Multipliers are unique here (active rows independent): compare them too.
+    EXPECT_LE((ip.row_multipliers() - p.lambda).lpNorm<Eigen::Infinity>(), dual_tol) << "trial " << trial;
+    EXPECT_LE((ip.variable_multipliers() - p.z).lpNorm<Eigen::Infinity>(), dual_tol) << "trial " << trial;
+  }
+}
+
+TEST(InteriorPointQp, DuplicatedActiveRowKeepsPrimalAndTotalMultiplier) {
+  std::mt19937 rng(11);
+  Planted p = random_qp(rng, 6, 1, 3, false);
+  // Duplicate row 1 (active at lower): multipliers are no longer unique, their sum is.
+  DenseQp& q = p.qp;
+  q.A.conservativeResize(5, Eigen::NoChange);
+  q.A.row(4) = q.A.row(1);
+  q.r_lo.conservativeResize(5);
+  q.r_hi.conservativeResize(5);
+  q.r_lo[4] = q.r_lo[1];
+  q.r_hi[4] = q.r_hi[1];
+  sqp::SparseKkt kkt = sparse_kkt(q);
+  sqp::InteriorPointQp ip(6, 5);
+  ASSERT_EQ(ip.solve(kkt, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi), sqp::QpStatus::solved);
+  EXPECT_LE((ip.primal() - p.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_NEAR(ip.row_multipliers()[1] + ip.row_multipliers()[4], p.lambda[1], 1e-5);
+}
+
+TEST(InteriorPointQp, ReportsInfeasibleInequalities) {
+  // 0 <= d <= 1 but d1 + d2 >= 3.
+  DenseQp q;
+  q.H = MatrixXd::Identity(2, 2);
+  q.g = VectorXd::Zero(2);
+  q.A = MatrixXd::Ones(1, 2);
+  q.r_lo = VectorXd::Constant(1, 3.0);
+  q.r_hi = VectorXd::Constant(1, inf);
+  q.d_lo = VectorXd::Zero(2);
+  q.d_hi = VectorXd::Ones(2);
+  sqp::SparseKkt kkt = sparse_kkt(q);
+  sqp::InteriorPointQp ip(2, 1);
+  EXPECT_EQ(ip.solve(kkt, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi), sqp::QpStatus::infeasible);
+  EXPECT_LE(ip.iterations(), 100);
+}
+
+TEST(InteriorPointQp, ReportsInconsistentEqualities) {
+  // d1 + d2 = 1 and d1 + d2 = 2, with a bound so that the slack machinery is active.
+  DenseQp q;
+  q.H = MatrixXd::Identity(2, 2);
+  q.g = VectorXd::Zero(2);
+  q.A = MatrixXd::Ones(2, 2);
+  q.r_lo = Eigen::Vector2d(1.0, 2.0);
+  q.r_hi = q.r_lo;
+  q.d_lo = VectorXd::Constant(2, -10.0);
+  q.d_hi = VectorXd::Constant(2, inf);
+  sqp::SparseKkt kkt = sparse_kkt(q);
+  sqp::InteriorPointQp ip(2, 2);
+  EXPECT_EQ(ip.solve(kkt, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi), sqp::QpStatus::infeasible);
+}
+
+// A linear-quadratic OCP with random data: N = 6, 3 states, 2 controls, 1 parameter, 1
+// path constraint per stage, stage-dependent sizes at the end (no control at N).
+class RandomLqOcp final : public sqp::OcpProblem {
+ public:
+  explicit RandomLqOcp(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (int k = 0; k <= kN; ++k) {
+      const int nw = nw_of(k), nx1 = k < kN ? 3 : 0, ng = k < kN ? 1 : 0;
+      const MatrixXd M = MatrixXd::NullaryExpr(nw, nw, [&] { return U(rng); });
+      H_.push_back(M.transpose() * M + 0.5 * MatrixXd::Identity(nw, nw));
+      F_.push_back(MatrixXd::NullaryExpr(nx1, nw, [&] { return 0.5 * U(rng); }));
+      G_.push_back(MatrixXd::NullaryExpr(ng, nw, [&] { return U(rng); }));
+    }
+  }
+  int num_stages() const override { return kN; }
+  int num_parameters() const override { return 1; }
+  sqp::StageDimensions dimensions(int k) const override { return k < kN ? sqp::StageDimensions{3, 2, 1} : sqp::StageDimensions{3, 0, 0}; }
+  void stage_bounds(int, sqp::Vec xl, sqp::Vec xu, sqp::Vec ul, sqp::Vec uu, sqp::Vec gl, sqp::Vec gu) const override {
+    xl.setConstant(-inf), xu.setConstant(inf), ul.setConstant(-0.3), uu.setConstant(0.3), gl.setConstant(-0.2), gu.setConstant(0.2);
+  }
+  void initial_guess(int, sqp::Vec x, sqp::Vec u) const override { x.setZero(), u.setZero(); }
+  bool evaluate(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double&, sqp::Vec, sqp::Vec) override { return true; }
+  bool evaluate_derivatives(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, sqp::Vec, sqp::Mat, sqp::Mat) override { return true; }
+  bool evaluate_hessian(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double, sqp::ConstVec, sqp::ConstVec, sqp::Mat) override {
+    return true;
+  }
+  static int nw_of(int k) { return k < kN ? 6 : 4; }
+  static constexpr int kN = 6;
+  std::vector<MatrixXd> H_, F_, G_;
+};
+
+TEST(RiccatiKkt, MatchesSparseBackendOnOcpStructuredQp) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    RandomLqOcp ocp(seed);
+    const sqp::OcpLayout layout(ocp);
+    const int n = layout.num_variables, m = layout.num_constraints;
+    // Dense matrices of the QP in the flat layout, then both backends from them.
+    MatrixXd H = MatrixXd::Zero(n, n), A = MatrixXd::Zero(m, n);
+    sqp::RiccatiKkt riccati(layout);
+    for (int k = 0; k <= RandomLqOcp::kN; ++k) {
+      const auto& s = layout.stages[k];
+      std::vector<int> cols;
+      for (int j = 0; j < s.nx + s.nu; ++j) cols.push_back(s.x_offset + j);
+      cols.push_back(layout.p_offset);
+      for (std::size_t a = 0; a < cols.size(); ++a) {
+        for (std::size_t b = 0; b < cols.size(); ++b) H(cols[a], cols[b]) += ocp.H_[k](a, b);
+        for (int i = 0; i < s.ng; ++i) A(s.g_offset + i, cols[a]) = ocp.G_[k](i, a);
+        for (int i = 0; i < s.nx_next; ++i) A(s.d_offset + i, cols[a]) = -ocp.F_[k](i, a);
+      }
+      for (int i = 0; i < s.nx_next; ++i) A(s.d_offset + i, layout.stages[k + 1].x_offset + i) = 1.0;
+      riccati.stage(k).hessian = ocp.H_[k];
+      riccati.stage(k).dynamics_jacobian = ocp.F_[k];
+      riccati.stage(k).path_jacobian = ocp.G_[k];
+    }
+    DenseQp q;
+    q.H = H;
+    q.A = A;
+    std::mt19937 rng(seed + 100);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    q.g = VectorXd::NullaryExpr(n, [&] { return U(rng); });
+    VectorXd x_lo(n), x_hi(n);
+    q.r_lo.resize(m);
+    q.r_hi.resize(m);
+    sqp::ocp_bounds(ocp, layout, x_lo, x_hi, q.r_lo, q.r_hi);
+    q.d_lo = x_lo;
+    q.d_hi = x_hi;
+    for (const auto& s : layout.stages)  // defect right-hand sides: the QP is not homogeneous
+      for (int i = 0; i < s.nx_next; ++i) q.r_lo[s.d_offset + i] = q.r_hi[s.d_offset + i] = 0.1 * U(rng);
+    sqp::SparseKkt sparse = sparse_kkt(q);
+    sqp::InteriorPointQp ip_sparse(n, m), ip_riccati(n, m);
+    ASSERT_EQ(ip_sparse.solve(sparse, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi), sqp::QpStatus::solved);
+    ASSERT_EQ(ip_riccati.solve(riccati, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi), sqp::QpStatus::solved);
+    EXPECT_LE((ip_sparse.primal() - ip_riccati.primal()).lpNorm<Eigen::Infinity>(), 1e-7);
+    EXPECT_LE((ip_sparse.row_multipliers() - ip_riccati.row_multipliers()).lpNorm<Eigen::Infinity>(), 1e-6);
+    EXPECT_LE((ip_sparse.variable_multipliers() - ip_riccati.variable_multipliers()).lpNorm<Eigen::Infinity>(), 1e-6);
+    // Dense KKT residual of the Riccati solution.
+    const VectorXd& d = ip_riccati.primal();
+    const VectorXd stationarity = H * d + q.g + A.transpose() * ip_riccati.row_multipliers() + ip_riccati.variable_multipliers();
+    EXPECT_LE(stationarity.lpNorm<Eigen::Infinity>(), 1e-7);
+    const VectorXd Ad = A * d;
+    for (int i = 0; i < m; ++i) {
+      EXPECT_GE(Ad[i], q.r_lo[i] - 1e-7);
+      EXPECT_LE(Ad[i], q.r_hi[i] + 1e-7);
+    }
+    // Some control bound or path constraint is active, so the test exercises the barrier terms.
+    EXPECT_GT(ip_riccati.variable_multipliers().lpNorm<Eigen::Infinity>() + ip_riccati.row_multipliers().head(1).lpNorm<Eigen::Infinity>(), 1e-3);
+  }
+}
+
+TEST(RiccatiKkt, ReportsInfeasiblePathConstraint) {
+  RandomLqOcp ocp(5);
+  const sqp::OcpLayout layout(ocp);
+  const int n = layout.num_variables, m = layout.num_constraints;
+  sqp::RiccatiKkt riccati(layout);
+  for (int k = 0; k <= RandomLqOcp::kN; ++k) {
+    riccati.stage(k).hessian = ocp.H_[k];
+    riccati.stage(k).dynamics_jacobian = ocp.F_[k];
+    riccati.stage(k).path_jacobian.setZero();
+    if (k < RandomLqOcp::kN) riccati.stage(k).path_jacobian(0, 3) = 1.0;  // g_k = u_k,0
+  }
+  VectorXd x_lo(n), x_hi(n), r_lo(m), r_hi(m);
+  sqp::ocp_bounds(ocp, layout, x_lo, x_hi, r_lo, r_hi);
+  r_lo[layout.stages[2].g_offset] = 1.0;  // u_2,0 >= 1 contradicts |u| <= 0.3
+  r_hi[layout.stages[2].g_offset] = inf;
+  sqp::InteriorPointQp ip(n, m);
+  EXPECT_EQ(ip.solve(riccati, VectorXd::Zero(n), x_lo, x_hi, r_lo, r_hi), sqp::QpStatus::infeasible);
+}
+
+}  // namespace
