@@ -1,1 +1,173 @@
+// Problems a user can get wrong: a clear status and message, never a crash, a hang
+// or a silent "converged".
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+#include "springbok/offline_opt/sqp/problem_suite.hpp"
+#include "springbok/offline_opt/sqp/sqp.hpp"
+
+namespace sqp = springbok::offline_opt::sqp;
+
+namespace {
+
+// min (x0 - 1)^2 + (x1 - 2)^2  s.t.  c(x) = x0^2 + x1^2 + shift (= 0 or in [lo, hi]);
+// flags break one thing at a time.
+class SmallNlp : public sqp::Nlp {
+ public:
+  double shift = -1.0;
+  bool jacobian_out_of_range = false, jacobian_size_mismatch = false, hessian_upper = false, nan_objective = false;
+  double nan_beyond = std::numeric_limits<double>::infinity();  ///< objective is NaN for x0 > this
+  int num_variables() const override { return 2; }
+  int num_constraints() const override { return 1; }
+  void bounds(sqp::Vec xl, sqp::Vec xu, sqp::Vec gl, sqp::Vec gu) const override {
+    xl.setConstant(-sqp::kInfinity);
+    xu.setConstant(sqp::kInfinity);
+    gl << 0.0;
+    gu << 0.0;
+  }
+  void initial_point(sqp::Vec x) const override { x << 0.5, 0.5; }
+  void jacobian_structure(std::vector<int>& r, std::vector<int>& c) const override {
+    r = {0, jacobian_out_of_range ? 3 : 0};
+    c = {0, 1};
+    if (jacobian_size_mismatch) c.push_back(1);
+  }
+  void hessian_structure(std::vector<int>& r, std::vector<int>& c) const override {
+    r = {0, 1};
+    c = {0, hessian_upper ? 2 : 1};
+  }
+  bool objective(sqp::ConstVec x, double& f) override {
+    f = (nan_objective || x[0] > nan_beyond) ? std::nan("") : (x[0] - 1) * (x[0] - 1) + (x[1] - 2) * (x[1] - 2);
+    return true;
+  }
+  bool gradient(sqp::ConstVec x, sqp::Vec g) override {
+    g << 2 * (x[0] - 1), 2 * (x[1] - 2);
+    return true;
+  }
+  bool constraints(sqp::ConstVec x, sqp::Vec g) override {
+    g << x[0] * x[0] + x[1] * x[1] + shift;
+    return true;
+  }
+  bool jacobian(sqp::ConstVec x, sqp::Vec v) override {
+    v << 2 * x[0], 2 * x[1];
+    return true;
+  }
+  bool hessian(sqp::ConstVec, double s, sqp::ConstVec l, sqp::Vec v) override {
+    v << 2 * s + 2 * l[0], 2 * s + 2 * l[0];
+    return true;
+  }
+};
+
+bool mentions(const std::string& message, const std::string& word) { return message.find(word) != std::string::npos; }
+
+TEST(BadInput, ReferenceProblemConverges) {
+  SmallNlp nlp;  // the unbroken problem: projection of (1, 2) on the unit circle
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  ASSERT_EQ(r.status, sqp::SqpStatus::converged) << r.message;
+  EXPECT_NEAR(r.x[0], 1.0 / std::sqrt(5.0), 1e-7);
+  EXPECT_NEAR(r.x[1], 2.0 / std::sqrt(5.0), 1e-7);
+}
+
+TEST(BadInput, JacobianEntryOutsideDimensions) {
+  SmallNlp nlp;
+  nlp.jacobian_out_of_range = true;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem);
+  EXPECT_TRUE(mentions(r.message, "Jacobian entry 1")) << r.message;
+  EXPECT_FALSE(sqp::solve_with_ipopt(nlp).converged);
+}
+
+TEST(BadInput, JacobianPatternSizesDiffer) {
+  SmallNlp nlp;
+  nlp.jacobian_size_mismatch = true;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem);
+  EXPECT_TRUE(mentions(r.message, "Jacobian pattern has 2 rows but 3 columns")) << r.message;
+}
+
+TEST(BadInput, HessianEntryAboveDiagonal) {
+  SmallNlp nlp;
+  nlp.hessian_upper = true;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem);
+  EXPECT_TRUE(mentions(r.message, "lower triangle")) << r.message;
+}
+
+TEST(BadInput, NanObjectiveAtStart) {
+  SmallNlp nlp;
+  nlp.nan_objective = true;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::numerical_failure);
+  EXPECT_TRUE(mentions(r.message, "not finite at the starting point")) << r.message;
+}
+
+TEST(BadInput, NanAtTrialPointsIsBacktrackedOver) {
+  SmallNlp nlp;
+  nlp.nan_beyond = 0.8;  // the first full step overshoots into the NaN region; the solution x0 = 0.447 is not in it
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::converged) << r.message;
+  EXPECT_NEAR(r.x[0], 1.0 / std::sqrt(5.0), 1e-7);
+}
+
+TEST(BadInput, LocallyInfeasibleProblemReportsInfeasible) {
+  SmallNlp nlp;
+  nlp.shift = 1.0;  // x0^2 + x1^2 + 1 = 0 has no solution
+  const sqp::SqpResult r = sqp::solve_sqp(nlp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::infeasible) << r.message;
+  EXPECT_GE(r.constraint_violation, 0.99);
+}
+
+TEST(BadInput, InfeasibleWithoutRestorationReportsInfeasible) {
+  SmallNlp nlp;
+  nlp.shift = 1.0;
+  sqp::SqpOptions options;
+  options.restoration = false;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp, options);
+  EXPECT_NE(r.status, sqp::SqpStatus::converged);
+  EXPECT_NE(r.status, sqp::SqpStatus::acceptable);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(BadInput, IterationLimitIsReported) {
+  SmallNlp nlp;
+  sqp::SqpOptions options;
+  options.max_iterations = 1;
+  const sqp::SqpResult r = sqp::solve_sqp(nlp, options);
+  EXPECT_EQ(r.status, sqp::SqpStatus::iteration_limit);
+  EXPECT_EQ(r.iterations, 1);
+}
+
+TEST(BadInput, WarmStartOfWrongSize) {
+  SmallNlp nlp;
+  sqp::GeneralModel model(nlp);
+  sqp::SqpSolver solver(model);
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+  const sqp::SqpResult& r = solver.solve({&x, nullptr, nullptr});
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem);
+  EXPECT_TRUE(mentions(r.message, "warm start")) << r.message;
+}
+
+class EmptyStageOcp final : public sqp::OcpProblem {
+ public:
+  int num_stages() const override { return 3; }
+  sqp::StageDimensions dimensions(int k) const override { return k == 2 ? sqp::StageDimensions{0, 0, 0} : sqp::StageDimensions{1, 1, 0}; }
+  void stage_bounds(int, sqp::Vec, sqp::Vec, sqp::Vec, sqp::Vec, sqp::Vec, sqp::Vec) const override {}
+  void initial_guess(int, sqp::Vec, sqp::Vec) const override {}
+  bool evaluate(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double&, sqp::Vec, sqp::Vec) override { return true; }
+  bool evaluate_derivatives(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, sqp::Vec, sqp::Mat, sqp::Mat) override { return true; }
+  bool evaluate_hessian(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double, sqp::ConstVec, sqp::ConstVec, sqp::Mat) override {
+    return true;
+  }
+};
+
+TEST(BadInput, OcpStageWithoutVariables) {
+  EmptyStageOcp ocp;
+  const sqp::SqpResult r = sqp::solve_sqp(ocp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem);
+  EXPECT_TRUE(mentions(r.message, "stage 2")) << r.message;
+}
+
+}  // namespace

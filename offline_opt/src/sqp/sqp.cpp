@@ -121,6 +121,7 @@ SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), optio
   for (Eigen::VectorXd* v : {&g_lo_, &g_hi_, &lambda_, &g_, &g_trial_, &g_soc_, &qp_r_lo_, &qp_r_hi_, &jd_, &qp_lambda_,
                              &result_.lambda})
     v->setZero(m_);
+  result_.message.reserve(std::max<std::size_t>(512, setup_error_.size() + 1));
   if (!setup_error_.empty()) return;
   model.bounds(x_lo_, x_hi_, g_lo_, g_hi_);
   fixed_.assign(n_, 0);
@@ -215,7 +216,7 @@ QpStatus SqpSolver::solve_qp(ConstVec g_linearised) {
 
 const SqpResult& SqpSolver::finish(SqpStatus status, const char* message, int iteration) {
   result_.status = status;
-  result_.message = message;
+  result_.message.assign(message);
   result_.iterations = iteration;
   result_.qp_iterations = qp_iterations_total_;
   result_.objective = f_;

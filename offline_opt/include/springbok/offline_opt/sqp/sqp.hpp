@@ -35,7 +35,7 @@ struct SqpOptions {
 
 struct SqpResult {
   SqpStatus status = SqpStatus::invalid_problem;
-  const char* message = "";
+  std::string message;  ///< capacity reserved at set-up: filling it does not allocate
   int iterations = 0;
   int qp_iterations = 0;
   double objective = 0.0;
