@@ -1,0 +1,34 @@
+# Take-off trajectory optimisation (paper Sec. III-C, problem 21): the highest jump
+# within the drive limits. Read with the strict loader; SI units, radians.
+
+grid:
+  stance_intervals: 60          # the paper: contact on the first 60 of 100 nodes
+  flight_intervals: 40
+  time_step_bounds_s: [0.001, 0.01]   # each phase's step is a free parameter
+  refined_time_step_s: 0.001    # the 1 kHz re-solve
+
+limits:
+  position_margin_rad: 0.04     # joint positions within the limits minus this
+  speed_limit_rad_per_s: 19.285 # 0.95 x 20.3 rad/s
+  min_joint_height_m: 0.02      # hip and knee stay this far above the ground
+  apex_min_extension: 0.9       # (hip height - tip height) at the apex / full leg length
+  # Current and torque limits, friction coefficient: from the leg config.
+
+# Quadratic regularisations, integrated over time (weight x integral of |.|^2 dt).
+# They keep the solution executable (paper Fig. 4: without yank and jerk costs the
+# inverse-dynamics transcription hides a force impulse between the nodes). Each is
+# sized to cost well under 1 mm of apex height at the optimum.
+weights:
+  force: 1.0e-8           # per (N)^2 s
+  yank: 1.0e-10           # per (N/s)^2 s
+  velocity: 1.0e-6        # per (rad/s)^2 s
+  acceleration: 1.0e-9    # per (rad/s^2)^2 s
+  jerk: 1.0e-10           # per (rad/s^3)^2 s
+
+initial_guess:
+  pose_rad: [0.6, 1.2]          # crouched start; the optimiser chooses the real one
+  time_step_s: 0.005
+
+solver:
+  tolerance: 1.0e-6
+  max_iterations: 1500

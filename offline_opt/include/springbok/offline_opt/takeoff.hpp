@@ -1,0 +1,175 @@
+#pragma once
+// The take-off trajectory optimisation (paper Sec. III-C, problem 21): the highest
+// apex the drives allow, stance then flight up to the apex, in the paper's inverse-
+// dynamics form. Node state x = [q, v, a, f] (11), control u = [jerk, yank] (5),
+// parameters p = [dt_stance, dt_flight]; the transition integrates the jerk and the
+// yank exactly over each interval, so the trajectory between nodes is the piecewise
+// cubic (q) / linear (f) the re-sampling uses. The inverse dynamics at every node
+// gives the joint torques and, for the unactuated guide, a residual held at zero.
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "springbok/model/leg_model.hpp"
+#include "springbok/model/strict_yaml.hpp"
+#include "springbok/offline_opt/sqp/ocp.hpp"
+
+namespace springbok::offline_opt {
+
+struct TakeoffSettings {
+  std::string source;
+  int stance_intervals = 60;
+  int flight_intervals = 40;
+  double dt_min_s = 0.001, dt_max_s = 0.01;
+  double refined_dt_s = 0.001;
+  double position_margin_rad = 0.04;
+  double speed_limit_rad_per_s = 19.285;
+  double min_joint_height_m = 0.02;
+  double apex_min_extension = 0.9;
+  double w_force = 0, w_yank = 0, w_velocity = 0, w_acceleration = 0, w_jerk = 0;
+  std::array<double, 2> guess_pose_rad{0.6, 1.2};
+  double guess_dt_s = 0.005;
+  double tolerance = 1e-6;
+  int max_iterations = 300;
+};
+
+TakeoffSettings read_takeoff_settings(const model::StrictNode& root);
+TakeoffSettings load_takeoff_settings(const std::string& path);
+
+inline constexpr int kTakeoffNx = 11;  ///< [q(3), v(3), a(3), f(2)]
+inline constexpr int kTakeoffNu = 5;   ///< [jerk(3), yank(2)]
+inline constexpr int kTakeoffNp = 2;   ///< [dt_stance, dt_flight]
+
+/// The solver sees scaled variables (physical = scale x solver value) so that every
+/// entry is of order one: forces of hundreds of newtons, jerks of 1e4 rad/s^3 and
+/// steps of milliseconds otherwise make the KKT systems badly conditioned.
+inline constexpr std::array<double, kTakeoffNx + kTakeoffNu + kTakeoffNp> kTakeoffScale{
+    1, 1, 1,          // q [m, rad]
+    10, 10, 10,       // v
+    100, 100, 100,    // a
+    100, 100,         // f [N]
+    1e4, 1e4, 1e4,    // jerk
+    1e5, 1e5,         // yank [N/s]
+    0.01, 0.01};      // dt [s]
+
+/// A take-off trajectory on its node grid.
+struct TakeoffTrajectory {
+  int stance_intervals = 0;             ///< nodes 0..stance_intervals-1 are in contact
+  double dt_stance_s = 0, dt_flight_s = 0;
+  std::vector<Eigen::Matrix<double, kTakeoffNx, 1>> x;  ///< nodes 0..N
+  std::vector<Eigen::Matrix<double, kTakeoffNu, 1>> u;  ///< intervals 0..N-1 (u_N unused, zero)
+  int intervals() const { return static_cast<int>(x.size()) - 1; }
+  double time_of(int node) const;
+  double step_of(int interval) const { return interval < stance_intervals ? dt_stance_s : dt_flight_s; }
+  /// State at time t, integrating the interval's jerk and yank exactly.
+  Eigen::Matrix<double, kTakeoffNx, 1> state_at(double t) const;
+  /// Re-sampled on a uniform grid of step dt (phase durations rounded to whole steps).
+  TakeoffTrajectory resampled(double dt) const;
+};
+
+/// The exact transition of one interval: the jerk and yank held.
+template <class S>
+Eigen::Matrix<S, kTakeoffNx, 1> integrate_interval(const Eigen::Matrix<S, kTakeoffNx, 1>& x,
+                                                    const Eigen::Matrix<S, kTakeoffNu, 1>& u, const S& dt) {
+  Eigen::Matrix<S, kTakeoffNx, 1> n;
+  const S h2 = dt * dt / S(2), h3 = dt * dt * dt / S(6);
+  for (int i = 0; i < 3; ++i) {
+    n[i] = x[i] + dt * x[3 + i] + h2 * x[6 + i] + h3 * u[i];
+    n[3 + i] = x[3 + i] + dt * x[6 + i] + h2 * u[i];
+    n[6 + i] = x[6 + i] + dt * u[i];
+  }
+  for (int i = 0; i < 2; ++i) n[9 + i] = x[9 + i] + dt * u[3 + i];
+  return n;
+}
+
+/// Per-node quantities the constraints choose from (one function, one AD pass).
+enum NodeQuantity : int {
+  kGuideForce = 0,  ///< (B a + h - J^T f)[0]: what the unactuated guide would push
+  kTorqueHip, kTorqueKnee,
+  kCurrentHip, kCurrentKnee,
+  kTipVelX, kTipVelZ,
+  kConePlus, kConeMinus,  ///< +-f_x - mu f_z <= 0
+  kKneeHeight, kTipHeight,
+  kComVelZ,
+  kHipAboveTip,  ///< hip height minus tip height: the leg extended below the hip
+  kNumNodeQuantities
+};
+
+template <class S>
+Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, double mu,
+                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x);
+
+/// Problem 21 as an optimal-control problem for the SQP (and, through OcpAsNlp, Ipopt).
+class TakeoffOcp final : public sqp::OcpProblem {
+ public:
+  /// `fixed_dt_s` > 0: the refined problem on a fixed grid (parameters pinned).
+  TakeoffOcp(const model::Model& model, const TakeoffSettings& settings, int stance_intervals, int flight_intervals,
+             double fixed_dt_s = 0.0);
+  std::string name() const override { return fixed_dt_ > 0 ? "takeoff_refined" : "takeoff_coarse"; }
+  int num_stages() const override { return n_stance_ + n_flight_; }
+  int num_parameters() const override { return kTakeoffNp; }
+  sqp::StageDimensions dimensions(int stage) const override;
+  void stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
+                    sqp::Vec g_hi) const override;
+  void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override;
+  void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override;
+  void initial_parameters(sqp::Vec p) const override;
+  bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next_state,
+                sqp::Vec path) override;
+  bool evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, sqp::Vec cost_gradient,
+                            sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override;
+  bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override;
+
+  /// Use `guess` (same grid) as the initial point instead of the crouched pose.
+  void set_initial_trajectory(const TakeoffTrajectory& guess) { guess_ = &guess; }
+  /// The node values of a flat solution vector in OcpLayout order.
+  TakeoffTrajectory unpack(const Eigen::VectorXd& z) const;
+  /// Which node quantities stage k constrains, in order.
+  const std::vector<int>& constrained_quantities(int stage) const;
+  int stance_intervals() const { return n_stance_; }
+
+ private:
+  bool in_stance(int stage) const { return stage < n_stance_; }
+  const model::Model& model_;
+  TakeoffSettings s_;
+  int n_stance_, n_flight_;
+  double fixed_dt_;
+  std::vector<int> first_rows_, stance_rows_, flight_rows_, final_rows_;
+  Eigen::Matrix<double, kTakeoffNx, 1> guess_state_;
+  const TakeoffTrajectory* guess_ = nullptr;
+};
+
+}  // namespace springbok::offline_opt
+
+namespace springbok::offline_opt {
+
+enum class SolverChoice { kSqp, kIpopt };
+
+/// One solve of a take-off problem.
+struct TakeoffSolveReport {
+  bool converged = false;
+  std::string status;
+  int iterations = 0;
+  double solve_time_s = 0;
+  double objective = 0;
+  TakeoffTrajectory trajectory;
+  Eigen::VectorXd z, lambda, bound_multipliers;  ///< flat solution, for warm starts
+};
+
+/// Solves `ocp` from its initial guess (or from `warm_*` when given, SQP only).
+TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, const TakeoffSettings& settings,
+                                         std::ostream* log, const Eigen::VectorXd* warm_lambda = nullptr,
+                                         const Eigen::VectorXd* warm_bound_multipliers = nullptr);
+
+/// The paper's pipeline: the coarse problem with free phase durations, re-sampled at
+/// the refined step and re-solved on that fixed grid, warm-started.
+struct TakeoffResult {
+  TakeoffSolveReport coarse, refined;
+};
+TakeoffResult solve_takeoff(const model::Model& model, const TakeoffSettings& settings, SolverChoice solver,
+                            std::ostream* log);
+
+}  // namespace springbok::offline_opt

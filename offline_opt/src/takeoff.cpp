@@ -1,0 +1,386 @@
+#include "springbok/offline_opt/takeoff.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "springbok/model/actuator.hpp"
+#include "springbok/model/autodiff.hpp"
+
+namespace springbok::offline_opt {
+
+namespace {
+using Vec11 = Eigen::Matrix<double, kTakeoffNx, 1>;
+using Vec5 = Eigen::Matrix<double, kTakeoffNu, 1>;
+constexpr int kNw = kTakeoffNx + kTakeoffNu + kTakeoffNp;  // w = (x, u, p) of a running stage
+using VecW = Eigen::Matrix<double, kNw, 1>;
+constexpr double kInf = sqp::kInfinity;
+
+// Solver values to physical values (see kTakeoffScale), for any scalar type.
+template <class S, int N>
+Eigen::Matrix<S, N, 1> unscaled(const Eigen::Matrix<S, N, 1>& v, int offset) {
+  Eigen::Matrix<S, N, 1> out;
+  for (int i = 0; i < N; ++i) out[i] = v[i] * S(kTakeoffScale[offset + i]);
+  return out;
+}
+template <int N>
+void scale_in_place(Eigen::Ref<Eigen::VectorXd> v, int offset) {
+  for (int i = 0; i < N; ++i)
+    if (std::abs(v[i]) < 1e19) v[i] /= kTakeoffScale[offset + i];
+}
+}  // namespace
+
+TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
+  TakeoffSettings s;
+  const auto grid = root.child("grid");
+  s.stance_intervals = grid.integer("stance_intervals", 2, 10000);
+  s.flight_intervals = grid.integer("flight_intervals", 2, 10000);
+  const auto dt = grid.numbers<2>("time_step_bounds_s", model::Bound::kPositive);
+  if (dt[0] > dt[1]) grid.fail("time_step_bounds_s", "expected [min, max] with min <= max");
+  s.dt_min_s = dt[0];
+  s.dt_max_s = dt[1];
+  s.refined_dt_s = grid.number("refined_time_step_s", model::Bound::kPositive);
+  const auto lim = root.child("limits");
+  s.position_margin_rad = lim.number("position_margin_rad", model::Bound::kNonNegative);
+  s.speed_limit_rad_per_s = lim.number("speed_limit_rad_per_s", model::Bound::kPositive);
+  s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
+  s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
+  const auto w = root.child("weights");
+  s.w_force = w.number("force", model::Bound::kNonNegative);
+  s.w_yank = w.number("yank", model::Bound::kNonNegative);
+  s.w_velocity = w.number("velocity", model::Bound::kNonNegative);
+  s.w_acceleration = w.number("acceleration", model::Bound::kNonNegative);
+  s.w_jerk = w.number("jerk", model::Bound::kNonNegative);
+  const auto guess = root.child("initial_guess");
+  s.guess_pose_rad = guess.numbers<2>("pose_rad");
+  s.guess_dt_s = guess.number("time_step_s", model::Bound::kPositive);
+  const auto solver = root.child("solver");
+  s.tolerance = solver.number("tolerance", model::Bound::kPositive);
+  s.max_iterations = solver.integer("max_iterations", 1, 100000);
+  return s;
+}
+
+TakeoffSettings load_takeoff_settings(const std::string& path) {
+  TakeoffSettings s = model::read_strict(model::StrictDocument::from_file(path), read_takeoff_settings);
+  s.source = path;
+  return s;
+}
+
+template <class S>
+Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, double mu,
+                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x) {
+  model::DataTpl<S> d;
+  const model::Vec3T<S> q = x.template segment<3>(0), v = x.template segment<3>(3), a = x.template segment<3>(6);
+  const model::Vec2T<S> f = x.template segment<2>(9);
+  const model::Vec3T<S> tau = model::inverse_dynamics<S>(m, q, v, a, f, d);
+  Eigen::Matrix<S, kNumNodeQuantities, 1> out;
+  out[kGuideForce] = tau[0];
+  out[kTorqueHip] = tau[1];
+  out[kTorqueKnee] = tau[2];
+  out[kCurrentHip] = model::current_for_torque<S>(m, 0, tau[1], v[1], a[1]);
+  out[kCurrentKnee] = model::current_for_torque<S>(m, 1, tau[2], v[2], a[2]);
+  const model::Vec2T<S> tip_v = d.kin.J_tip * v;
+  out[kTipVelX] = tip_v[0];
+  out[kTipVelZ] = tip_v[1];
+  out[kConePlus] = f[0] - S(mu) * f[1];
+  out[kConeMinus] = -f[0] - S(mu) * f[1];
+  out[kKneeHeight] = d.kin.knee[1];
+  out[kTipHeight] = d.kin.tip[1];
+  out[kComVelZ] = (d.kin.J_com * v)[1];
+  out[kHipAboveTip] = d.kin.hip[1] - d.kin.tip[1];
+  return out;
+}
+template Eigen::Matrix<double, kNumNodeQuantities, 1> node_quantities<double>(const model::Model&, double, const Vec11&);
+
+TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& settings, int stance_intervals,
+                       int flight_intervals, double fixed_dt_s)
+    : model_(model), s_(settings), n_stance_(stance_intervals), n_flight_(flight_intervals), fixed_dt_(fixed_dt_s) {
+  // The tip is put on the ground at the first node only and then held by its velocity
+  // (paper eqs. 12-13): holding both its height and its velocity at every node makes
+  // the constraint gradients of neighbouring nodes nearly dependent.
+  stance_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee,
+                  kTipVelX,    kTipVelZ,   kConePlus,   kConeMinus,  kKneeHeight};
+  first_rows_ = stance_rows_;
+  first_rows_.push_back(kTipHeight);
+  flight_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee, kKneeHeight, kTipHeight};
+  final_rows_ = flight_rows_;
+  final_rows_.push_back(kComVelZ);
+  final_rows_.push_back(kHipAboveTip);
+  // Crouched start with the tip on the ground, at rest, the weight on the tip.
+  model::Kinematics k;
+  forward_kinematics<double>(model_, model::Vec3(0.0, s_.guess_pose_rad[0], s_.guess_pose_rad[1]), model::Vec3::Zero(), k);
+  guess_state_.setZero();
+  guess_state_ << -k.tip[1], s_.guess_pose_rad[0], s_.guess_pose_rad[1], 0, 0, 0, 0, 0, 0, 0,
+      model_.total_mass_kg * model_.gravity_mps2;
+}
+
+const std::vector<int>& TakeoffOcp::constrained_quantities(int stage) const {
+  if (stage == num_stages()) return final_rows_;
+  if (stage == 0) return first_rows_;
+  return in_stance(stage) ? stance_rows_ : flight_rows_;
+}
+
+sqp::StageDimensions TakeoffOcp::dimensions(int stage) const {
+  return {kTakeoffNx, stage == num_stages() ? 0 : kTakeoffNu, static_cast<int>(constrained_quantities(stage).size())};
+}
+
+void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
+                              sqp::Vec g_hi) const {
+  x_lo.setConstant(-kInf);
+  x_hi.setConstant(kInf);
+  x_lo[0] = s_.min_joint_height_m;  // the hip is the base frame's origin
+  for (int j = 0; j < 2; ++j) {
+    const auto& joint = model_.config.joints[j];
+    x_lo[1 + j] = joint.position_min_rad + s_.position_margin_rad;
+    x_hi[1 + j] = joint.position_max_rad - s_.position_margin_rad;
+    x_lo[4 + j] = -s_.speed_limit_rad_per_s;
+    x_hi[4 + j] = s_.speed_limit_rad_per_s;
+  }
+  if (stage == 0) x_lo.segment<3>(3).setZero(), x_hi.segment<3>(3).setZero();  // starts at rest
+  if (in_stance(stage)) {
+    x_lo[10] = 0.0;  // unilateral contact
+  } else {
+    x_lo.segment<2>(9).setZero();  // no force in flight
+    x_hi.segment<2>(9).setZero();
+  }
+  scale_in_place<kTakeoffNx>(x_lo, 0);
+  scale_in_place<kTakeoffNx>(x_hi, 0);
+  u_lo.setConstant(-kInf);
+  u_hi.setConstant(kInf);
+  const auto& rows = constrained_quantities(stage);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    double lo = -kInf, hi = kInf;
+    switch (rows[r]) {
+      case kGuideForce: lo = hi = 0.0; break;
+      case kTorqueHip: hi = model::torque_limit_nm(model_, 0), lo = -hi; break;
+      case kTorqueKnee: hi = model::torque_limit_nm(model_, 1), lo = -hi; break;
+      case kCurrentHip: hi = model::current_limit_a(model_, 0), lo = -hi; break;
+      case kCurrentKnee: hi = model::current_limit_a(model_, 1), lo = -hi; break;
+      case kTipVelX: case kTipVelZ: lo = hi = 0.0; break;
+      case kConePlus: case kConeMinus: hi = 0.0; break;
+      case kKneeHeight: lo = s_.min_joint_height_m; break;
+      case kTipHeight: lo = 0.0, hi = in_stance(stage) ? 0.0 : kInf; break;
+      case kComVelZ: lo = hi = 0.0; break;
+      case kHipAboveTip: lo = s_.apex_min_extension * model_.leg_length_m(); break;
+    }
+    g_lo[r] = lo;
+    g_hi[r] = hi;
+  }
+}
+
+void TakeoffOcp::parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const {
+  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  if (fixed_dt_ > 0) {
+    p_lo.setConstant(fixed_dt_ / dt_scale);
+    p_hi.setConstant(fixed_dt_ / dt_scale);
+  } else {
+    p_lo.setConstant(s_.dt_min_s / dt_scale);
+    p_hi.setConstant(s_.dt_max_s / dt_scale);
+  }
+}
+
+void TakeoffOcp::initial_guess(int stage, sqp::Vec x, sqp::Vec u) const {
+  if (guess_) {
+    x = guess_->x[stage];
+    if (u.size() > 0) u = guess_->u[stage];
+  } else {
+    // Crouched and still on the ground, then a ballistic flight of the same rigid
+    // pose up to its apex: each phase is dynamically consistent on its own.
+    x = guess_state_;
+    u.setZero();
+    if (!in_stance(stage)) {
+      const double t = (stage - n_stance_) * s_.guess_dt_s;
+      const double v0 = model_.gravity_mps2 * n_flight_ * s_.guess_dt_s;  // apex at the last node
+      x[0] += v0 * t - 0.5 * model_.gravity_mps2 * t * t;
+      x[3] = v0 - model_.gravity_mps2 * t;
+      x[6] = -model_.gravity_mps2;
+      x.segment<2>(9).setZero();
+    }
+  }
+  scale_in_place<kTakeoffNx>(x, 0);
+  if (u.size() > 0) scale_in_place<kTakeoffNu>(u, kTakeoffNx);
+}
+
+void TakeoffOcp::initial_parameters(sqp::Vec p) const {
+  if (fixed_dt_ > 0)
+    p.setConstant(fixed_dt_);
+  else if (guess_)
+    p << guess_->dt_stance_s, guess_->dt_flight_s;
+  else
+    p.setConstant(s_.guess_dt_s);
+  scale_in_place<kTakeoffNp>(p, kTakeoffNx + kTakeoffNu);
+}
+
+namespace {
+
+// Time-integrated quadratic regularisation of one running stage, w = (x, u, p).
+template <class S>
+S running_cost(const TakeoffSettings& s, bool stance, const Eigen::Matrix<S, kNw, 1>& w) {
+  const S dt = stance ? w[kTakeoffNx + kTakeoffNu] : w[kTakeoffNx + kTakeoffNu + 1];
+  const S sum = S(s.w_force) * w.template segment<2>(9).squaredNorm() +
+                S(s.w_yank) * w.template segment<2>(kTakeoffNx + 3).squaredNorm() +
+                S(s.w_velocity) * w.template segment<3>(3).squaredNorm() +
+                S(s.w_acceleration) * w.template segment<3>(6).squaredNorm() +
+                S(s.w_jerk) * w.template segment<3>(kTakeoffNx).squaredNorm();
+  return dt * sum;
+}
+
+// [running cost; next state] of a running stage.
+// Takes solver (scaled) values; the next state comes back scaled too.
+template <class S>
+Eigen::Matrix<S, 1 + kTakeoffNx, 1> cost_and_transition(const TakeoffSettings& s, bool stance,
+                                                       const Eigen::Matrix<S, kNw, 1>& w_scaled) {
+  const Eigen::Matrix<S, kNw, 1> w = unscaled<S, kNw>(w_scaled, 0);
+  Eigen::Matrix<S, 1 + kTakeoffNx, 1> y;
+  y[0] = running_cost<S>(s, stance, w);
+  const S dt = stance ? w[kTakeoffNx + kTakeoffNu] : w[kTakeoffNx + kTakeoffNu + 1];
+  const Eigen::Matrix<S, kTakeoffNx, 1> x = w.template head<kTakeoffNx>();
+  const Eigen::Matrix<S, kTakeoffNu, 1> u = w.template segment<kTakeoffNu>(kTakeoffNx);
+  const Eigen::Matrix<S, kTakeoffNx, 1> next = integrate_interval<S>(x, u, dt);
+  for (int i = 0; i < kTakeoffNx; ++i) y[1 + i] = next[i] / S(kTakeoffScale[i]);
+  return y;
+}
+
+// Terminal cost: the apex tip height, maximised.
+template <class S>
+Eigen::Matrix<S, 1, 1> terminal_cost(const model::Model& m, const Eigen::Matrix<S, kTakeoffNx, 1>& x) {  // q is unscaled
+  model::KinematicsTpl<S> k;
+  const model::Vec3T<S> q = x.template head<3>(), v = model::Vec3T<S>::Zero();
+  model::forward_kinematics<S>(m, q, v, k);
+  return Eigen::Matrix<S, 1, 1>(-k.tip[1]);
+}
+
+// Node quantities of a scaled node state.
+template <class S>
+Eigen::Matrix<S, kNumNodeQuantities, 1> scaled_node_quantities(const model::Model& m, double mu,
+                                                                 const Eigen::Matrix<S, kTakeoffNx, 1>& x_scaled) {
+  return node_quantities<S>(m, mu, unscaled<S, kTakeoffNx>(x_scaled, 0));
+}
+
+VecW stack(sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p) {
+  VecW w;
+  w << x, u, p;
+  return w;
+}
+
+}  // namespace
+
+bool TakeoffOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost,
+                          sqp::Vec next_state, sqp::Vec path) {
+  const Vec11 xs = x;
+  const auto nq = scaled_node_quantities<double>(model_, model_.config.friction_coefficient, xs);
+  const auto& rows = constrained_quantities(stage);
+  for (std::size_t r = 0; r < rows.size(); ++r) path[r] = nq[rows[r]];
+  if (stage == num_stages()) {
+    cost = terminal_cost<double>(model_, xs)[0];
+  } else {
+    const auto y = cost_and_transition<double>(s_, in_stance(stage), stack(x, u, p));
+    cost = y[0];
+    next_state = y.tail<kTakeoffNx>();
+  }
+  return nq.allFinite() && std::isfinite(cost);
+}
+
+bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p,
+                                      sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) {
+  const Vec11 xs = x;
+  const double mu = model_.config.friction_coefficient;
+  Eigen::Matrix<double, kNumNodeQuantities, 1> nq;
+  Eigen::Matrix<double, kNumNodeQuantities, kTakeoffNx> dnq;
+  model::ad::jacobian<kNumNodeQuantities, kTakeoffNx>([&](const auto& xx) { return scaled_node_quantities(model_, mu, xx); }, xs,
+                                                     nq, dnq);
+  const auto& rows = constrained_quantities(stage);
+  path_jacobian.setZero();
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r).head<kTakeoffNx>() = dnq.row(rows[r]);
+  if (stage == num_stages()) {
+    Eigen::Matrix<double, 1, 1> c;
+    Eigen::Matrix<double, 1, kTakeoffNx> dc;
+    model::ad::jacobian<1, kTakeoffNx>([&](const auto& xx) { return terminal_cost(model_, xx); }, xs, c, dc);
+    cost_gradient.setZero();
+    cost_gradient.head<kTakeoffNx>() = dc.transpose();
+    return dnq.allFinite();
+  }
+  Eigen::Matrix<double, 1 + kTakeoffNx, 1> y;
+  Eigen::Matrix<double, 1 + kTakeoffNx, kNw> dy;
+  const bool stance = in_stance(stage);
+  model::ad::jacobian<1 + kTakeoffNx, kNw>([&](const auto& w) { return cost_and_transition(s_, stance, w); },
+                                           stack(x, u, p), y, dy);
+  cost_gradient = dy.row(0).transpose();
+  dynamics_jacobian = dy.bottomRows<kTakeoffNx>();
+  return dnq.allFinite() && dy.allFinite();
+}
+
+bool TakeoffOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                  sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) {
+  const Vec11 xs = x;
+  const double mu = model_.config.friction_coefficient;
+  Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();
+  const auto& rows = constrained_quantities(stage);
+  for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = path_weights[r];
+  hessian.setZero();
+  hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = model::ad::weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
+      [&](const auto& xx) { return scaled_node_quantities(model_, mu, xx); }, xs, weights);
+  if (stage == num_stages()) {
+    hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += model::ad::weighted_hessian<1, kTakeoffNx>(
+        [&](const auto& xx) { return terminal_cost(model_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));
+    return hessian.allFinite();
+  }
+  Eigen::Matrix<double, 1 + kTakeoffNx, 1> w_dyn;
+  w_dyn << cost_weight, dynamics_weights;
+  const bool stance = in_stance(stage);
+  hessian += model::ad::weighted_hessian<1 + kTakeoffNx, kNw>(
+      [&](const auto& w) { return cost_and_transition(s_, stance, w); }, stack(x, u, p), w_dyn);
+  return hessian.allFinite();
+}
+
+TakeoffTrajectory TakeoffOcp::unpack(const Eigen::VectorXd& z) const {
+  const sqp::OcpLayout layout(*this);
+  TakeoffTrajectory t;
+  t.stance_intervals = n_stance_;
+  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  t.dt_stance_s = z[layout.p_offset] * dt_scale;
+  t.dt_flight_s = z[layout.p_offset + 1] * dt_scale;
+  for (int k = 0; k <= num_stages(); ++k) {
+    const auto& st = layout.stages[k];
+    t.x.push_back(unscaled<double, kTakeoffNx>(z.segment<kTakeoffNx>(st.x_offset), 0));
+    t.u.push_back(st.nu > 0 ? unscaled<double, kTakeoffNu>(z.segment<kTakeoffNu>(st.x_offset + kTakeoffNx), kTakeoffNx)
+                            : Vec5::Zero());
+  }
+  return t;
+}
+
+double TakeoffTrajectory::time_of(int node) const {
+  const int ns = std::min(node, stance_intervals);
+  return ns * dt_stance_s + std::max(0, node - stance_intervals) * dt_flight_s;
+}
+
+Eigen::Matrix<double, kTakeoffNx, 1> TakeoffTrajectory::state_at(double t) const {
+  int k = 0;
+  while (k < intervals() - 1 && time_of(k + 1) <= t) ++k;
+  return integrate_interval<double>(x[k], u[k], std::clamp(t - time_of(k), 0.0, step_of(k)));
+}
+
+TakeoffTrajectory TakeoffTrajectory::resampled(double dt) const {
+  const double t_stance = stance_intervals * dt_stance_s;
+  const double t_flight = (intervals() - stance_intervals) * dt_flight_s;
+  const int ns = std::max(2, static_cast<int>(std::lround(t_stance / dt)));
+  const int nf = std::max(2, static_cast<int>(std::lround(t_flight / dt)));
+  TakeoffTrajectory r;
+  r.stance_intervals = ns;
+  r.dt_stance_s = r.dt_flight_s = dt;
+  // Each phase is sampled at its own (slightly stretched) times so that lift-off
+  // falls on a node: the refined solve then repairs the small defects this makes.
+  for (int i = 0; i <= ns + nf; ++i) {
+    const double t = i <= ns ? t_stance * i / ns : t_stance + t_flight * (i - ns) / nf;
+    r.x.push_back(state_at(t));
+  }
+  for (int i = 0; i < ns + nf; ++i) {
+    Eigen::Matrix<double, kTakeoffNu, 1> u;
+    u << (r.x[i + 1].segment<3>(6) - r.x[i].segment<3>(6)) / dt, (r.x[i + 1].segment<2>(9) - r.x[i].segment<2>(9)) / dt;
+    r.u.push_back(u);
+  }
+  r.u.push_back(Eigen::Matrix<double, kTakeoffNu, 1>::Zero());
+  for (int i = ns; i <= ns + nf; ++i) r.x[i].segment<2>(9).setZero();  // flight: exactly no force
+  return r;
+}
+
+}  // namespace springbok::offline_opt

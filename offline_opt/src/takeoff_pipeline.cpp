@@ -1,0 +1,75 @@
+#include <chrono>
+#include <ostream>
+
+#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/offline_opt/takeoff.hpp"
+
+namespace springbok::offline_opt {
+
+TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, const TakeoffSettings& settings,
+                                         std::ostream* log, const Eigen::VectorXd* warm_lambda,
+                                         const Eigen::VectorXd* warm_bound_multipliers) {
+  TakeoffSolveReport r;
+  const auto start = std::chrono::steady_clock::now();
+  if (solver == SolverChoice::kIpopt) {
+    sqp::OcpAsNlp nlp(ocp);
+    sqp::IpoptOptions options;
+    options.tolerance = settings.tolerance;
+    options.max_iterations = settings.max_iterations;
+    options.print_level = log ? 5 : 0;
+    const sqp::IpoptResult res = sqp::solve_with_ipopt(nlp, options);
+    r.converged = res.converged;
+    r.status = res.message;
+    r.iterations = res.iterations;
+    r.objective = res.objective;
+    r.z = res.x;
+    r.lambda = res.lambda;
+    r.bound_multipliers = res.z;
+  } else {
+    sqp::OcpModel model(ocp);
+    sqp::SqpOptions options;
+    options.tolerance = settings.tolerance;
+    options.max_iterations = settings.max_iterations;
+    options.log = log;
+    sqp::SqpSolver sqp_solver(model, options);
+    Eigen::VectorXd x0(model.num_variables());
+    model.initial_point(x0);
+    sqp::WarmStart warm;
+    warm.x = &x0;
+    warm.lambda = warm_lambda;
+    warm.z = warm_bound_multipliers;
+    const sqp::SqpResult& res = sqp_solver.solve(warm);
+    r.converged = res.status == sqp::SqpStatus::converged;
+    r.status = std::string(sqp::to_string(res.status)) + (res.message[0] ? std::string(": ") + res.message : "");
+    r.iterations = res.iterations;
+    r.objective = res.objective;
+    r.z = res.x;
+    r.lambda = res.lambda;
+    r.bound_multipliers = res.z;
+  }
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r.z.size() > 0) r.trajectory = ocp.unpack(r.z);
+  return r;
+}
+
+TakeoffResult solve_takeoff(const model::Model& model, const TakeoffSettings& settings, SolverChoice solver,
+                            std::ostream* log) {
+  TakeoffResult result;
+  TakeoffOcp coarse(model, settings, settings.stance_intervals, settings.flight_intervals);
+  if (log) *log << "take-off: coarse problem, " << coarse.num_stages() << " intervals, free phase durations\n";
+  result.coarse = solve_takeoff_problem(coarse, solver, settings, log);
+  if (!result.coarse.converged) return result;
+
+  const TakeoffTrajectory guess = result.coarse.trajectory.resampled(settings.refined_dt_s);
+  TakeoffOcp refined(model, settings, guess.stance_intervals, guess.intervals() - guess.stance_intervals,
+                     settings.refined_dt_s);
+  refined.set_initial_trajectory(guess);
+  if (log)
+    *log << "take-off: refined problem, " << refined.num_stages() << " intervals of " << settings.refined_dt_s * 1e3
+         << " ms (" << guess.stance_intervals << " in stance)\n";
+  result.refined = solve_takeoff_problem(refined, solver, settings, log);
+  return result;
+}
+
+}  // namespace springbok::offline_opt

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Joint velocities, quadrature currents and joint torques of a take-off trajectory,
+with their limits drawn (the paper's Fig. 9).
+
+usage: plot_takeoff.py NODES.csv OUT.png SPEED_LIMIT OPT_SPEED_LIMIT CURRENT_LIMIT TORQUE_LIMIT
+"""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    path, out = sys.argv[1], sys.argv[2]
+    speed, speed_opt, current, torque = (float(x) for x in sys.argv[3:7])
+    rows = list(csv.DictReader(open(path)))
+    t = [float(r["t_s"]) for r in rows]
+    takeoff = next((float(r["t_s"]) for r in rows if r["phase"] == "flight"), None)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    panels = [
+        ("v_{j}_radps", "joint velocity [rad/s]", [(speed, "velocity limit"), (speed_opt, "0.95 x 20.3 rad/s")]),
+        ("iq_{j}_a", "quadrature current $i_q$ [A]", [(current, "current limit")]),
+        ("tau_{j}_nm", "joint torque [Nm]", [(torque, "torque limit")]),
+    ]
+    for ax, (key, label, limits) in zip(axes, panels):
+        for joint, color in (("hip", "tab:blue"), ("knee", "tab:orange")):
+            ax.plot(t, [float(r[key.format(j=joint)]) for r in rows], color=color, label=joint)
+        for i, (value, name) in enumerate(limits):
+            style = "--" if i == 0 else ":"
+            ax.axhline(value, color="red", linestyle=style, linewidth=0.8, label=name)
+            ax.axhline(-value, color="red", linestyle=style, linewidth=0.8)
+        if takeoff is not None:
+            ax.axvline(takeoff, color="gray", linewidth=0.8, label="take-off")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", fontsize=7, ncol=3)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title("Take-off trajectory (refined, 1 kHz nodes)")
+    fig.tight_layout()
+    fig.savefig(out, format="png", dpi=110)
+
+
+if __name__ == "__main__":
+    main()
