@@ -54,6 +54,8 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout) : layout_(std::move(layout)) {
   zero_rows_.setZero(layout_.num_constraints);
 }
 
+// Stage matrices are small (nz, nu ~ 1..20): products use lazyProduct, coefficient-based
+// evaluation without the blocked GEMM/GEMV dispatch that dominates at these sizes.
 bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   const int np = layout_.num_parameters;
   for (int k = static_cast<int>(layout_.stages.size()) - 1; k >= 0; --k) {
@@ -90,11 +92,11 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       w.A.topLeftCorner(s.nx_next, nx) = F.leftCols(nx);
       w.A.topRightCorner(s.nx_next, np) = F.rightCols(np);
       w.B.topRows(s.nx_next) = F.middleCols(nx, nu);
-      w.PA.noalias() = next.P * w.A;
-      w.PB.noalias() = next.P * w.B;
-      w.Q.noalias() += w.A.transpose() * w.PA;
-      w.S.noalias() += w.B.transpose() * w.PA;
-      w.R.noalias() += w.B.transpose() * w.PB;
+      w.PA.noalias() = next.P.lazyProduct(w.A);
+      w.PB.noalias() = next.P.lazyProduct(w.B);
+      w.Q.noalias() += w.A.transpose().lazyProduct(w.PA);
+      w.S.noalias() += w.B.transpose().lazyProduct(w.PA);
+      w.R.noalias() += w.B.transpose().lazyProduct(w.PB);
     }
     w.P = w.Q;
     if (nu > 0) {
@@ -102,7 +104,7 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       if (w.chol_R.info() != Eigen::Success) return false;
       w.M = w.S;
       w.chol_R.matrixL().solveInPlace(w.M);
-      w.P.noalias() -= w.M.transpose() * w.M;
+      w.P.noalias() -= w.M.transpose().lazyProduct(w.M);
     }
   }
   chol_P0_.compute(work_.front().P);
@@ -126,15 +128,15 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
       const Work& next = work_[k + 1];
       w.b.head(s.nx_next) = r_rows.segment(s.d_offset, s.nx_next);
       w.h = next.s;
-      w.h.noalias() += next.P * w.b;
-      w.q.noalias() += w.A.transpose() * w.h;
-      w.r.noalias() += w.B.transpose() * w.h;
+      w.h.noalias() += next.P.lazyProduct(w.b);
+      w.q.noalias() += w.A.transpose().lazyProduct(w.h);
+      w.r.noalias() += w.B.transpose().lazyProduct(w.h);
     }
     w.s = w.q;
     if (s.nu > 0) {
       w.t = w.r;
       w.chol_R.matrixL().solveInPlace(w.t);
-      w.s.noalias() -= w.M.transpose() * w.t;
+      w.s.noalias() -= w.M.transpose().lazyProduct(w.t);
     }
   }
   // Forward: z_0 minimises the cost-to-go, then u_k = -L'^-1 (M z_k + t_k).
@@ -146,7 +148,7 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
     Work& w = work_[k];
     if (s.nu > 0) {
       w.u = -w.t;
-      w.u.noalias() -= w.M * w.z;
+      w.u.noalias() -= w.M.lazyProduct(w.z);
       w.chol_R.matrixU().solveInPlace(w.u);
     }
     dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
@@ -155,11 +157,11 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
     if (k < last) {
       Work& next = work_[k + 1];
       next.z = w.b;
-      next.z.noalias() += w.A * w.z;
-      next.z.noalias() += w.B * w.u;
+      next.z.noalias() += w.A.lazyProduct(w.z);
+      next.z.noalias() += w.B.lazyProduct(w.u);
       // The defect multiplier is minus the costate of x_{k+1}.
       w.h = next.s;
-      w.h.noalias() += next.P * next.z;
+      w.h.noalias() += next.P.lazyProduct(next.z);
       dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
     }
   }
@@ -179,7 +181,7 @@ void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {
     const int nxu = s.nx + s.nu, nw = nxu + np;
     w_.head(nxu) = d.segment(s.x_offset, nxu);
     w_.segment(nxu, np) = d.tail(np);
-    hw_.head(nw).noalias() = data_[k].hessian * w_.head(nw);
+    hw_.head(nw).noalias() = data_[k].hessian.lazyProduct(w_.head(nw));
     out.segment(s.x_offset, nxu) += hw_.head(nxu);
     out.tail(np) += hw_.segment(nxu, np);
   }
@@ -192,10 +194,10 @@ void RiccatiKkt::jacobian_times(ConstVec d, Vec out) const {
     const int nxu = s.nx + s.nu, nw = nxu + np;
     w_.head(nxu) = d.segment(s.x_offset, nxu);
     w_.segment(nxu, np) = d.tail(np);
-    out.segment(s.g_offset, s.ng).noalias() = data_[k].path_jacobian * w_.head(nw);
+    out.segment(s.g_offset, s.ng).noalias() = data_[k].path_jacobian.lazyProduct(w_.head(nw));
     if (s.nx_next > 0) {
       out.segment(s.d_offset, s.nx_next) = d.segment(layout_.stages[k + 1].x_offset, s.nx_next);
-      out.segment(s.d_offset, s.nx_next).noalias() -= data_[k].dynamics_jacobian * w_.head(nw);
+      out.segment(s.d_offset, s.nx_next).noalias() -= data_[k].dynamics_jacobian.lazyProduct(w_.head(nw));
     }
   }
 }
@@ -206,9 +208,9 @@ void RiccatiKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
     const int nxu = s.nx + s.nu, nw = nxu + np;
-    hw_.head(nw).noalias() = data_[k].path_jacobian.transpose() * v.segment(s.g_offset, s.ng);
+    hw_.head(nw).noalias() = data_[k].path_jacobian.transpose().lazyProduct(v.segment(s.g_offset, s.ng));
     if (s.nx_next > 0) {
-      hw_.head(nw).noalias() -= data_[k].dynamics_jacobian.transpose() * v.segment(s.d_offset, s.nx_next);
+      hw_.head(nw).noalias() -= data_[k].dynamics_jacobian.transpose().lazyProduct(v.segment(s.d_offset, s.nx_next));
       out.segment(layout_.stages[k + 1].x_offset, s.nx_next) += v.segment(s.d_offset, s.nx_next);
     }
     out.segment(s.x_offset, nxu) += hw_.head(nxu);

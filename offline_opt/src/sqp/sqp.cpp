@@ -208,7 +208,11 @@ QpStatus SqpSolver::solve_qp(ConstVec g_linearised) {
     qp_r_lo_[i] = is_finite_bound(g_lo_[i]) ? g_lo_[i] - g_linearised[i] : -kInfinity;
     qp_r_hi_[i] = is_finite_bound(g_hi_[i]) ? g_hi_[i] - g_linearised[i] : kInfinity;
   }
-  const QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, options_.qp);
+  // Inexact SQP: far from the solution the QP need not be solved to full accuracy
+  // (saves interior-point iterations); near it, the QP tolerance is the configured one.
+  QpOptions qp_options = options_.qp;
+  qp_options.tolerance = std::max(options_.qp.tolerance, std::min(1e-6, 1e-4 * current_error_));
+  const QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, qp_options);
   qp_iterations_total_ += qp_.iterations();
   iteration_qp_ += qp_.iterations();
   return status;
@@ -345,6 +349,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
   for (int iteration = 0;; ++iteration) {
     Errors e;
     kkt_error(e);
+    current_error_ = e.overall;
     log_iteration(iteration, e, step_norm, alpha, kind);
     iteration_qp_ = 0;
     if (e.overall <= options_.tolerance && e.primal <= options_.constraint_violation_tolerance && e.dual <= 1.0)

@@ -152,7 +152,7 @@ class SqpSolver {
   std::vector<char> fixed_;
   std::vector<FilterEntry> filter_;
   InteriorPointQp qp_;
-  double f_ = 0.0, delta_last_ = 0.0, theta_max_ = 0.0, theta_min_ = 0.0;
+  double f_ = 0.0, current_error_ = 0.0, delta_last_ = 0.0, theta_max_ = 0.0, theta_min_ = 0.0;
   int qp_iterations_total_ = 0, iteration_qp_ = 0;
   bool stopped_early_ = false;
   double restoration_theta_ = 0.0;
