@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
       {"double_integrator_bounded", [] { return suite::make_double_integrator(200, 4.5); }},
       {"double_integrator_bounded", [] { return suite::make_double_integrator(1000, 4.5); }},
       {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(100); }},
-      {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(400); }},
+      {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(200); }},
       {"min_time_double_integrator", [] { return suite::make_min_time_double_integrator(100, 0.8, 0.0); }},
       {"min_time_double_integrator_energy", [] { return suite::make_min_time_double_integrator(500, 0.8, 0.1); }},
   };

@@ -3,7 +3,7 @@
 namespace springbok::offline_opt::sqp {
 
 namespace {
-constexpr double kFixedPenalty = 1e8;      // removes fixed variables from the convexity test
+constexpr double kFixedPenalty = 1e5;      // removes fixed variables from the convexity test
 constexpr double kConvexityMargin = 1e-8;  // curvature below this counts as singular
 }
 

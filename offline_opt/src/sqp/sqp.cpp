@@ -25,6 +25,7 @@ namespace {
 constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-5, kSwitchDelta = 1.0, kSwitchSTheta = 1.1, kSwitchSPhi = 2.3,
                  kArmijoEta = 1e-4, kGammaAlpha = 0.05;
 // Inertia correction (Ipopt's defaults).
+constexpr double kActiveBoundTolerance = 1e-7, kActiveMultiplier = 1e-6;
 constexpr double kDeltaFirst = 1e-4, kDeltaMin = 1e-20, kDeltaMax = 1e20, kDeltaDecrease = 1.0 / 3.0, kDeltaIncreaseFirst = 100.0,
                  kDeltaIncrease = 8.0;
 
@@ -125,6 +126,7 @@ SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), optio
   if (!setup_error_.empty()) return;
   model.bounds(x_lo_, x_hi_, g_lo_, g_hi_);
   fixed_.assign(n_, 0);
+  curvature_fixed_.assign(n_, 0);
   for (int i = 0; i < n_; ++i) fixed_[i] = x_lo_[i] == x_hi_[i];
   qp_.setup(n_, m_);
   filter_.reserve(kFilterCapacity);
@@ -184,14 +186,23 @@ void SqpSolver::add_to_filter(double theta, double phi) {
 }
 
 bool SqpSolver::regularise() {
+  // Curvature is tested on the null space of the equalities and of the bounds that are
+  // fixed or strongly active (at the bound with a multiplier): the second-order
+  // conditions do not ask for positive curvature along saturated controls.
+  for (int i = 0; i < n_; ++i) {
+    const double tol = kActiveBoundTolerance * (1.0 + std::abs(x_[i]));
+    const bool at_lower = x_[i] - x_lo_[i] <= tol && z_[i] < -kActiveMultiplier;
+    const bool at_upper = x_hi_[i] - x_[i] <= tol && z_[i] > kActiveMultiplier;
+    curvature_fixed_[i] = fixed_[i] || at_lower || at_upper;
+  }
   QpKktSystem& kkt = model_.kkt();
   kkt.set_regularisation(0.0);
-  if (kkt.is_convex(fixed_)) return true;
+  if (kkt.is_convex(curvature_fixed_)) return true;
   double delta = delta_last_ == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDecrease * delta_last_);
   const double increase = delta_last_ == 0.0 ? kDeltaIncreaseFirst : kDeltaIncrease;
   for (; delta <= kDeltaMax; delta *= increase) {
     kkt.set_regularisation(delta);
-    if (kkt.is_convex(fixed_)) {
+    if (kkt.is_convex(curvature_fixed_)) {
       delta_last_ = delta;
       return true;
     }
