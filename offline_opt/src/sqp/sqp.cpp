@@ -26,6 +26,9 @@ constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-5, kSwitchDelta = 1.0, kSwit
                  kArmijoEta = 1e-4, kGammaAlpha = 0.05;
 // Inertia correction (Ipopt's defaults).
 constexpr double kActiveBoundTolerance = 1e-7, kActiveMultiplier = 1e-6;
+// The restoration phase hands back a point once it has cut the violation by 10% and
+// the filter accepts it (Ipopt's rule).
+constexpr double kRestorationReduction = 0.9;
 constexpr double kDeltaFirst = 1e-4, kDeltaMin = 1e-20, kDeltaMax = 1e20, kDeltaDecrease = 1.0 / 3.0, kDeltaIncreaseFirst = 100.0,
                  kDeltaIncrease = 8.0;
 
@@ -279,7 +282,7 @@ bool SqpSolver::restore(double theta, double phi, SqpStatus& status, const char*
       if (!model_.evaluate_values(x_trial_, f_trial, g_trial_)) return false;
       const double theta_trial = violation(g_trial_);
       return theta_trial <= options_.constraint_violation_tolerance * 1e-2 ||
-             (theta_trial <= 0.9 * restoration_theta_ && acceptable_to_filter(theta_trial, f_trial));
+             (theta_trial <= kRestorationReduction * restoration_theta_ && acceptable_to_filter(theta_trial, f_trial));
     };
   }
   add_to_filter(theta, phi);
