@@ -44,14 +44,22 @@ struct Row {
   bool sqp_converged = false, ipopt_converged = false, optima_agree = false;
 };
 
-Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const std::function<sqp::SqpResult()>& solve_sqp, double budget_s) {
+using SqpSolve = std::function<sqp::SqpResult(const sqp::SqpOptions&)>;
+
+Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& solve_sqp, double budget_s, bool log) {
   Row row;
   row.name = name;
   row.stages = stages;
   row.variables = nlp.num_variables();
   row.constraints = nlp.num_constraints();
   sqp::SqpResult ours;
-  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(); }, budget_s);
+  if (log) {  // one logged solve, outside the timing
+    sqp::SqpOptions logged;
+    logged.log = &std::cout;
+    std::cout << "== " << name << "\n";
+    solve_sqp(logged);
+  }
+  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(sqp::SqpOptions{}); }, budget_s);
   sqp::IpoptResult ipopt, reference;
   row.ipopt_time_s = min_time_s([&] { ipopt = sqp::solve_with_ipopt(nlp); }, budget_s);
   sqp::IpoptOptions tight;
@@ -75,14 +83,16 @@ int main(int argc, char** argv) {
   CLI::App app{"Our SQP against Ipopt on the HS and optimal-control suite"};
   std::string json_path;
   double budget_s = 0.3;
+  bool log = false;
   app.add_option("--json", json_path, "write the results as JSON to this file");
   app.add_option("--budget", budget_s, "seconds of repeated solves per problem and solver (at least 3 solves)");
+  app.add_flag("--log", log, "print our SQP's iteration log for each problem (one extra, untimed solve)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Row> rows;
   for (const auto& c : suite::hock_schittkowski()) {
     auto nlp = c.make();
-    rows.push_back(bench(c.name, 0, *nlp, [&] { return sqp::solve_sqp(*nlp); }, budget_s));
+    rows.push_back(bench(c.name, 0, *nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*nlp, o); }, budget_s, log));
   }
   struct OcpCase {
     std::string name;
@@ -100,7 +110,7 @@ int main(int argc, char** argv) {
     auto ocp = c.make();
     sqp::OcpAsNlp nlp(*ocp);
     rows.push_back(bench(c.name + "_N" + std::to_string(ocp->num_stages()), ocp->num_stages(), nlp,
-                         [&] { return sqp::solve_sqp(*ocp); }, budget_s));
+                         [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log));
   }
 
   std::printf("%-38s %6s %6s %6s | %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
