@@ -27,7 +27,8 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout) : layout_(std::move(layout)) {
     w.R.setZero(nu, nu);
     w.P.setZero(nz, nz);
     w.M.setZero(nu, nz);
-    w.chol_R = Eigen::LLT<Eigen::MatrixXd>(nu);
+    // Factorising an identity sizes the LLT's storage (and sets its status) at set-up.
+    w.chol_R.compute(Eigen::MatrixXd::Identity(nu, nu));
     const bool has_next = k + 1 < stages;
     w.A.setZero(has_next ? nz1 : 0, nz);
     w.B.setZero(has_next ? nz1 : 0, nu);
@@ -47,7 +48,7 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout) : layout_(std::move(layout)) {
     for (int i = 0; i < s.nx_next; ++i) equality_[s.d_offset + i] = 1;
   }
   const int nz0 = layout_.stages.front().nx + np;
-  chol_P0_ = Eigen::LLT<Eigen::MatrixXd>(nz0);
+  chol_P0_.compute(Eigen::MatrixXd::Identity(nz0, nz0));
   w_.setZero(max_nw);
   hw_.setZero(max_nw);
   check_variables_.setZero(layout_.num_variables);
