@@ -1,0 +1,204 @@
+// The landing problem (problem 40): stage derivatives against finite differences, the
+// impact constraint against model/'s sticking map, the settings' refusals, and the
+// CLI's bad-input exits. Long solves live in `offline_opt landing`, not here.
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "run_tool.hpp"
+#include "springbok/model/impact.hpp"
+#include "springbok/offline_opt/landing.hpp"
+#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "test_leg.hpp"
+
+namespace springbok::offline_opt {
+namespace {
+
+LandingSettings settings() { return load_landing_settings(SPRINGBOK_CONFIG_DIR "/landing.yaml"); }
+model::Model sim_leg() { return testing::shipped_leg(/*rotor_inertia_in_mass_matrix=*/true); }
+
+// Central differences with h = 1e-6 on the solver's O(1) scaled variables: truncation
+// ~h^2 |f'''| and rounding ~1e-16 |f| / h give ~1e-8 absolute on entries up to ~1e2, so
+// 1e-6 relative to the largest entry separates a right derivative from a wrong one.
+constexpr double kStep = 1e-6;
+constexpr double kRelTol = 1e-6;
+
+TEST(LandingOcp, DerivativesMatchFiniteDifferences) {
+  const model::Model m = sim_leg();
+  LandingSettings s = settings();
+  s.intervals = 6;
+  LandingOcp ocp(m, s, 2.7);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  for (int stage : {0, 2, 6}) {  // the impact node, a braking node, the last node
+    const auto dim = ocp.dimensions(stage);
+    const int nx = dim.states, np = kLandingNp, nw = nx + np, ng = dim.path_constraints;
+    Eigen::VectorXd x(nx), u(0), p(np);
+    ocp.initial_guess(stage, x, u);
+    ocp.initial_parameters(p);
+    for (int i = 0; i < nx; ++i) x[i] += jitter(rng);
+    for (int i = 0; i < np; ++i) p[i] += jitter(rng);
+    x[4] = 0.3, x[5] = -0.02;  // 1.5 rad/s and -0.1 rad/s: friction's tanh on its slope and near its plateau
+    const int n_next = stage < ocp.num_stages() ? nx : 0;
+    Eigen::VectorXd w(nw);
+    w << x, p;
+    auto eval = [&](const Eigen::VectorXd& ww, double& c, Eigen::VectorXd& nx_out, Eigen::VectorXd& g) {
+      nx_out.resize(n_next);
+      g.resize(ng);
+      EXPECT_TRUE(ocp.evaluate(stage, ww.head(nx), u, ww.tail(np), c, nx_out, g));
+    };
+    Eigen::VectorXd grad(nw);
+    Eigen::MatrixXd dyn(n_next, nw), path(ng, nw);
+    ASSERT_TRUE(ocp.evaluate_derivatives(stage, x, u, p, grad, dyn, path));
+    Eigen::VectorXd grad_fd(nw);
+    Eigen::MatrixXd dyn_fd(n_next, nw), path_fd(ng, nw);
+    for (int i = 0; i < nw; ++i) {
+      Eigen::VectorXd wp = w, wm = w, na, nb, ga, gb;
+      wp[i] += kStep;
+      wm[i] -= kStep;
+      double ca = 0, cb = 0;
+      eval(wp, ca, na, ga);
+      eval(wm, cb, nb, gb);
+      grad_fd[i] = (ca - cb) / (2 * kStep);
+      if (n_next) dyn_fd.col(i) = (na - nb) / (2 * kStep);
+      path_fd.col(i) = (ga - gb) / (2 * kStep);
+    }
+    auto check = [&](const Eigen::MatrixXd& exact, const Eigen::MatrixXd& fd, const char* what) {
+      if (exact.size() == 0) return;
+      EXPECT_LE((exact - fd).cwiseAbs().maxCoeff(), kRelTol * std::max(1.0, fd.cwiseAbs().maxCoeff()))
+          << what << " at stage " << stage << "\nexact\n" << exact << "\nfd\n" << fd;
+    };
+    check(grad, grad_fd, "cost gradient");
+    check(dyn, dyn_fd, "dynamics Jacobian");
+    check(path, path_fd, "path Jacobian");
+
+    std::uniform_real_distribution<double> mult(-1.0, 1.0);
+    Eigen::VectorXd ld(n_next), lp(ng);
+    for (int i = 0; i < n_next; ++i) ld[i] = mult(rng);
+    for (int i = 0; i < ng; ++i) lp[i] = mult(rng);
+    const double sigma = 0.7;
+    Eigen::MatrixXd H(nw, nw);
+    ASSERT_TRUE(ocp.evaluate_hessian(stage, x, u, p, sigma, ld, lp, H));
+    auto lagrangian_gradient = [&](const Eigen::VectorXd& ww) {
+      Eigen::VectorXd g(nw);
+      Eigen::MatrixXd dj(n_next, nw), pj(ng, nw);
+      ocp.evaluate_derivatives(stage, ww.head(nx), u, ww.tail(np), g, dj, pj);
+      Eigen::VectorXd out = sigma * g + pj.transpose() * lp;
+      if (n_next > 0) out += dj.transpose() * ld;
+      return out;
+    };
+    Eigen::MatrixXd H_fd(nw, nw);
+    for (int i = 0; i < nw; ++i) {
+      Eigen::VectorXd wp = w, wm = w;
+      wp[i] += kStep;
+      wm[i] -= kStep;
+      H_fd.col(i) = (lagrangian_gradient(wp) - lagrangian_gradient(wm)) / (2 * kStep);
+    }
+    check(H, H_fd, "Lagrangian Hessian");
+  }
+}
+
+// Node 0's impact rows are zero exactly on model/'s sticking map (the rollout's start):
+// the constraint and the map are the same law. 1e-12: both are a 3x3 solve of O(1) data.
+TEST(LandingOcp, ImpactRowsVanishOnTheStickingMap) {
+  const model::Model m = sim_leg();
+  const LandingSettings s = settings();
+  const LandingGains g{{1.1, 0.9}, {50, 50}, {5, 5}};
+  const auto xs = landing_rollout(m, s, 2.7, g);
+  Eigen::Matrix<double, kLandingNw, 1> w;
+  w << xs[0], 1.1, 0.9, 50, 50, 5, 5;
+  const auto nq = landing_node_quantities<double>(m, s, 2.7, w);
+  for (int r : {kLqLandingHip, kLqLandingKnee, kLqTipHeight, kLqImpactVz, kLqImpactVhip, kLqImpactVknee})
+    EXPECT_NEAR(nq[r], 0.0, 1e-12) << "row " << r;
+  const model::ImpactResult imp = model::impact_sticking(m, xs[0].head<3>(), model::Vec3(-2.7, 0, 0));
+  EXPECT_NEAR(nq[kLqImpactLoss], imp.energy_lost_j, 1e-9 * imp.energy_lost_j);
+  EXPECT_NEAR(nq[kLqImpulseConePlus], imp.impulse_ns.x() - s.design_friction_coefficient * imp.impulse_ns.y(), 1e-10);
+  // The tip stays put under the RK4 transition: the stance dynamics hold J a + Jdot v = 0,
+  // so the drift is RK4's local error, far below a millimetre over the horizon.
+  model::Kinematics k0, kN;
+  model::forward_kinematics<double>(m, xs.front().head<3>(), xs.front().tail<3>(), k0);
+  model::forward_kinematics<double>(m, xs.back().head<3>(), xs.back().tail<3>(), kN);
+  EXPECT_LT((kN.tip - k0.tip).norm(), 1e-4);
+}
+
+TEST(LandingSettings, BaselineIsTheIssuesHandChosenLanding) {
+  const LandingSettings s = settings();
+  EXPECT_EQ(s.baseline.q_landing_rad, (std::array<double, 2>{0.6, 0.6}));
+  EXPECT_EQ(s.baseline.kp_nm_per_rad, (std::array<double, 2>{300, 300}));
+  EXPECT_EQ(s.baseline.kd_nm_s_per_rad, (std::array<double, 2>{10, 10}));
+}
+
+std::string shipped_text() {
+  std::ifstream f(SPRINGBOK_CONFIG_DIR "/landing.yaml");
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+TEST(LandingSettings, RefusesUnknownKeysAndReversedBounds) {
+  const std::string text = shipped_text();
+  auto load_text = [](const std::string& t) {
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+  };
+  EXPECT_NO_THROW(load_text(text));
+  std::string typo = text;
+  typo.replace(typo.find("  rest_velocity_si"), 2, "  rest_velocity_sj: 1.0\n  ");
+  try {
+    load_text(typo);
+    ADD_FAILURE() << "unknown key accepted";
+  } catch (const model::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("rest_velocity_sj"), std::string::npos) << e.what();
+  }
+  for (const char* key : {"kp_bounds_nm_per_rad: [0.0, 4000.0]", "kd_bounds_nm_s_per_rad: [0.0, 100.0]"}) {
+    std::string rev = text;
+    const std::string k = key;
+    const std::string name = k.substr(0, k.find(':'));
+    rev.replace(rev.find(k), k.size(), name + (name[1] == 'p' ? ": [4000.0, 0.0]" : ": [100.0, 0.0]"));
+    try {
+      load_text(rev);
+      ADD_FAILURE() << "reversed " << name << " accepted";
+    } catch (const model::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("reversed"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(LandingSettings, ImpactVelocityOutsideTheTableIsRefused) {
+  const LandingSettings s = settings();
+  EXPECT_THROW(check_impact_velocity(s, 0.0), std::invalid_argument);
+  EXPECT_THROW(check_impact_velocity(s, -1.0), std::invalid_argument);
+  EXPECT_THROW(check_impact_velocity(s, s.table_v_max_mps + 0.01), std::invalid_argument);
+  EXPECT_NO_THROW(check_impact_velocity(s, 2.7));
+}
+
+std::string tool() { return OFFLINE_OPT_BINARY; }
+std::string args() {
+  return " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " SPRINGBOK_CONFIG_DIR
+         "/landing.yaml --json /tmp/landing_test_out.json --quiet";
+}
+
+TEST(LandingCli, BadImpactVelocityExitsTwoNamingTheValue) {
+  for (const char* v : {"0", "-2.7", "4.2"}) {
+    const auto r = testing::run_tool(tool() + args() + " --impact-velocity " + v);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("--impact-velocity"), std::string::npos) << r.output;
+  }
+}
+
+TEST(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
+  const std::string path = "/tmp/landing_test_bad.yaml";
+  {
+    std::ofstream f(path);
+    f << shipped_text() << "\nextra_knob: 1\n";
+  }
+  const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
+                                   path + " --json /tmp/landing_test_out.json --impact-velocity 2.7 --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt
