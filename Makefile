@@ -27,7 +27,9 @@ demo: build
 	@mkdir -p $(OUT_DIR)
 	$(BUILD_DIR)/offline_opt/offline_opt impact-map --config config/awesome_leg.yaml \
 	  --out $(OUT_DIR)/impact_map.csv --plot $(OUT_DIR)/impact_map.png
-	@echo "demo: wrote $(OUT_DIR)/impact_map.csv and $(OUT_DIR)/impact_map.png"
+	@mkdir -p $(OUT_DIR)/drop_sweep
+	$(BUILD_DIR)/sim/leg_sim drop-sweep --config config/awesome_leg.yaml --out-dir $(OUT_DIR)/drop_sweep
+	@echo "demo: wrote $(OUT_DIR)/impact_map.{csv,png} (paper Fig. 5) and $(OUT_DIR)/drop_sweep/ (paper Figs. 6-7)"
 
 bench: build
 	@mkdir -p $(OUT_DIR)/bench

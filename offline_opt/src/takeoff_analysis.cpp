@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "springbok/model/leg_model.hpp"
+#include "springbok/model/actuator.hpp"
 
 namespace springbok::offline_opt {
 
@@ -86,6 +86,11 @@ TakeoffAnalysis analyse_takeoff(const model::Model& m, TakeoffOcp& ocp, const Ta
     a.peak_iq_a = std::max({a.peak_iq_a, std::abs(nq[kCurrentHip]), std::abs(nq[kCurrentKnee])});
     a.peak_torque_nm = std::max({a.peak_torque_nm, std::abs(nq[kTorqueHip]), std::abs(nq[kTorqueKnee])});
     a.peak_speed_radps = std::max({a.peak_speed_radps, std::abs(t.x[k][4]), std::abs(t.x[k][5])});
+    for (int j = 0; j < 2; ++j) {
+      a.max_limit_violation = std::max({a.max_limit_violation, std::abs(nq[kCurrentHip + j]) - model::current_limit_a(m, j),
+                                        std::abs(nq[kTorqueHip + j]) - model::torque_limit_nm(m, j),
+                                        std::abs(t.x[k][4 + j]) - ocp.speed_limit_rad_per_s()});
+    }
   }
   a.max_constraint_violation = max_violation(ocp, solve.z);
   for (double time = 0; time <= t.time_of(N); time += resample_dt_s) {

@@ -73,6 +73,7 @@ int run_takeoff(const TakeoffOptions& o) {
   j["peak_torque_nm"] = a.peak_torque_nm;
   j["peak_speed_radps"] = a.peak_speed_radps;
   j["max_constraint_violation"] = a.max_constraint_violation;
+  j["max_limit_violation"] = a.max_limit_violation;
   j["refined_nodes"] = r.refined.trajectory.intervals() + 1;
   j["iterations"] = {{"coarse", r.coarse.iterations}, {"refined", r.refined.iterations}};
   j["solve_time_s"] = {{"coarse", r.coarse.solve_time_s}, {"refined", r.refined.solve_time_s},

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "test_leg.hpp"
-#include "springbok/offline_opt/takeoff.hpp"
+#include "springbok/offline_opt/takeoff_analysis.hpp"
 
 namespace springbok::offline_opt {
 namespace {
@@ -108,6 +108,38 @@ TEST(TakeoffTranscription, IntervalIntegrationIsExactForConstantJerk) {
   const auto full = integrate_interval<double>(x, u, 0.008);
   const auto half = integrate_interval<double>(integrate_interval<double>(x, u, 0.004), u, 0.004);
   EXPECT_LE((full - half).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt
+
+namespace springbok::offline_opt {
+namespace {
+
+// The coarse problem (100 intervals, free phase durations) solved by Ipopt: the jump
+// clears 0.40 m with the leg extended, the current limit is active at take-off as in
+// the paper's Fig. 9, and nothing is violated at the nodes.
+TEST(TakeoffCoarse, IpoptReachesTheHeightWithTheCurrentLimitActive) {
+  const model::Model m = testing::shipped_leg();
+  const TakeoffSettings s = settings();
+  TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
+  const TakeoffSolveReport r = solve_takeoff_problem(ocp, SolverChoice::kIpopt, s, nullptr);
+  ASSERT_TRUE(r.converged) << r.status;
+  const TakeoffAnalysis a = analyse_takeoff(m, ocp, r);
+  EXPECT_GE(a.apex_tip_height_m, 0.40);
+  EXPECT_GE(a.apex_hip_to_tip_m, s.apex_min_extension * m.leg_length_m() - 1e-6);
+  // Ipopt's tol 1e-6 on the scaled problem: the active current bound is met to that.
+  EXPECT_GE(a.peak_iq_a, 49.95);
+  EXPECT_LE(a.peak_iq_a, 50.0 + 1e-3);
+  EXPECT_LE(a.max_limit_violation, 1e-6);
+  // Equalities (the guide force in N among them) are met to Ipopt's tol 1e-6 on its
+  // gradient-scaled problem; unscaled that is ~1e-5 for rows with gradients ~10.
+  EXPECT_LE(a.max_constraint_violation, 1e-5);
+  EXPECT_LE(a.peak_speed_radps, s.speed_limit_rad_per_s + 1e-6);
+  // The trajectory starts at rest with the tip on the ground and ends at the apex.
+  EXPECT_EQ(r.trajectory.x[0].segment<3>(3).norm(), 0.0);
+  EXPECT_NEAR(node_quantities<double>(m, 0.6, r.trajectory.x[0])[kTipHeight], 0.0, 1e-6);
+  EXPECT_NEAR(node_quantities<double>(m, 0.6, r.trajectory.x.back())[kComVelZ], 0.0, 1e-5);
 }
 
 }  // namespace

@@ -130,6 +130,7 @@ class TakeoffOcp final : public sqp::OcpProblem {
   /// Which node quantities stage k constrains, in order.
   const std::vector<int>& constrained_quantities(int stage) const;
   int stance_intervals() const { return n_stance_; }
+  double speed_limit_rad_per_s() const { return s_.speed_limit_rad_per_s; }
 
  private:
   bool in_stance(int stage) const { return stage < n_stance_; }

@@ -15,6 +15,7 @@ struct TakeoffAnalysis {
   double stance_duration_s = 0, flight_duration_s = 0;
   double peak_iq_a = 0, peak_torque_nm = 0, peak_speed_radps = 0;  ///< over the nodes
   double max_constraint_violation = 0;  ///< over all constraints and bounds, solver units
+  double max_limit_violation = 0;       ///< current [A], torque [Nm], speed [rad/s] beyond their limits at the nodes
   // Re-sampled at `resample_dt_s` (the exact piecewise-cubic trajectory):
   double max_guide_force_residual_n = 0;  ///< guide force the motion would need
   double max_iq_between_nodes_a = 0;
