@@ -226,18 +226,11 @@ struct LegSimulator::Impl {
         e.a = d.a;
         e.f = d.contact_force;
         break;
-      case Phase::kSlide: {
-        // Normal tip motion held, friction on the cone's edge against the sliding
-        // direction: f = fn (-sigma mu, 1); fn from the normal acceleration constraint
-        // using model/'s free acceleration and tip inverse inertia J B^-1 J^T.
-        model::forward_dynamics_flight<double>(m, q, v, tau, d);
-        const Vec2 dir(-slide_sigma * mu, 1.0);
-        const double gain = d.tip_inverse_inertia.row(1).dot(dir);
-        const double fn = -(d.kin.J_tip.row(1).dot(d.a) + d.kin.Jdot_v_tip.y()) / gain;
-        e.f = fn * dir;
-        e.a = d.a + d.B.llt().solve(d.kin.J_tip.transpose() * e.f);
+      case Phase::kSlide:
+        model::forward_dynamics_sliding<double>(m, q, v, tau, mu, slide_sigma, d);
+        e.a = d.a;
+        e.f = d.contact_force;
         break;
-      }
       case Phase::kCompliant: {
         model::forward_kinematics<double>(m, q, v, d.kin);
         const Vec2 tip_v = d.kin.J_tip * v;

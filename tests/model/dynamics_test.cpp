@@ -28,6 +28,23 @@ TEST(Dynamics, StanceForwardAndInverseDynamicsAgreeAndHoldTheTip) {
   }
 }
 
+TEST(Dynamics, SlidingStanceKeepsTheTipOnTheGroundWithFrictionOnTheConeEdge) {
+  const Model m = leg(true);
+  testing::RandomLegStates gen(6);
+  Data d;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Vec3 q = gen.q(), v = gen.v(), tau = gen.tau();
+    const double slip = trial % 2 ? 1.0 : -1.0;
+    forward_dynamics_sliding<double>(m, q, v, tau, 0.6, slip, d);
+    const Vec3 a = d.a;
+    const Vec2 f = d.contact_force;
+    EXPECT_NEAR(d.kin.J_tip.row(1).dot(a) + d.kin.Jdot_v_tip.y(), 0.0, 1e-9 * std::max(1.0, a.norm()));
+    EXPECT_NEAR(f.x(), -slip * 0.6 * f.y(), 1e-12 * std::max(1.0, std::abs(f.y())));
+    const Vec3 tau_back = inverse_dynamics<double>(m, q, v, a, f, d);
+    EXPECT_LE((tau_back - tau).norm(), 1e-9 * std::max(1.0, tau.norm())) << "trial " << trial;
+  }
+}
+
 TEST(Dynamics, FlightForwardAndInverseDynamicsAgree) {
   const Model m = leg(false);
   testing::RandomLegStates gen(2);

@@ -235,6 +235,23 @@ void forward_dynamics_stance(const Model& m, const Vec3T<S>& q, const Vec3T<S>& 
   d.a = a_free + Binv_Jt * d.contact_force;
 }
 
+/// Sliding stance: the tip stays on the ground (normal acceleration zero) and slides
+/// with tangential velocity sign `slip_sign`; Coulomb friction on the cone's edge
+/// opposes it: f = f_n (-slip_sign mu, 1). Gives a and f.
+template <class S>
+void forward_dynamics_sliding(const Model& m, const Vec3T<S>& q, const Vec3T<S>& v, const Vec3T<S>& tau,
+                              double friction_coefficient, double slip_sign, DataTpl<S>& d) {
+  compute_dynamics_terms<S>(m, q, v, d);
+  const Vec3T<S> a_free = detail::spd_solve3<S, 1>(d.B, tau - d.h);
+  const Eigen::Matrix<S, 3, 2> Binv_Jt = detail::spd_solve3<S, 2>(d.B, d.kin.J_tip.transpose());
+  d.tip_inverse_inertia = d.kin.J_tip * Binv_Jt;
+  const Vec2T<S> dir(S(-slip_sign * friction_coefficient), S(1));
+  const S normal_gain = d.tip_inverse_inertia.row(1).dot(dir);
+  const S f_n = -(d.kin.J_tip.row(1).dot(a_free) + d.kin.Jdot_v_tip[1]) / normal_gain;
+  d.contact_force = f_n * dir;
+  d.a = a_free + Binv_Jt * d.contact_force;
+}
+
 /// Inverse dynamics: the generalised force that produces `a` under tip force `f`:
 /// tau = B a + h - J_tip^T f. tau[0] is what the guide would have to push.
 template <class S>
