@@ -20,6 +20,8 @@
 #include "springbok/model/impact.hpp"
 #include "springbok/model/leg_config.hpp"
 #include "springbok/sim/drop.hpp"
+#include "springbok/model/config_hash.hpp"
+#include "springbok/trajectories/landing_table.hpp"
 
 namespace {
 
@@ -131,9 +133,32 @@ std::string temp_csv_path() {
   return tmpl;
 }
 
+/// The landing of `--landing optimized|baseline` for a drop from `height_m`: the
+/// compiled landing table's entry for the free-fall impact velocity sqrt(2 g h)
+/// (piecewise-linear between entries, trajectories/landing_table.hpp) or the baseline.
+void apply_landing(const std::string& which, const model::LegConfig& leg, double height_m, sim::DropSpec& spec) {
+  namespace tr = springbok::trajectories;
+  const tr::LandingTable& t = tr::landing_table();
+  tr::LandingGains g{};
+  if (which == "baseline") {
+    g = t.baseline;
+  } else {
+    const double v = std::sqrt(2.0 * leg.gravity_mps2 * height_m);
+    const std::uint64_t hash = model::leg_config_hash(leg);
+    const tr::LandingLookup st = tr::lookup_landing(t, hash, v, g);
+    if (st != tr::LandingLookup::kOk)
+      throw UsageError("--landing optimized (drop height " + fmt(height_m) + " m): " + tr::landing_lookup_message(t, hash, v, st));
+  }
+  for (int j = 0; j < 2; ++j) {
+    spec.q_landing_rad[j] = g.q_landing_rad[j];
+    spec.kp_nm_per_rad[j] = g.kp_nm_per_rad[j];
+    spec.kd_nm_s_per_rad[j] = g.kd_nm_s_per_rad[j];
+  }
+}
+
 int run_drop_command(const Common& common, const std::string& height_s, const std::string& q_s, const std::string& kp_s,
                      const std::string& kd_s, const std::string& duration_s, const std::string& json_path,
-                     const std::string& csv_path, const std::string& plot_path) {
+                     const std::string& csv_path, const std::string& plot_path, const std::string& landing) {
   // 1. Everything checked before anything runs or is written.
   if (!json_path.empty()) springbok::cli::require_writable_output("--json", json_path);
   if (!csv_path.empty()) springbok::cli::require_writable_output("--csv", csv_path);
@@ -143,10 +168,18 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   spec.height_m = number_flag("--height", height_s, 0.0, 5.0, true, "m (tip above the ground)");
   const auto& jh = l.leg.joints[0];
   const auto& jk = l.leg.joints[1];
-  spec.q_landing_rad = pair_flag("--q-landing", q_s, {jh.position_min_rad, jk.position_min_rad},
-                                 {jh.position_max_rad, jk.position_max_rad}, "rad (the joint limits)");
-  spec.kp_nm_per_rad = pair_flag("--kp", kp_s, {0, 0}, {10000, 10000}, "Nm/rad");
-  spec.kd_nm_s_per_rad = pair_flag("--kd", kd_s, {0, 0}, {1000, 1000}, "Nm s/rad");
+  if (landing.empty()) {
+    if (q_s.empty() || kp_s.empty() || kd_s.empty())
+      throw UsageError("drop: give --q-landing, --kp and --kd, or --landing optimized|baseline");
+    spec.q_landing_rad = pair_flag("--q-landing", q_s, {jh.position_min_rad, jk.position_min_rad},
+                                   {jh.position_max_rad, jk.position_max_rad}, "rad (the joint limits)");
+    spec.kp_nm_per_rad = pair_flag("--kp", kp_s, {0, 0}, {10000, 10000}, "Nm/rad");
+    spec.kd_nm_s_per_rad = pair_flag("--kd", kd_s, {0, 0}, {1000, 1000}, "Nm s/rad");
+  } else {
+    if (!q_s.empty() || !kp_s.empty() || !kd_s.empty())
+      throw UsageError("--landing " + landing + ": sets q_landing, Kp and Kd itself; drop --q-landing, --kp, --kd");
+    apply_landing(landing, l.leg, spec.height_m, spec);
+  }
   spec.duration_s = number_flag("--duration", duration_s, 0.0, 60.0, true, "s");
 
   // 2. Open outputs (temporary names), run, commit.
@@ -166,6 +199,7 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   j["q_landing_rad"] = spec.q_landing_rad;
   j["kp_nm_per_rad"] = spec.kp_nm_per_rad;
   j["kd_nm_s_per_rad"] = spec.kd_nm_s_per_rad;
+  j["landing"] = landing.empty() ? "manual" : landing;
   j["impact_map"] = sim::to_string(l.sim.contact.impact_map);
   j["contact_model"] = sim::to_string(l.sim.contact.model);
   j["integrator"] = {{"steps", r.stats.steps}, {"rhs_evals", r.stats.rhs_evals}, {"root_evals", r.stats.root_evals},
@@ -211,7 +245,7 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
 }
 
 int run_sweep_command(const Common& common, const std::string& height_s, const std::string& duration_s,
-                      const std::string& out_dir) {
+                      const std::string& out_dir, bool include_optimized) {
   struct stat st{};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     throw UsageError("--out-dir: expected an existing directory, got '" + out_dir + "'");
@@ -267,8 +301,19 @@ int run_sweep_command(const Common& common, const std::string& height_s, const s
       all[name].push_back(j);
     }
   };
-  study("fig6", sim::fig6_cases(height, duration), fig6_csv);
-  study("fig7", sim::fig7_cases(height, duration), fig7_csv);
+  std::vector<sim::DropCase> fig6 = sim::fig6_cases(height, duration), fig7 = sim::fig7_cases(height, duration);
+  if (include_optimized) {
+    // The optimised landing (landing table at this drop's impact velocity) as one more row.
+    sim::DropCase opt;
+    opt.name = "optimized";
+    opt.spec.height_m = height;
+    opt.spec.duration_s = duration;
+    apply_landing("optimized", l.leg, height, opt.spec);
+    fig6.push_back(opt);
+    fig7.push_back(opt);
+  }
+  study("fig6", fig6, fig6_csv);
+  study("fig7", fig7, fig7_csv);
   all["height_m"] = height;
   all["impact_map"] = sim::to_string(l.sim.contact.impact_map);
   json_out.stream() << all.dump(2) << "\n";
@@ -299,9 +344,13 @@ int main(int argc, char** argv) {
   CLI::App* drop = app.add_subcommand("drop", "drop the leg once and report impact, braking and battery energy");
   add_common(drop, drop_common);
   drop->add_option("--height", height, "tip height above the ground at release [m], in (0, 5]")->required();
-  drop->add_option("--q-landing", q_landing, "landing configuration 'hip,knee' [rad], within the joint limits")->required();
-  drop->add_option("--kp", kp, "joint stiffness 'hip,knee' [Nm/rad], >= 0")->required();
-  drop->add_option("--kd", kd, "joint damping 'hip,knee' [Nm s/rad], >= 0")->required();
+  std::string landing;
+  drop->add_option("--q-landing", q_landing, "landing configuration 'hip,knee' [rad], within the joint limits");
+  drop->add_option("--kp", kp, "joint stiffness 'hip,knee' [Nm/rad], >= 0");
+  drop->add_option("--kd", kd, "joint damping 'hip,knee' [Nm s/rad], >= 0");
+  drop->add_option("--landing", landing, "optimized (landing table at this height's impact velocity) or baseline, "
+                                         "instead of --q-landing/--kp/--kd")
+      ->check(CLI::IsMember({"optimized", "baseline"}));
   drop->add_option("--duration", duration, "simulated time at most [s], in (0, 60]")->capture_default_str();
   drop->add_option("--json", json_path, "summary JSON");
   drop->add_option("--csv", csv_path, "log CSV");
@@ -314,10 +363,12 @@ int main(int argc, char** argv) {
   sweep->add_option("--height", sweep_height, "tip height above the ground at release [m]")->capture_default_str();
   sweep->add_option("--duration", sweep_duration, "simulated time per drop at most [s]")->capture_default_str();
   sweep->add_option("--out-dir", out_dir, "directory for the tables and plots")->required();
+  bool include_optimized = false;
+  sweep->add_flag("--include-optimized", include_optimized, "add the optimised landing (landing table) to both studies");
 
   return springbok::cli::run(app, argc, argv, [&]() -> int {
     if (drop->parsed())
-      return run_drop_command(drop_common, height, q_landing, kp, kd, duration, json_path, csv_path, plot_path);
-    return run_sweep_command(sweep_common, sweep_height, sweep_duration, out_dir);
+      return run_drop_command(drop_common, height, q_landing, kp, kd, duration, json_path, csv_path, plot_path, landing);
+    return run_sweep_command(sweep_common, sweep_height, sweep_duration, out_dir, include_optimized);
   });
 }

@@ -202,3 +202,85 @@ TEST(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
 
 }  // namespace
 }  // namespace springbok::offline_opt
+
+namespace springbok::offline_opt {
+namespace {
+
+// A short instance (40 RK4 intervals of 5 ms, the horizon's end-speed bound relaxed to
+// 0.5 so that 0.2 s suffices) that Ipopt solves in a few seconds.
+LandingSettings small_problem() {
+  LandingSettings s = settings();
+  s.intervals = 40;
+  s.duration_s = 0.2;
+  s.rest_velocity_si = 0.5;
+  s.starts.resize(1);
+  return s;
+}
+
+// Ipopt's answer satisfies the KKT conditions of our NLP (evaluated by our own
+// functions): stationarity grad f + J' lambda + z = 0 (Ipopt's signs), primal
+// feasibility, and multiplier signs. Tolerances: Ipopt stops at a scaled KKT error of
+// 1e-6; its scaling divides by at most max(1, |multipliers| / 100) with multipliers of
+// O(1..1e2) here, so 1e-5 absolute on stationarity and 1e-6 on feasibility.
+TEST(LandingSolve, IpoptOptimumSatisfiesKkt) {
+  const model::Model m = sim_leg();
+  const LandingSettings s = small_problem();
+  LandingOcp ocp(m, s, 1.5);
+  ocp.set_start(s.starts[0].gains);
+  sqp::OcpAsNlp nlp(ocp);
+  sqp::IpoptOptions o;
+  o.tolerance = 1e-6;
+  o.max_iterations = 500;
+  const sqp::IpoptResult r = sqp::solve_with_ipopt(nlp, o);
+  ASSERT_TRUE(r.converged) << r.message;
+  const int n = nlp.num_variables(), mc = nlp.num_constraints();
+  Eigen::VectorXd grad(n), g(mc), xl(n), xu(n), gl(mc), gu(mc);
+  ASSERT_TRUE(nlp.gradient(r.x, grad));
+  ASSERT_TRUE(nlp.constraints(r.x, g));
+  nlp.bounds(xl, xu, gl, gu);
+  std::vector<int> rows, cols;
+  nlp.jacobian_structure(rows, cols);
+  Eigen::VectorXd vals(rows.size());
+  ASSERT_TRUE(nlp.jacobian(r.x, vals));
+  Eigen::VectorXd stat = grad + r.z;
+  for (std::size_t k = 0; k < rows.size(); ++k) stat[cols[k]] += vals[k] * r.lambda[rows[k]];
+  EXPECT_LE(stat.cwiseAbs().maxCoeff(), 1e-5);
+  double viol = 0;
+  for (int i = 0; i < mc; ++i) viol = std::max({viol, gl[i] - g[i], g[i] - gu[i]});
+  for (int i = 0; i < n; ++i) viol = std::max({viol, xl[i] - r.x[i], r.x[i] - xu[i]});
+  EXPECT_LE(viol, 1e-6);
+  // An inactive inequality carries no multiplier (complementarity, 1e-6 slack for the barrier's residue).
+  for (int i = 0; i < mc; ++i)
+    if (g[i] > gl[i] + 1e-3 && g[i] < gu[i] - 1e-3) {
+      EXPECT_LE(std::abs(r.lambda[i]), 1e-4) << "constraint " << i;
+    }
+  // The optimum is a real landing: gains within their bounds, more regen than the baseline.
+  const LandingGains gains = ocp.gains_of(r.x);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_GE(gains.kp_nm_per_rad[j], s.kp_bounds[0] - 1e-6);
+    EXPECT_LE(gains.kd_nm_s_per_rad[j], s.kd_bounds[1] + 1e-6);
+  }
+  EXPECT_GT(evaluate_landing(m, s, 1.5, gains).regen_energy_j, evaluate_landing(m, s, 1.5, s.baseline).regen_energy_j);
+}
+
+// Our SQP on the same instance from the same start: it stops at its *acceptable* level
+// (scaled KKT 1e-4) after ~175 iterations with the inertia correction delta never
+// settling to zero, 5e-3 away from Ipopt's optimum in q_landing (out/landing/
+// sqp_small_problem.log; reported to the SQP's owner). Enable when the SQP converges.
+TEST(LandingSolve, DISABLED_SqpAndIpoptAgreeFromTheSameStart) {
+  const model::Model m = sim_leg();
+  const LandingSettings s = small_problem();
+  const LandingResult a = solve_landing_from(m, s, 1.5, s.starts[0], LandingSolver::kIpopt, nullptr);
+  const LandingResult b = solve_landing_from(m, s, 1.5, s.starts[0], LandingSolver::kSqp, nullptr);
+  ASSERT_TRUE(a.converged) << a.status;
+  ASSERT_TRUE(b.converged) << b.status;
+  EXPECT_NEAR(b.objective, a.objective, 1e-6 * std::abs(a.objective));
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_NEAR(b.gains.q_landing_rad[j], a.gains.q_landing_rad[j], 1e-6 * std::abs(a.gains.q_landing_rad[j]));
+    EXPECT_NEAR(b.gains.kp_nm_per_rad[j], a.gains.kp_nm_per_rad[j], 1e-6 * std::abs(a.gains.kp_nm_per_rad[j]));
+    EXPECT_NEAR(b.gains.kd_nm_s_per_rad[j], a.gains.kd_nm_s_per_rad[j], 1e-6 * std::abs(a.gains.kd_nm_s_per_rad[j]));
+  }
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt

@@ -1,7 +1,7 @@
 springbok_add_gtest(sim_tests
   SOURCES sim_test_util.cpp free_fall_test.cpp energy_test.cpp contact_test.cpp mujoco_flight_test.cpp
-          sensors_determinism_test.cpp events_test.cpp cli_test.cpp
-  LIBS springbok::sim springbok_test_support mujoco::mujoco nlohmann_json::nlohmann_json)
+          sensors_determinism_test.cpp events_test.cpp cli_test.cpp landing_cli_test.cpp
+  LIBS springbok::sim springbok::trajectories springbok_test_support mujoco::mujoco nlohmann_json::nlohmann_json)
 # The CLI tests run the real tool.
 add_dependencies(sim_tests leg_sim)
 target_compile_definitions(sim_tests PRIVATE LEG_SIM_EXE="$<TARGET_FILE:leg_sim>")
