@@ -27,7 +27,12 @@ TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, c
     r.lambda = res.lambda;
     r.bound_multipliers = res.z;
   } else {
-    sqp::OcpModel model(ocp);
+    // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
+    // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
+    // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
+    // from this infeasible start) make its first QP fail (docs/sqp.md).
+    sqp::OcpAsNlp nlp(ocp);
+    sqp::GeneralModel model(nlp);
     sqp::SqpOptions options;
     options.tolerance = settings.tolerance;
     options.max_iterations = settings.max_iterations;
