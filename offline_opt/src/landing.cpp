@@ -12,6 +12,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
+#include "springbok/offline_opt/leg_bounds.hpp"
 #include "springbok/model/battery.hpp"
 #include "springbok/model/config_hash.hpp"
 #include "springbok/model/impact.hpp"
@@ -258,12 +259,7 @@ void LandingOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec,
                               sqp::Vec g_hi) const {
   x_lo.setConstant(-kInf);
   x_hi.setConstant(kInf);
-  x_lo[0] = s_.min_joint_height_m;  // the hip is the base frame's origin
-  for (int j = 0; j < 2; ++j) {
-    const auto& joint = model_.config.joints[j];
-    x_lo[1 + j] = joint.position_min_rad + s_.position_margin_rad;
-    x_hi[1 + j] = joint.position_max_rad - s_.position_margin_rad;
-  }
+  set_configuration_bounds(model_, s_.min_joint_height_m, s_.position_margin_rad, x_lo, x_hi);
   if (stage == num_stages()) {  // at rest at the end
     x_lo.segment<3>(3).setConstant(-s_.rest_velocity_si);
     x_hi.segment<3>(3).setConstant(s_.rest_velocity_si);

@@ -5,6 +5,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
+#include "springbok/offline_opt/leg_bounds.hpp"
 
 namespace springbok::offline_opt {
 
@@ -127,14 +128,9 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
                               sqp::Vec g_hi) const {
   x_lo.setConstant(-kInf);
   x_hi.setConstant(kInf);
-  x_lo[0] = s_.min_joint_height_m;  // the hip is the base frame's origin
-  for (int j = 0; j < 2; ++j) {
-    const auto& joint = model_.config.joints[j];
-    x_lo[1 + j] = joint.position_min_rad + s_.position_margin_rad;
-    x_hi[1 + j] = joint.position_max_rad - s_.position_margin_rad;
-    x_lo[4 + j] = -s_.speed_limit_rad_per_s;
-    x_hi[4 + j] = s_.speed_limit_rad_per_s;
-  }
+  set_configuration_bounds(model_, s_.min_joint_height_m, s_.position_margin_rad, x_lo, x_hi);
+  x_lo.segment<2>(4).setConstant(-s_.speed_limit_rad_per_s);
+  x_hi.segment<2>(4).setConstant(s_.speed_limit_rad_per_s);
   if (stage == 0) x_lo.segment<3>(3).setZero(), x_hi.segment<3>(3).setZero();  // starts at rest
   if (in_stance(stage)) {
     x_lo[10] = 0.0;  // unilateral contact
