@@ -13,11 +13,10 @@
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
 #include "springbok/offline_opt/leg_bounds.hpp"
+#include "springbok/offline_opt/ocp_solve.hpp"
 #include "springbok/model/battery.hpp"
 #include "springbok/model/config_hash.hpp"
 #include "springbok/model/impact.hpp"
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
 
 namespace springbok::offline_opt {
 
@@ -456,38 +455,19 @@ LandingResult solve_landing_from(const model::Model& m, const LandingSettings& s
   const auto t0 = std::chrono::steady_clock::now();
   if (log) *log << "landing: start '" << start.name << "', " << r.solver << ", " << s.intervals << " intervals of "
                 << s.dt() * 1e3 << " ms, impact velocity " << V << " m/s\n";
-  if (solver == LandingSolver::kIpopt) {
-    sqp::OcpAsNlp nlp(ocp);
-    sqp::IpoptOptions o;
-    o.tolerance = s.tolerance;
-    o.max_iterations = s.max_iterations;
-    o.print_level = log ? 5 : 0;
-    const sqp::IpoptResult res = sqp::solve_with_ipopt(nlp, o);
-    r.converged = res.converged;
-    r.acceptable = res.converged || res.acceptable;
-    r.status = res.message;
-    r.iterations = res.iterations;
-    r.objective = res.objective;
-    r.z = res.x;
-    r.lambda = res.lambda;
-    r.bound_multipliers = res.z;
-  } else {
-    sqp::OcpModel model(ocp);
-    sqp::SqpOptions o;
-    o.tolerance = s.tolerance;
-    o.max_iterations = s.max_iterations;
-    o.log = log;
-    sqp::SqpSolver sqp_solver(model, o);
-    const sqp::SqpResult& res = sqp_solver.solve();
-    r.converged = res.status == sqp::SqpStatus::converged;
-    r.acceptable = r.converged || res.status == sqp::SqpStatus::acceptable;
-    r.status = std::string(sqp::to_string(res.status)) + (res.message.empty() ? "" : ": " + res.message);
-    r.iterations = res.iterations;
-    r.objective = res.objective;
-    r.z = res.x;
-    r.lambda = res.lambda;
-    r.bound_multipliers = res.z;
-  }
+  OcpSolveOptions options;
+  options.tolerance = s.tolerance;
+  options.max_iterations = s.max_iterations;
+  options.log = log;
+  const OcpSolveReport res = solve_ocp(ocp, solver == LandingSolver::kIpopt ? SolverChoice::kIpopt : SolverChoice::kSqp, options);
+  r.converged = res.converged;
+  r.acceptable = res.acceptable;
+  r.status = res.status;
+  r.iterations = res.iterations;
+  r.objective = res.objective;
+  r.z = res.z;
+  r.lambda = res.lambda;
+  r.bound_multipliers = res.bound_multipliers;
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.total_iterations = r.iterations;
   if (r.z.size() > 0) {

@@ -1,8 +1,5 @@
-#include <chrono>
 #include <ostream>
 
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
 #include "springbok/offline_opt/takeoff.hpp"
 
 namespace springbok::offline_opt {
@@ -10,50 +7,19 @@ namespace springbok::offline_opt {
 TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, const TakeoffSettings& settings,
                                          std::ostream* log, const Eigen::VectorXd* warm_lambda,
                                          const Eigen::VectorXd* warm_bound_multipliers) {
+  OcpSolveOptions options;
+  options.tolerance = settings.tolerance;
+  options.max_iterations = settings.max_iterations;
+  // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
+  // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
+  // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
+  // from this infeasible start) make its first QP fail (docs/sqp.md).
+  options.backend = SqpBackend::kSparse;
+  options.log = log;
+  options.warm_lambda = warm_lambda;
+  options.warm_bound_multipliers = warm_bound_multipliers;
   TakeoffSolveReport r;
-  const auto start = std::chrono::steady_clock::now();
-  if (solver == SolverChoice::kIpopt) {
-    sqp::OcpAsNlp nlp(ocp);
-    sqp::IpoptOptions options;
-    options.tolerance = settings.tolerance;
-    options.max_iterations = settings.max_iterations;
-    options.print_level = log ? 5 : 0;
-    const sqp::IpoptResult res = sqp::solve_with_ipopt(nlp, options);
-    r.converged = res.converged;
-    r.status = res.message;
-    r.iterations = res.iterations;
-    r.objective = res.objective;
-    r.z = res.x;
-    r.lambda = res.lambda;
-    r.bound_multipliers = res.z;
-  } else {
-    // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
-    // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
-    // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
-    // from this infeasible start) make its first QP fail (docs/sqp.md).
-    sqp::OcpAsNlp nlp(ocp);
-    sqp::GeneralModel model(nlp);
-    sqp::SqpOptions options;
-    options.tolerance = settings.tolerance;
-    options.max_iterations = settings.max_iterations;
-    options.log = log;
-    sqp::SqpSolver sqp_solver(model, options);
-    Eigen::VectorXd x0(model.num_variables());
-    model.initial_point(x0);
-    sqp::WarmStart warm;
-    warm.x = &x0;
-    warm.lambda = warm_lambda;
-    warm.z = warm_bound_multipliers;
-    const sqp::SqpResult& res = sqp_solver.solve(warm);
-    r.converged = res.status == sqp::SqpStatus::converged;
-    r.status = std::string(sqp::to_string(res.status)) + (res.message[0] ? std::string(": ") + res.message : "");
-    r.iterations = res.iterations;
-    r.objective = res.objective;
-    r.z = res.x;
-    r.lambda = res.lambda;
-    r.bound_multipliers = res.z;
-  }
-  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  static_cast<OcpSolveReport&>(r) = solve_ocp(ocp, solver, options);
   if (r.z.size() > 0) r.trajectory = ocp.unpack(r.z);
   return r;
 }

@@ -14,6 +14,7 @@
 
 #include "springbok/model/leg_model.hpp"
 #include "springbok/model/strict_yaml.hpp"
+#include "springbok/offline_opt/ocp_solve.hpp"
 #include "springbok/offline_opt/sqp/ocp.hpp"
 
 namespace springbok::offline_opt {
@@ -147,17 +148,9 @@ class TakeoffOcp final : public sqp::OcpProblem {
 
 namespace springbok::offline_opt {
 
-enum class SolverChoice { kSqp, kIpopt };
-
-/// One solve of a take-off problem.
-struct TakeoffSolveReport {
-  bool converged = false;
-  std::string status;
-  int iterations = 0;
-  double solve_time_s = 0;
-  double objective = 0;
+/// One solve of a take-off problem: the solver's report and the node values.
+struct TakeoffSolveReport : OcpSolveReport {
   TakeoffTrajectory trajectory;
-  Eigen::VectorXd z, lambda, bound_multipliers;  ///< flat solution, for warm starts
 };
 
 /// Solves `ocp` from its initial guess (or from `warm_*` when given, SQP only).

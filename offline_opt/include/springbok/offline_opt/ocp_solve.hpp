@@ -1,0 +1,43 @@
+#pragma once
+// One way to solve any of the leg's optimal-control problems with either solver:
+// our SQP or Ipopt (the reference), with the same options and the same report.
+#include <iosfwd>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "springbok/offline_opt/sqp/ocp.hpp"
+
+namespace springbok::offline_opt {
+
+enum class SolverChoice { kSqp, kIpopt };
+
+/// Which linear algebra our SQP solves its QPs with.
+enum class SqpBackend {
+  kRiccati,  ///< stage-wise; path equalities relaxed to 1e-8-wide ranges
+  kSparse,   ///< sparse LDL' on the whole KKT system; path equalities exact
+};
+
+struct OcpSolveOptions {
+  double tolerance = 1e-6;
+  int max_iterations = 300;
+  SqpBackend backend = SqpBackend::kRiccati;
+  std::ostream* log = nullptr;  ///< iteration log when set
+  const Eigen::VectorXd* warm_lambda = nullptr;            ///< SQP only
+  const Eigen::VectorXd* warm_bound_multipliers = nullptr;  ///< SQP only
+};
+
+struct OcpSolveReport {
+  bool converged = false;
+  bool acceptable = false;  ///< converged, or the solver's "acceptable" level
+  std::string status;
+  int iterations = 0;
+  double solve_time_s = 0;  ///< set-up included
+  double objective = 0;
+  Eigen::VectorXd z, lambda, bound_multipliers;  ///< flat solution in OcpLayout order
+};
+
+/// From the problem's initial guess.
+OcpSolveReport solve_ocp(sqp::OcpProblem& ocp, SolverChoice solver, const OcpSolveOptions& options);
+
+}  // namespace springbok::offline_opt
