@@ -13,6 +13,7 @@
 #include "springbok/offline_opt/landing.hpp"
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "ocp_stage_check.hpp"
 #include "test_leg.hpp"
 
 namespace springbok::offline_opt {
@@ -36,69 +37,14 @@ TEST(LandingOcp, DerivativesMatchFiniteDifferences) {
   std::uniform_real_distribution<double> jitter(-0.2, 0.2);
   for (int stage : {0, 2, 6}) {  // the impact node, a braking node, the last node
     const auto dim = ocp.dimensions(stage);
-    const int nx = dim.states, np = kLandingNp, nw = nx + np, ng = dim.path_constraints;
+    const int nx = dim.states, np = kLandingNp;
     Eigen::VectorXd x(nx), u(0), p(np);
     ocp.initial_guess(stage, x, u);
     ocp.initial_parameters(p);
     for (int i = 0; i < nx; ++i) x[i] += jitter(rng);
     for (int i = 0; i < np; ++i) p[i] += jitter(rng);
     x[4] = 0.3, x[5] = -0.02;  // 1.5 rad/s and -0.1 rad/s: friction's tanh on its slope and near its plateau
-    const int n_next = stage < ocp.num_stages() ? nx : 0;
-    Eigen::VectorXd w(nw);
-    w << x, p;
-    auto eval = [&](const Eigen::VectorXd& ww, double& c, Eigen::VectorXd& nx_out, Eigen::VectorXd& g) {
-      nx_out.resize(n_next);
-      g.resize(ng);
-      EXPECT_TRUE(ocp.evaluate(stage, ww.head(nx), u, ww.tail(np), c, nx_out, g));
-    };
-    Eigen::VectorXd grad(nw);
-    Eigen::MatrixXd dyn(n_next, nw), path(ng, nw);
-    ASSERT_TRUE(ocp.evaluate_derivatives(stage, x, u, p, grad, dyn, path));
-    Eigen::VectorXd grad_fd(nw);
-    Eigen::MatrixXd dyn_fd(n_next, nw), path_fd(ng, nw);
-    for (int i = 0; i < nw; ++i) {
-      Eigen::VectorXd wp = w, wm = w, na, nb, ga, gb;
-      wp[i] += kStep;
-      wm[i] -= kStep;
-      double ca = 0, cb = 0;
-      eval(wp, ca, na, ga);
-      eval(wm, cb, nb, gb);
-      grad_fd[i] = (ca - cb) / (2 * kStep);
-      if (n_next) dyn_fd.col(i) = (na - nb) / (2 * kStep);
-      path_fd.col(i) = (ga - gb) / (2 * kStep);
-    }
-    auto check = [&](const Eigen::MatrixXd& exact, const Eigen::MatrixXd& fd, const char* what) {
-      if (exact.size() == 0) return;
-      EXPECT_LE((exact - fd).cwiseAbs().maxCoeff(), kRelTol * std::max(1.0, fd.cwiseAbs().maxCoeff()))
-          << what << " at stage " << stage << "\nexact\n" << exact << "\nfd\n" << fd;
-    };
-    check(grad, grad_fd, "cost gradient");
-    check(dyn, dyn_fd, "dynamics Jacobian");
-    check(path, path_fd, "path Jacobian");
-
-    std::uniform_real_distribution<double> mult(-1.0, 1.0);
-    Eigen::VectorXd ld(n_next), lp(ng);
-    for (int i = 0; i < n_next; ++i) ld[i] = mult(rng);
-    for (int i = 0; i < ng; ++i) lp[i] = mult(rng);
-    const double sigma = 0.7;
-    Eigen::MatrixXd H(nw, nw);
-    ASSERT_TRUE(ocp.evaluate_hessian(stage, x, u, p, sigma, ld, lp, H));
-    auto lagrangian_gradient = [&](const Eigen::VectorXd& ww) {
-      Eigen::VectorXd g(nw);
-      Eigen::MatrixXd dj(n_next, nw), pj(ng, nw);
-      ocp.evaluate_derivatives(stage, ww.head(nx), u, ww.tail(np), g, dj, pj);
-      Eigen::VectorXd out = sigma * g + pj.transpose() * lp;
-      if (n_next > 0) out += dj.transpose() * ld;
-      return out;
-    };
-    Eigen::MatrixXd H_fd(nw, nw);
-    for (int i = 0; i < nw; ++i) {
-      Eigen::VectorXd wp = w, wm = w;
-      wp[i] += kStep;
-      wm[i] -= kStep;
-      H_fd.col(i) = (lagrangian_gradient(wp) - lagrangian_gradient(wm)) / (2 * kStep);
-    }
-    check(H, H_fd, "Lagrangian Hessian");
+    testing::expect_stage_derivatives_match_differences(ocp, stage, x, u, p, rng, kStep, kRelTol);
   }
 }
 
