@@ -28,8 +28,7 @@ JointConfig read_joint(const StrictNode& n) {
   JointConfig j;
   j.axis_sign = n.integer("axis_sign", -1, 1);
   if (j.axis_sign == 0) n.fail("axis_sign", "expected +1 or -1, got 0");
-  const auto lim = n.numbers<2>("position_limits_rad");
-  if (lim[0] >= lim[1]) n.fail("position_limits_rad", "expected [lower, upper] with lower < upper");
+  const auto lim = n.interval("position_limits_rad");
   j.position_min_rad = lim[0];
   j.position_max_rad = lim[1];
   j.velocity_limit_rad_per_s = n.number("velocity_limit_rad_per_s", Bound::kPositive);

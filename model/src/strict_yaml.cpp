@@ -219,4 +219,12 @@ std::vector<double> StrictNode::number_list(const std::string& key, std::size_t 
   return out;
 }
 
+std::array<double, 2> StrictNode::interval(const std::string& key, Bound bound, bool strict) const {
+  const auto v = numbers<2>(key, bound);
+  if (strict ? v[0] >= v[1] : v[0] > v[1])
+    fail(key, std::string("expected [lower, upper] with ") + (strict ? "lower < upper" : "lower <= upper") + ", got [" +
+                  format_number(v[0]) + ", " + format_number(v[1]) + "] (reversed)");
+  return v;
+}
+
 }  // namespace springbok::model

@@ -34,12 +34,6 @@ Eigen::Matrix<S, kLandingNw, 1> unscaled(const Eigen::Matrix<S, kLandingNw, 1>& 
   return out;
 }
 
-std::array<double, 2> ordered_pair(const model::StrictNode& n, const std::string& key, model::Bound b) {
-  const auto v = n.numbers<2>(key, b);
-  if (v[0] > v[1]) n.fail(key, "[min, max] with min <= max, got [" + std::to_string(v[0]) + ", " + std::to_string(v[1]) + "] (reversed)");
-  return v;
-}
-
 LandingGains read_gains(const model::StrictNode& n) {
   LandingGains g;
   g.q_landing_rad = n.numbers<2>("q_landing_rad");
@@ -77,8 +71,8 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.design_current_limit_a = lim.number("design_current_limit_a", model::Bound::kPositive);
   s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive);
-  s.kp_bounds = ordered_pair(lim, "kp_bounds_nm_per_rad", model::Bound::kNonNegative);
-  s.kd_bounds = ordered_pair(lim, "kd_bounds_nm_s_per_rad", model::Bound::kNonNegative);
+  s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative, /*strict=*/false);
+  s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   const auto c = root.child("cost");
   s.positive_part_smoothing_w = c.number("positive_part_smoothing_w", model::Bound::kPositive);
   s.w_impact_loss = c.number("impact_loss", model::Bound::kNonNegative);
@@ -89,7 +83,7 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   for (const std::string& name : st.keys()) s.starts.push_back({name, read_gains(st.child(name))});
   if (s.starts.empty()) root.fail("starts", "at least one start");
   const auto t = root.child("table");
-  const auto range = ordered_pair(t, "impact_velocity_range_mps", model::Bound::kPositive);
+  const auto range = t.interval("impact_velocity_range_mps", model::Bound::kPositive, /*strict=*/false);
   s.table_v_min_mps = range[0];
   s.table_v_max_mps = range[1];
   s.table_v_step_mps = t.number("impact_velocity_step_mps", model::Bound::kPositive);

@@ -35,8 +35,7 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   const auto grid = root.child("grid");
   s.stance_intervals = grid.integer("stance_intervals", 2, 10000);
   s.flight_intervals = grid.integer("flight_intervals", 2, 10000);
-  const auto dt = grid.numbers<2>("time_step_bounds_s", model::Bound::kPositive);
-  if (dt[0] > dt[1]) grid.fail("time_step_bounds_s", "expected [min, max] with min <= max");
+  const auto dt = grid.interval("time_step_bounds_s", model::Bound::kPositive, /*strict=*/false);
   s.dt_min_s = dt[0];
   s.dt_max_s = dt[1];
   s.refined_dt_s = grid.number("refined_time_step_s", model::Bound::kPositive);

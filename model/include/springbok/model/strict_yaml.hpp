@@ -58,6 +58,8 @@ class StrictNode {
     return out;
   }
   std::vector<double> number_list(const std::string& key, std::size_t expected_length, Bound bound) const;
+  /// `[lower, upper]` with lower < upper (`strict`) or lower <= upper.
+  std::array<double, 2> interval(const std::string& key, Bound bound = Bound::kAny, bool strict = true) const;
 
   /// Keys of this map, in file order (for maps whose keys are names, e.g. joints).
   std::vector<std::string> keys() const;
