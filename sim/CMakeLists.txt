@@ -11,6 +11,6 @@ target_link_libraries(springbok_sim
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
-add_executable(leg_sim tools/leg_sim_main.cpp)
+add_executable(leg_sim tools/leg_sim_main.cpp tools/tool_common.cpp tools/drop_command.cpp)
 target_link_libraries(leg_sim PRIVATE springbok::sim springbok::trajectories springbok::cli nlohmann_json::nlohmann_json)
 target_compile_definitions(leg_sim PRIVATE SPRINGBOK_DEFAULT_SIM_CONFIG="${SPRINGBOK_CONFIG_DIR}/sim.yaml")

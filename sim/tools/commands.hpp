@@ -1,0 +1,47 @@
+#pragma once
+// leg_sim's subcommands: each adds itself to the app and runs when parsed, plus the
+// flag parsing and config loading they share.
+#include <array>
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "springbok/model/leg_config.hpp"
+#include "springbok/sim/sim_config.hpp"
+#include "springbok/trajectories/landing_table.hpp"
+
+namespace springbok::sim_tool {
+
+using Command = std::function<int()>;  ///< returns -1 when its subcommand was not parsed
+
+Command add_drop_command(CLI::App& app);
+Command add_drop_sweep_command(CLI::App& app);
+
+std::string fmt(double x);
+/// A finite number in [lo, hi] (or (lo, hi] when lo_open); UsageError naming the flag otherwise.
+double number_flag(const std::string& flag, const std::string& text, double lo, double hi, bool lo_open,
+                   const std::string& unit);
+/// 'hip,knee': two finite numbers each in its joint's [lo, hi].
+std::array<double, 2> pair_flag(const std::string& flag, const std::string& text, std::array<double, 2> lo,
+                                std::array<double, 2> hi, const std::string& unit);
+
+/// --config, --sim-config and --seed, on every subcommand that simulates.
+struct Common {
+  std::string config, sim_config = SPRINGBOK_DEFAULT_SIM_CONFIG, seed;
+};
+void add_common(CLI::App* app, Common& c);
+
+struct Loaded {
+  model::LegConfig leg;
+  sim::SimConfig sim;
+};
+/// Loads both configs (strict loaders) and applies --seed.
+Loaded load(const Common& c);
+
+/// The landing of `--landing optimized|baseline` at `impact_velocity_mps`: the compiled
+/// landing table's entry (piecewise-linear between entries) or the fixed baseline.
+trajectories::LandingGains landing_gains(const std::string& which, const model::LegConfig& leg,
+                                         double impact_velocity_mps);
+
+}  // namespace springbok::sim_tool
