@@ -41,6 +41,18 @@ TEST(Actuator, PeakTorqueNeedsJustUnderThePeakCurrentAtRest) {
   EXPECT_DOUBLE_EQ(clamp_current(m, 0, -80.0), -50.0);
 }
 
+// The MIT reply's torque field: Kt i_q / eta, so 50 A reads 50 * 0.045 * 50 = 112.5 Nm
+// (the protocol's I_MAX * KT * GR range), and at rest with no rotor acceleration it
+// exceeds the link torque of the model by the friction the drive cannot see.
+TEST(Actuator, ReportedTorqueIsTheElectromagneticTorqueThroughTheGear) {
+  const Model m = leg(false);
+  EXPECT_DOUBLE_EQ(drive_reported_torque_nm(m, 0, 50.0), 50.0 * 0.045 * 50.0);
+  for (double iq : {-50.0, -3.2, 0.0, 17.5, 49.99})
+    EXPECT_NEAR(current_from_reported_torque_a(m, 1, drive_reported_torque_nm(m, 1, iq)), iq, 1e-13 * 50);
+  EXPECT_NEAR(drive_reported_torque_nm(m, 0, 20.0) - torque_for_current(m, 0, 20.0, 5.0, 0.0),
+              friction_torque(m.config.actuators[0], 5.0), 1e-12);
+}
+
 TEST(Actuator, FrictionIsTheSmoothCoulombPlusViscousModel) {
   const Model m = leg(false);
   const ActuatorConfig& knee = m.config.actuators[1];

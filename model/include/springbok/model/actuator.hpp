@@ -51,6 +51,19 @@ S torque_for_current(const Model& m, int joint, const S& iq, const S& qdot, cons
   return iq * a.kt_nm_per_a / a.eta() - rotor_inertia_at_link(m, joint) * qddot - friction_torque(a, qdot);
 }
 
+/// The drive's own torque estimate at its output, the torque field of an MIT reply:
+/// the electromagnetic torque through the gear, Kt i_q / eta (no friction, no rotor
+/// inertia: the drive does not know them). The firmware recovers i_q from it and the
+/// simulated drives report it, both through these two functions.
+inline double drive_reported_torque_nm(const Model& m, int joint, double iq) {
+  const ActuatorConfig& a = m.config.actuators[joint];
+  return iq * a.kt_nm_per_a / a.eta();
+}
+inline double current_from_reported_torque_a(const Model& m, int joint, double torque_nm) {
+  const ActuatorConfig& a = m.config.actuators[joint];
+  return torque_nm * a.eta() / a.kt_nm_per_a;
+}
+
 /// Drive limits, the same numbers for the optimiser, the simulator and the firmware.
 inline double current_limit_a(const Model& m, int joint) { return m.config.actuators[joint].peak_current_a; }
 inline double torque_limit_nm(const Model& m, int joint) { return m.config.joints[joint].torque_limit_nm; }
