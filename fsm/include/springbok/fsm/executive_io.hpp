@@ -35,6 +35,9 @@ enum class FaultCode : std::uint8_t {
   kTimeNotMonotonic,
   kTableRefused,        ///< thrust/landing table built for another leg or out of range
   kNonFiniteCommand,    ///< checked after the tick
+  kLiftoffNotDetected,  ///< the thrust table ended with the contact detector still attached
+  kTouchdownNotDetected,  ///< no touchdown long after the predicted one
+  kCommandOutOfRange,   ///< checked after the tick: gains, torque or set point beyond limits
 };
 
 /// What the user or the test harness asks for this tick.
@@ -79,6 +82,16 @@ struct Outputs {
   double base_velocity_mps = 0;          ///< estimated vertical velocity
   double regen_energy_j = 0;             ///< metered, since construction
   double last_touchdown_time_s = -1;     ///< -1 before the first touchdown
+  // Added after the first contract (appended only, so earlier fields keep their place).
+  double last_liftoff_time_s = -1;       ///< -1 before the first lift-off
+  double normal_force_n = 0;             ///< the observer's ground-force estimate
+  double tip_height_m = 0;               ///< estimated (0 while in contact)
+  double predicted_apex_time_s = -1;     ///< of the current/last flight, from lift-off
+  double predicted_apex_com_height_m = 0;
+  double predicted_touchdown_time_s = -1;
+  double predicted_impact_velocity_mps = 0;  ///< the landing table was looked up with this
+  double jump_regen_energy_j = 0;        ///< metered from entering Thrust to leaving Braking
+  double landing_regen_energy_j = 0;     ///< metered from Touchdown to leaving Braking
 };
 
 }  // namespace springbok::fsm

@@ -1,0 +1,74 @@
+# The jump executive (fsm/, docs/executive.md): phase timings, impedances, safety
+# limits and estimator settings. Read strictly (unknown keys refused). SI units, radians.
+# The leg is config/awesome_leg.yaml; the thrust and landing tables are compiled in
+# trajectories/generated/.
+
+tick_s: 0.001                    # the 1 kHz loop; a missed reply is extrapolated by this
+
+passive:
+  damping_nm_s_per_rad: [1.0, 1.0]   # at start and after a reset: nothing moves
+fault:
+  # Latched safe state: pure damping. 5 Nm s/rad stops the 0.17 kg m^2 reflected rotor
+  # inertia in ~35 ms without a current spike (5 Nm s/rad x 20 rad/s = 100 Nm < 112 Nm).
+  damping_nm_s_per_rad: [5.0, 5.0]
+
+settle:                          # minimum-jerk move to the thrust table's start pose
+  duration_s: 1.5
+  hold_s: 0.3
+  # Also the Stance and Recover impedance (with the static stance torque as feed-forward):
+  # 300 Nm/rad leaves ~1 mm tip error against a 3 Nm torque error.
+  kp_nm_per_rad: [300.0, 300.0]
+  kd_nm_s_per_rad: [8.0, 8.0]
+
+stance:
+  mode: on_request               # on_request (Request::kJump) | cyclic (after dwell_s)
+  dwell_s: 0.5
+
+thrust:
+  # The simulator's table replay uses these: stiff tracking of a plan that already
+  # carries the torque (the feed-forward does the work, the gains catch the errors).
+  kp_nm_per_rad: [3000.0, 3000.0]
+  kd_nm_s_per_rad: [20.0, 20.0]
+  feedforward: plan_current      # plan_current (Kt i_q / eta of the plan) | plan_link_torque
+  # Lift-off accepted within this of the plan's lift-off sample, and a fault if none by
+  # then (a 10 % mass error moves the real lift-off by a few ms).
+  liftoff_window_s: 0.04
+
+flight:
+  # The earliest plausible touchdown: the ballistic prediction minus this. A ground 2 cm
+  # higher than assumed comes 7 ms earlier at 2.7 m/s; the lift-off velocity error of
+  # ~0.05 m/s moves it by ~5 ms more.
+  touchdown_window_s: 0.04
+  touchdown_tip_height_m: 0.08   # the estimated tip must be this low for a touchdown
+  ramp_margin_s: 0.02            # the landing ramp ends this long before the earliest touchdown
+  min_ramp_s: 0.05               # shortest ramp (a low jump)
+  touchdown_timeout_s: 0.15      # fault if none this long after the predicted touchdown
+  impact_velocity_clamp_mps: 0.3 # predictions this far beyond the landing table are clamped
+
+braking:
+  rest_speed_rad_per_s: 0.05     # at rest: both joints below this...
+  rest_hold_s: 0.1               # ...for this long
+  min_duration_s: 0.3
+  max_duration_s: 1.5            # then Recover anyway
+
+recover:
+  duration_s: 1.0
+  hold_s: 0.2
+
+safety:
+  position_margin_rad: 0.01      # the tables keep 0.04 rad from the end stops
+  speed_limit_factor: 1.25       # of the joints' 20 rad/s (the plan uses up to 0.95)
+  current_margin_a: 2.0          # above the 50 A peak: the drive's clamp has failed
+  bus_voltage_range_v: [40.0, 60.0]  # 16-cell LiFePO4: 40 V empty, 58.4 V full
+  max_stale_ticks: 5             # missed drive replies in a row (the campaign drops 1 in 100)
+  max_tick_gap_s: 0.005          # a loop that stalls this long faults
+  max_kp_nm_per_rad: 5000.0
+  max_kd_nm_s_per_rad: 100.0
+  base_height_range_m: [0.0, 2.0]
+
+estimation:
+  # Observer bandwidth K: the residual lags the ground force by 1/K = 3.3 ms; the
+  # sensor noise (0.05 A, 0.002 rad/s) makes < 1 N of it at this gain.
+  observer_gain_per_s: 300.0
+  attach_n: 60.0                 # the authors' hardware thresholds
+  release_n: 50.0

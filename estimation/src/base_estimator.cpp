@@ -1,0 +1,67 @@
+#include "springbok/estimation/base_estimator.hpp"
+
+#include <cmath>
+
+namespace springbok::estimation {
+
+void BaseEstimator::relative_heights(const model::Vec2& q, const model::Vec2& v, double& com_rel, double& vcom_rel,
+                                     double& tip_rel, double& vtip_rel) const {
+  model::Kinematics& k = k_;
+  model::forward_kinematics<double>(m_, model::Vec3(0.0, q[0], q[1]), model::Vec3(0.0, v[0], v[1]), k);
+  com_rel = k.com.y();
+  tip_rel = k.tip.y();
+  vcom_rel = k.J_com.row(1).tail<2>().dot(v);
+  vtip_rel = k.J_tip.row(1).tail<2>().dot(v);
+}
+
+void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const model::Vec2& v) {
+  (void)time_s;
+  mode_ = BaseMode::kStance;
+  q_ = q;
+  v_ = v;
+  double com_rel, vcom_rel, tip_rel, vtip_rel;
+  relative_heights(q, v, com_rel, vcom_rel, tip_rel, vtip_rel);
+  z_base_ = -tip_rel;
+  vz_base_ = -vtip_rel;
+  z_com_ = z_base_ + com_rel;
+  vz_com_ = vz_base_ + vcom_rel;
+  z_tip_ = 0;
+}
+
+void BaseEstimator::start_flight(double time_s) {
+  mode_ = BaseMode::kFlight;
+  t_lo_ = time_s;
+  z_com_lo_ = z_com_;
+  vz_com_lo_ = vz_com_;
+}
+
+void BaseEstimator::update_flight(double time_s, const model::Vec2& q, const model::Vec2& v) {
+  q_ = q;
+  v_ = v;
+  const double g = m_.gravity_mps2;
+  const double t = time_s - t_lo_;
+  z_com_ = z_com_lo_ + vz_com_lo_ * t - 0.5 * g * t * t;
+  vz_com_ = vz_com_lo_ - g * t;
+  double com_rel, vcom_rel, tip_rel, vtip_rel;
+  relative_heights(q, v, com_rel, vcom_rel, tip_rel, vtip_rel);
+  z_base_ = z_com_ - com_rel;
+  vz_base_ = vz_com_ - vcom_rel;
+  z_tip_ = z_base_ + tip_rel;
+}
+
+BallisticPrediction BaseEstimator::predict(const model::Vec2& q_landing) const {
+  const double g = m_.gravity_mps2;
+  BallisticPrediction p;
+  p.apex_time_s = t_lo_ + vz_com_lo_ / g;
+  p.apex_com_height_m = z_com_lo_ + 0.5 * vz_com_lo_ * vz_com_lo_ / g;
+  double com_rel, vcom_rel, tip_rel, vtip_rel;
+  relative_heights(q_landing, model::Vec2::Zero(), com_rel, vcom_rel, tip_rel, vtip_rel);
+  const double z_com_td = com_rel - tip_rel;  // CoM height with the tip on the ground
+  const double drop = p.apex_com_height_m - z_com_td;
+  const double fall = drop > 0 ? std::sqrt(2.0 * drop / g) : 0.0;
+  p.touchdown_time_s = p.apex_time_s + fall;
+  p.impact_velocity_mps = g * fall;
+  return p;
+}
+
+}  // namespace springbok::estimation

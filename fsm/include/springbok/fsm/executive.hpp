@@ -1,0 +1,160 @@
+#pragma once
+// The jump executive: one call per millisecond, `step(inputs) -> outputs`, carrying the
+// leg through Passive, Settle, Stance, Thrust, Flight, Touchdown, Braking, Recover and
+// Fault (docs/executive.md). A phase machine in the style of the MIT Cheetah control
+// FSM: each phase has on_enter / run / check_transition / on_exit, the transitions are
+// one table (transitions.hpp), and a safety check runs before and after every tick.
+//
+// Run-time rules (ARCHITECTURE.md): everything is sized at construction; step()
+// allocates nothing, reads no clock (time is an input), does no I/O, and the same
+// sequence of Inputs gives bit-identical Outputs.
+#include <array>
+#include <cstdint>
+
+#include "springbok/estimation/base_estimator.hpp"
+#include "springbok/estimation/contact_detector.hpp"
+#include "springbok/estimation/energy_meter.hpp"
+#include "springbok/estimation/momentum_observer.hpp"
+#include "springbok/fsm/executive_config.hpp"
+#include "springbok/fsm/executive_io.hpp"
+#include "springbok/fsm/transitions.hpp"
+#include "springbok/model/leg_model.hpp"
+#include "springbok/trajectories/landing_table.hpp"
+#include "springbok/trajectories/thrust_table.hpp"
+
+namespace springbok::fsm {
+
+/// Which landing the Flight phase ramps to: the optimised table looked up at the
+/// predicted impact velocity, or the fixed baseline of config/landing.yaml.
+enum class LandingMode : std::uint8_t { kOptimized, kBaseline };
+
+class Executive {
+ public:
+  /// Copies what it needs (the model is rebuilt with the rotor inertia in B, the form
+  /// in which the observer's joint torque is the drive torque minus friction); the
+  /// tables are static data and must outlive the executive. Tables built for another
+  /// leg are not refused here but latch Fault(kTableRefused) on Request::kStart.
+  Executive(const model::Model& model, const ExecutiveConfig& config, const trajectories::ThrustTable& thrust,
+            const trajectories::LandingTable& landing, LandingMode landing_mode);
+  Executive(const Executive&) = delete;
+  Executive& operator=(const Executive&) = delete;
+
+  /// One tick. The reference stays valid until the next call.
+  const Outputs& step(const Inputs& in);
+  /// Back to the state right after construction (Passive, meters at zero).
+  void reset();
+
+  const Outputs& outputs() const { return out_; }
+  Phase phase() const { return phase_; }
+  LandingMode landing_mode() const { return landing_mode_; }
+  const trajectories::ThrustTable& thrust_table() const { return thrust_; }
+  const model::Model& model() const { return model_; }
+  /// Estimators, for tests and logs.
+  const estimation::MomentumObserver& observer() const { return observer_; }
+  const estimation::ContactDetector& detector() const { return detector_; }
+  const estimation::BaseEstimator& base() const { return base_; }
+  const estimation::EnergyMeter& energy() const { return meter_; }
+  /// The landing the current/last flight ramps to.
+  const trajectories::LandingGains& landing_gains() const { return landing_; }
+  /// The event the last tick's checks found.
+  Event last_event() const { return last_event_; }
+
+ private:
+  struct PhaseOps {
+    void (Executive::*on_enter)();
+    void (Executive::*run)();
+    Event (Executive::*check_transition)();
+    void (Executive::*on_exit)();
+  };
+  static const std::array<PhaseOps, kNumPhases> kPhaseOps;
+
+  // One tick, in order.
+  void ingest(const Inputs& in);
+  FaultCode check_before() const;
+  void estimate();
+  FaultCode check_after() const;
+  void transition(Event e);
+  void fill_outputs();
+
+  // Phases.
+  void enter_passive();
+  void run_passive();
+  Event check_passive();
+  void enter_settle();
+  void run_settle();
+  Event check_settle();
+  void enter_stance();
+  void run_stance();
+  Event check_stance();
+  void enter_thrust();
+  void run_thrust();
+  Event check_thrust();
+  void enter_flight();
+  void run_flight();
+  Event check_flight();
+  void enter_touchdown();
+  void run_landing_impedance();
+  Event check_touchdown();
+  void enter_braking();
+  Event check_braking();
+  void exit_braking();
+  void enter_recover();
+  void run_recover();
+  Event check_recover();
+  void enter_fault();
+  void run_fault();
+  Event check_fault();
+  void nothing() {}
+
+  // Helpers.
+  void damped(const Pair& kd);
+  /// Joint torques that hold pose q with the tip on the ground, the ground force
+  /// vertical (statics of model/'s gravity terms).
+  model::Vec2 stance_hold_torque(const model::Vec2& q);
+  void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s);
+  int table_index() const;
+  double elapsed() const { return time_s_ - phase_entry_s_; }
+
+  model::Model model_;
+  ExecutiveConfig config_;
+  const trajectories::ThrustTable& thrust_;
+  const trajectories::LandingTable& landing_table_;
+  LandingMode landing_mode_;
+  bool tables_ok_ = false;
+  model::Vec2 start_q_ = model::Vec2::Zero();
+
+  estimation::MomentumObserver observer_;
+  estimation::BaseEstimator base_;
+  estimation::ContactDetector detector_;
+  estimation::EnergyMeter meter_;
+  model::Data data_;
+
+  // Tick state.
+  Outputs out_;
+  Phase phase_ = Phase::kPassive;
+  FaultCode fault_ = FaultCode::kNone;
+  Event last_event_ = Event::kNone;
+  Request request_ = Request::kNone;
+  bool first_tick_ = true;
+  bool input_finite_ = true;
+  double time_s_ = 0, prev_time_s_ = 0, dt_s_ = 0;
+  model::Vec2 q_ = model::Vec2::Zero(), v_ = model::Vec2::Zero(), i_ = model::Vec2::Zero();
+  std::array<int, 2> stale_ticks_{};
+  double bus_v_ = 0;
+  estimation::ContactEdge edge_ = estimation::ContactEdge::kNone;
+  std::array<JointCommand, 2> cmd_{};
+
+  // Phase state.
+  double phase_entry_s_ = 0;
+  bool stop_pending_ = false;
+  model::Vec2 move_from_q_ = model::Vec2::Zero();  ///< Settle / Recover start
+  double thrust_start_s_ = 0;
+  estimation::BallisticPrediction prediction_;
+  trajectories::LandingGains landing_{};
+  bool landing_refused_ = false;
+  double earliest_touchdown_s_ = 0, ramp_start_s_ = 0, ramp_end_s_ = 0;
+  double rest_s_ = 0;
+  double jump_energy_start_j_ = 0, landing_energy_start_j_ = 0;
+};
+
+}  // namespace springbok::fsm

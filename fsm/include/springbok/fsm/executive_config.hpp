@@ -1,0 +1,82 @@
+#pragma once
+// The executive's settings (config/executive.yaml, strict: unknown keys and values out
+// of range are refused with file:line:key and what was expected). SI units, radians.
+#include <array>
+#include <string>
+
+#include "springbok/estimation/contact_detector.hpp"
+#include "springbok/model/strict_yaml.hpp"
+
+namespace springbok::fsm {
+
+using Pair = std::array<double, 2>;  ///< hip, knee
+
+struct Gains {
+  Pair kp_nm_per_rad{};
+  Pair kd_nm_s_per_rad{};
+};
+
+enum class StanceMode : unsigned char { kOnRequest, kCyclic };
+/// What the thrust feed-forward is: the plan's drive torque Kt i_q / eta (friction and
+/// rotor inertia included, which the drive itself does not add) or its link torque.
+enum class ThrustFeedforward : unsigned char { kPlanCurrent, kPlanLinkTorque };
+
+struct ExecutiveConfig {
+  std::string source;
+  double tick_s = 0.001;                  ///< nominal period (stale-reading extrapolation)
+  Pair passive_damping_nm_s_per_rad{};
+  Pair fault_damping_nm_s_per_rad{};
+  struct {
+    double duration_s = 0;                ///< minimum-jerk move to the start pose
+    double hold_s = 0;
+    Gains gains;                          ///< also Stance and Recover
+  } settle;
+  struct {
+    StanceMode mode = StanceMode::kOnRequest;
+    double dwell_s = 0;                   ///< cyclic: time in Stance before the next jump
+  } stance;
+  struct {
+    Gains gains;
+    ThrustFeedforward feedforward = ThrustFeedforward::kPlanCurrent;
+    double liftoff_window_s = 0;          ///< lift-off accepted from this long before the plan's
+  } thrust;
+  struct {
+    double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this
+    double touchdown_tip_height_m = 0;    ///< and only with the estimated tip below this
+    double ramp_margin_s = 0;             ///< the landing ramp ends this long before the earliest touchdown
+    double min_ramp_s = 0;
+    double touchdown_timeout_s = 0;       ///< fault: no touchdown this long after the predicted one
+    double impact_velocity_clamp_mps = 0; ///< predictions this far outside the table's range are clamped
+  } flight;
+  struct {
+    double rest_speed_rad_per_s = 0;
+    double rest_hold_s = 0;
+    double min_duration_s = 0;
+    double max_duration_s = 0;
+  } braking;
+  struct {
+    double duration_s = 0;
+    double hold_s = 0;
+  } recover;
+  struct {
+    double position_margin_rad = 0;       ///< fault this close to an end stop
+    double speed_limit_factor = 0;        ///< fault above this times the joint's speed limit
+    double current_margin_a = 0;          ///< fault above the peak current plus this
+    Pair bus_voltage_range_v{};
+    int max_stale_ticks = 0;              ///< consecutive missed replies tolerated
+    double max_tick_gap_s = 0;            ///< time step above this: stale clock
+    double max_kp_nm_per_rad = 0;         ///< command check after the tick
+    double max_kd_nm_s_per_rad = 0;
+    Pair base_height_range_m{};           ///< estimator health
+  } safety;
+  struct {
+    double observer_gain_per_s = 0;
+    estimation::ContactDetectorConfig contact;
+  } estimation;
+};
+
+ExecutiveConfig load_executive_config(const std::string& path);
+ExecutiveConfig parse_executive_config(const std::string& yaml_text, const std::string& name);
+ExecutiveConfig read_executive_config(const model::StrictNode& root);
+
+}  // namespace springbok::fsm

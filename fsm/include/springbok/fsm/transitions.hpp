@@ -1,0 +1,40 @@
+#pragma once
+// The phase machine's transition table: every (phase, event) pair has one answer,
+// written out in transitions.cpp; no transition happens anywhere else.
+#include <cstdint>
+
+#include "springbok/fsm/executive_io.hpp"
+
+namespace springbok::fsm {
+
+/// What a tick's checks found, in the priority the executive asks them: the safety
+/// check first, then the phase's own check_transition (which reads the request).
+enum class Event : std::uint8_t {
+  kNone,
+  kFaultDetected,     ///< a safety check failed (the reason is the FaultCode)
+  kStart,             ///< Request::kStart
+  kJump,              ///< Request::kJump
+  kStop,              ///< Request::kStop (pending until a phase can honour it)
+  kReset,             ///< Request::kReset
+  kSettled,           ///< Settle: move done and held
+  kDwellElapsed,      ///< Stance, cyclic mode
+  kLiftoff,           ///< the contact detector released (gated)
+  kLiftoffMissed,     ///< the thrust table ended without lift-off
+  kTouchdown,         ///< the contact detector attached (gated)
+  kTouchdownMissed,   ///< no touchdown long after the predicted one
+  kTouchdownDone,     ///< Touchdown lasts one tick
+  kAtRest,            ///< Braking: joints still long enough
+  kBrakingTimeout,    ///< Braking: max duration reached
+  kRecovered,         ///< Recover: move done and held
+};
+inline constexpr int kNumEvents = static_cast<int>(Event::kRecovered) + 1;
+inline constexpr int kNumPhases = static_cast<int>(Phase::kFault) + 1;
+
+/// The table's answer; the phase itself means "stay".
+Phase next_phase(Phase from, Event event);
+
+const char* to_string(Phase p);
+const char* to_string(Event e);
+const char* to_string(FaultCode f);
+
+}  // namespace springbok::fsm

@@ -1,0 +1,425 @@
+#include "springbok/fsm/executive.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "springbok/model/actuator.hpp"
+#include "springbok/model/config_hash.hpp"
+
+namespace springbok::fsm {
+
+using model::Vec2;
+using model::Vec3;
+
+namespace {
+
+bool finite(double x) { return std::isfinite(x); }
+
+/// Minimum-jerk blend s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over [0, T] and ds/dt.
+void min_jerk(double t, double T, double& s, double& ds_dt) {
+  if (t <= 0) {
+    s = 0;
+    ds_dt = 0;
+    return;
+  }
+  if (t >= T) {
+    s = 1;
+    ds_dt = 0;
+    return;
+  }
+  const double x = t / T;
+  s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+  ds_dt = 30.0 * x * x * (1.0 - x) * (1.0 - x) / T;
+}
+
+Vec2 sample_q(const trajectories::ThrustSample& s) { return {s.q_rad[0], s.q_rad[1]}; }
+
+}  // namespace
+
+// The phase table: which member does what in each phase (indexed by Phase).
+const std::array<Executive::PhaseOps, kNumPhases> Executive::kPhaseOps = {{
+    {&Executive::enter_passive, &Executive::run_passive, &Executive::check_passive, &Executive::nothing},
+    {&Executive::enter_settle, &Executive::run_settle, &Executive::check_settle, &Executive::nothing},
+    {&Executive::enter_stance, &Executive::run_stance, &Executive::check_stance, &Executive::nothing},
+    {&Executive::enter_thrust, &Executive::run_thrust, &Executive::check_thrust, &Executive::nothing},
+    {&Executive::enter_flight, &Executive::run_flight, &Executive::check_flight, &Executive::nothing},
+    {&Executive::enter_touchdown, &Executive::run_landing_impedance, &Executive::check_touchdown, &Executive::nothing},
+    {&Executive::enter_braking, &Executive::run_landing_impedance, &Executive::check_braking, &Executive::exit_braking},
+    {&Executive::enter_recover, &Executive::run_recover, &Executive::check_recover, &Executive::nothing},
+    {&Executive::enter_fault, &Executive::run_fault, &Executive::check_fault, &Executive::nothing},
+}};
+
+Executive::Executive(const model::Model& model, const ExecutiveConfig& config, const trajectories::ThrustTable& thrust,
+                     const trajectories::LandingTable& landing, LandingMode landing_mode)
+    : model_(model::Model::from_config(model.config, model::ModelOptions{.rotor_inertia_in_mass_matrix = true})),
+      config_(config),
+      thrust_(thrust),
+      landing_table_(landing),
+      landing_mode_(landing_mode),
+      observer_(model_, config.estimation.observer_gain_per_s),
+      base_(model_),
+      detector_(config.estimation.contact),
+      meter_(model_) {
+  const std::uint64_t leg = model::leg_config_hash(model_.config);
+  tables_ok_ = thrust_.provenance.leg_config_hash == leg && landing_table_.provenance.leg_config_hash == leg &&
+               thrust_.num_samples > thrust_.stance_samples && thrust_.stance_samples > 0 && thrust_.dt_s > 0;
+  if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
+  reset();
+}
+
+void Executive::reset() {
+  // Outputs are compared byte for byte in replays: zero the padding too.
+  std::memset(static_cast<void*>(&out_), 0, sizeof out_);
+  out_ = Outputs{};
+  phase_ = Phase::kPassive;
+  fault_ = FaultCode::kNone;
+  last_event_ = Event::kNone;
+  first_tick_ = true;
+  time_s_ = prev_time_s_ = dt_s_ = 0;
+  q_.setZero();
+  v_.setZero();
+  i_.setZero();
+  stale_ticks_ = {};
+  meter_.reset();
+  jump_energy_start_j_ = landing_energy_start_j_ = 0;
+  enter_passive();
+  phase_entry_s_ = 0;
+}
+
+// ---- one tick -------------------------------------------------------------------
+
+const Outputs& Executive::step(const Inputs& in) {
+  ingest(in);
+  FaultCode before = phase_ == Phase::kFault ? FaultCode::kNone : check_before();
+  if (before == FaultCode::kNone) estimate();
+  Event e = Event::kNone;
+  if (before != FaultCode::kNone) {
+    fault_ = before;
+    e = Event::kFaultDetected;
+  } else {
+    e = (this->*kPhaseOps[static_cast<int>(phase_)].check_transition)();
+    // The phase events that lead to Fault carry their own reason.
+    if (e == Event::kLiftoffMissed) fault_ = FaultCode::kLiftoffNotDetected;
+    if (e == Event::kTouchdownMissed) fault_ = FaultCode::kTouchdownNotDetected;
+  }
+  transition(e);
+  (this->*kPhaseOps[static_cast<int>(phase_)].run)();
+  if (phase_ != Phase::kFault) {
+    const FaultCode after = check_after();
+    if (after != FaultCode::kNone) {
+      fault_ = after;
+      transition(Event::kFaultDetected);
+      run_fault();
+    }
+  }
+  fill_outputs();
+  first_tick_ = false;
+  return out_;
+}
+
+void Executive::ingest(const Inputs& in) {
+  prev_time_s_ = time_s_;
+  time_s_ = in.time_s;
+  dt_s_ = first_tick_ ? config_.tick_s : time_s_ - prev_time_s_;
+  request_ = in.request;
+  bus_v_ = in.bus_voltage_v;
+  input_finite_ = finite(in.time_s) && finite(in.bus_voltage_v);
+  for (int j = 0; j < 2; ++j) {
+    const JointReading& r = in.joints[j];
+    if (r.fresh) {
+      input_finite_ = input_finite_ && finite(r.position_rad) && finite(r.velocity_rad_per_s) && finite(r.current_a);
+      q_[j] = r.position_rad;
+      v_[j] = r.velocity_rad_per_s;
+      i_[j] = r.current_a;
+      stale_ticks_[j] = 0;
+    } else {
+      // A missed reply: the joint carries on at its last speed; current held.
+      ++stale_ticks_[j];
+      q_[j] += v_[j] * config_.tick_s;
+    }
+  }
+  if (request_ == Request::kStop && phase_ != Phase::kPassive && phase_ != Phase::kFault) stop_pending_ = true;
+}
+
+FaultCode Executive::check_before() const {
+  const auto& s = config_.safety;
+  if (!input_finite_) return FaultCode::kNonFiniteInput;
+  if (!first_tick_ && !(dt_s_ > 0 && dt_s_ <= s.max_tick_gap_s)) return FaultCode::kTimeNotMonotonic;
+  // Drives idle and unpowered are normal in Passive: the drive checks start with Settle.
+  const bool active = phase_ != Phase::kPassive;
+  if (active) {
+    for (int j = 0; j < 2; ++j)
+      if (stale_ticks_[j] > s.max_stale_ticks) return FaultCode::kDriveStale;
+    if (!tables_ok_) return FaultCode::kTableRefused;
+    if (landing_refused_ && phase_ == Phase::kFlight) return FaultCode::kTableRefused;
+  }
+  for (int j = 0; j < 2; ++j) {
+    if (!model::within_position_limits(model_, j, q_[j], s.position_margin_rad)) return FaultCode::kPositionLimit;
+    if (std::abs(v_[j]) > s.speed_limit_factor * model::speed_limit_rad_per_s(model_, j)) return FaultCode::kSpeedLimit;
+    if (std::abs(i_[j]) > model::current_limit_a(model_, j) + s.current_margin_a) return FaultCode::kCurrentLimit;
+  }
+  if (active) {
+    if (bus_v_ < s.bus_voltage_range_v[0]) return FaultCode::kBusUnderVoltage;
+    if (bus_v_ > s.bus_voltage_range_v[1]) return FaultCode::kBusOverVoltage;
+  }
+  // Estimator health: the previous tick's estimate must be finite and on the guide.
+  const double z = base_.base_height_m();
+  if (!first_tick_ && active &&
+      (!finite(z) || z < s.base_height_range_m[0] || z > s.base_height_range_m[1] || !observer_.residual().allFinite()))
+    return FaultCode::kEstimatorUnhealthy;
+  return FaultCode::kNone;
+}
+
+void Executive::estimate() {
+  if (phase_ == Phase::kFlight)
+    base_.update_flight(time_s_, q_, v_);
+  else
+    base_.update_stance(time_s_, q_, v_);
+  observer_.update(base_.q(), base_.v(), i_, dt_s_);
+  if (!first_tick_) meter_.add(i_, v_, dt_s_);
+
+  // Normal force: in stance the guide's row gives f_z without inverting the leg's
+  // Jacobian (singular at full extension, where the thrust ends); in flight that row
+  // carries no information (the CoM is ballistic by construction), the joint rows do.
+  const double fz = base_.mode() == estimation::BaseMode::kStance ? observer_.normal_force_from_guide_row_n()
+                                                                 : observer_.force_from_joint_rows_n()[1];
+  out_.normal_force_n = fz;
+  bool touchdown_gate = false, liftoff_gate = false;
+  if (phase_ == Phase::kThrust) {
+    const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
+    liftoff_gate = table_index() >= thrust_.stance_samples - window;
+  } else if (phase_ == Phase::kFlight) {
+    touchdown_gate = time_s_ >= earliest_touchdown_s_ && base_.tip_height_m() < config_.flight.touchdown_tip_height_m;
+  }
+  edge_ = detector_.update(fz, touchdown_gate, liftoff_gate);
+}
+
+FaultCode Executive::check_after() const {
+  for (int j = 0; j < 2; ++j) {
+    const JointCommand& c = cmd_[j];
+    if (!finite(c.position_rad) || !finite(c.velocity_rad_per_s) || !finite(c.kp_nm_per_rad) ||
+        !finite(c.kd_nm_s_per_rad) || !finite(c.torque_ff_nm))
+      return FaultCode::kNonFiniteCommand;
+    if (c.kp_nm_per_rad < 0 || c.kp_nm_per_rad > config_.safety.max_kp_nm_per_rad || c.kd_nm_s_per_rad < 0 ||
+        c.kd_nm_s_per_rad > config_.safety.max_kd_nm_s_per_rad ||
+        std::abs(c.torque_ff_nm) > model::torque_limit_nm(model_, j) ||
+        !model::within_position_limits(model_, j, c.position_rad) ||
+        std::abs(c.velocity_rad_per_s) > model::speed_limit_rad_per_s(model_, j) * config_.safety.speed_limit_factor)
+      return FaultCode::kCommandOutOfRange;
+  }
+  return FaultCode::kNone;
+}
+
+void Executive::transition(Event e) {
+  last_event_ = e;
+  const Phase next = next_phase(phase_, e);
+  if (next == phase_) return;
+  (this->*kPhaseOps[static_cast<int>(phase_)].on_exit)();
+  phase_ = next;
+  phase_entry_s_ = time_s_;
+  (this->*kPhaseOps[static_cast<int>(phase_)].on_enter)();
+}
+
+void Executive::fill_outputs() {
+  out_.joints = cmd_;
+  out_.phase = phase_;
+  out_.fault = fault_;
+  out_.contact = detector_.contact();
+  out_.base_height_m = base_.base_height_m();
+  out_.base_velocity_mps = base_.base_velocity_mps();
+  out_.tip_height_m = base_.tip_height_m();
+  out_.regen_energy_j = meter_.total_j();
+  if (phase_ == Phase::kThrust || phase_ == Phase::kFlight || phase_ == Phase::kTouchdown ||
+      phase_ == Phase::kBraking) {
+    out_.jump_regen_energy_j = meter_.total_j() - jump_energy_start_j_;
+    if (phase_ == Phase::kTouchdown || phase_ == Phase::kBraking)
+      out_.landing_regen_energy_j = meter_.total_j() - landing_energy_start_j_;
+  }
+}
+
+// ---- helpers --------------------------------------------------------------------
+
+void Executive::damped(const Pair& kd) {
+  for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q_[j], 0.0, 0.0, kd[j], 0.0};
+}
+
+Vec2 Executive::stance_hold_torque(const Vec2& q) {
+  // Statics with the tip on the ground: 0 = tau + J^T f - G. The guide's row (tau_0 = 0,
+  // J's base column (0, 1)) gives f_z = G_0; with f_x = 0, tau_j = G_j - J_zj f_z.
+  model::compute_dynamics_terms<double>(model_, Vec3(0.0, q[0], q[1]), Vec3::Zero(), data_);
+  const double fz = data_.h[0];
+  return {data_.h[1] - data_.kin.J_tip(1, 1) * fz, data_.h[2] - data_.kin.J_tip(1, 2) * fz};
+}
+
+void Executive::move_to_start(const Vec2& from, double elapsed_s, double duration_s) {
+  double s, ds;
+  min_jerk(elapsed_s, duration_s, s, ds);
+  const Vec2 q = from + s * (start_q_ - from);
+  const Vec2 v = ds * (start_q_ - from);
+  const Vec2 ff = stance_hold_torque(q);
+  const Gains& g = config_.settle.gains;
+  for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q[j], v[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff[j]};
+}
+
+int Executive::table_index() const {
+  const long k = std::lround((time_s_ - thrust_start_s_) / thrust_.dt_s);
+  return static_cast<int>(std::clamp<long>(k, 0, thrust_.num_samples - 1));
+}
+
+// ---- phases ---------------------------------------------------------------------
+
+void Executive::enter_passive() {
+  fault_ = FaultCode::kNone;
+  stop_pending_ = false;
+  landing_refused_ = false;
+  detector_.reset(true);
+  observer_.reset();
+  damped(config_.passive_damping_nm_s_per_rad);
+}
+void Executive::run_passive() { damped(config_.passive_damping_nm_s_per_rad); }
+Event Executive::check_passive() { return request_ == Request::kStart ? Event::kStart : Event::kNone; }
+
+void Executive::enter_settle() { move_from_q_ = q_; }
+void Executive::run_settle() { move_to_start(move_from_q_, elapsed(), config_.settle.duration_s); }
+Event Executive::check_settle() {
+  if (stop_pending_) return Event::kStop;
+  return elapsed() >= config_.settle.duration_s + config_.settle.hold_s ? Event::kSettled : Event::kNone;
+}
+
+void Executive::enter_stance() {}
+void Executive::run_stance() { move_to_start(start_q_, 0.0, 1.0); }
+Event Executive::check_stance() {
+  if (stop_pending_) return Event::kStop;
+  if (request_ == Request::kJump) return Event::kJump;
+  if (config_.stance.mode == StanceMode::kCyclic && elapsed() >= config_.stance.dwell_s) return Event::kDwellElapsed;
+  return Event::kNone;
+}
+
+void Executive::enter_thrust() {
+  thrust_start_s_ = time_s_;
+  jump_energy_start_j_ = meter_.total_j();
+  out_.jump_regen_energy_j = 0;
+  out_.landing_regen_energy_j = 0;
+}
+void Executive::run_thrust() {
+  const trajectories::ThrustSample& s = thrust_.samples[table_index()];
+  const Gains& g = config_.thrust.gains;
+  for (int j = 0; j < 2; ++j) {
+    const double ff = config_.thrust.feedforward == ThrustFeedforward::kPlanCurrent
+                          ? model::drive_reported_torque_nm(model_, j, s.iq_a[j])
+                          : s.tau_ff_nm[j];
+    cmd_[j] = JointCommand{s.q_rad[j], s.v_rad_per_s[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff};
+  }
+}
+Event Executive::check_thrust() {
+  if (edge_ == estimation::ContactEdge::kLiftoff) return Event::kLiftoff;
+  const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
+  return table_index() > thrust_.stance_samples + window ? Event::kLiftoffMissed : Event::kNone;
+}
+void Executive::enter_flight() {
+  base_.start_flight(time_s_);
+  out_.last_liftoff_time_s = time_s_;
+  // The impact velocity depends on the landing pose (it sets the CoM height at
+  // touchdown) and the pose on the velocity: two passes from the table's last pose.
+  const trajectories::ThrustSample& last = thrust_.samples[thrust_.num_samples - 1];
+  Vec2 pose = sample_q(last);
+  landing_refused_ = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    prediction_ = base_.predict(pose);
+    if (landing_mode_ == LandingMode::kBaseline) {
+      landing_ = landing_table_.baseline;
+    } else {
+      const auto& t = landing_table_;
+      double v = prediction_.impact_velocity_mps;
+      if (t.num_entries > 0) {
+        const double lo = t.entries[0].impact_velocity_mps, hi = t.entries[t.num_entries - 1].impact_velocity_mps;
+        const double clamp = config_.flight.impact_velocity_clamp_mps;
+        if (v < lo && v >= lo - clamp) v = lo;
+        if (v > hi && v <= hi + clamp) v = hi;
+      }
+      trajectories::LandingGains g{};
+      if (trajectories::lookup_landing(t, model::leg_config_hash(model_.config), v, g) ==
+          trajectories::LandingLookup::kOk) {
+        landing_ = g;
+      } else {
+        landing_ = t.baseline;  // held for the one tick until the check latches the fault
+        landing_refused_ = true;
+      }
+    }
+    pose = Vec2(landing_.q_landing_rad[0], landing_.q_landing_rad[1]);
+  }
+  out_.predicted_apex_time_s = prediction_.apex_time_s;
+  out_.predicted_apex_com_height_m = prediction_.apex_com_height_m;
+  out_.predicted_touchdown_time_s = prediction_.touchdown_time_s;
+  out_.predicted_impact_velocity_mps = prediction_.impact_velocity_mps;
+  earliest_touchdown_s_ = prediction_.touchdown_time_s - config_.flight.touchdown_window_s;
+  // The table plays to its end (the apex), then the ramp to the landing starts.
+  ramp_start_s_ = std::max(time_s_, thrust_start_s_ + (thrust_.num_samples - 1) * thrust_.dt_s);
+  ramp_end_s_ = std::max(earliest_touchdown_s_ - config_.flight.ramp_margin_s, ramp_start_s_ + config_.flight.min_ramp_s);
+}
+void Executive::run_flight() {
+  if (time_s_ < ramp_start_s_) {
+    run_thrust();
+    return;
+  }
+  const trajectories::ThrustSample& from = thrust_.samples[thrust_.num_samples - 1];
+  const Gains& g = config_.thrust.gains;
+  double s, ds;
+  min_jerk(time_s_ - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);
+  for (int j = 0; j < 2; ++j) {
+    const double dq = landing_.q_landing_rad[j] - from.q_rad[j];
+    const double ff0 = config_.thrust.feedforward == ThrustFeedforward::kPlanCurrent
+                           ? model::drive_reported_torque_nm(model_, j, from.iq_a[j])
+                           : from.tau_ff_nm[j];
+    cmd_[j] = JointCommand{from.q_rad[j] + s * dq, ds * dq,
+                           g.kp_nm_per_rad[j] + s * (landing_.kp_nm_per_rad[j] - g.kp_nm_per_rad[j]),
+                           g.kd_nm_s_per_rad[j] + s * (landing_.kd_nm_s_per_rad[j] - g.kd_nm_s_per_rad[j]),
+                           (1.0 - s) * ff0};
+  }
+}
+Event Executive::check_flight() {
+  if (edge_ == estimation::ContactEdge::kTouchdown) return Event::kTouchdown;
+  return time_s_ > prediction_.touchdown_time_s + config_.flight.touchdown_timeout_s ? Event::kTouchdownMissed
+                                                                                     : Event::kNone;
+}
+
+void Executive::enter_touchdown() {
+  out_.last_touchdown_time_s = time_s_;
+  landing_energy_start_j_ = meter_.total_j();
+  // The base estimate switches from ballistic to kinematic: the momentum steps, so the
+  // observer restarts there instead of reporting that step as a force.
+  observer_.reset();
+  detector_.reset(true);
+}
+void Executive::run_landing_impedance() {
+  for (int j = 0; j < 2; ++j)
+    cmd_[j] = JointCommand{landing_.q_landing_rad[j], 0.0, landing_.kp_nm_per_rad[j], landing_.kd_nm_s_per_rad[j], 0.0};
+}
+Event Executive::check_touchdown() { return Event::kTouchdownDone; }
+
+void Executive::enter_braking() { rest_s_ = 0; }
+Event Executive::check_braking() {
+  const bool still = std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s &&
+                     std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
+  rest_s_ = still ? rest_s_ + dt_s_ : 0.0;
+  if (elapsed() >= config_.braking.min_duration_s && rest_s_ >= config_.braking.rest_hold_s) return Event::kAtRest;
+  return elapsed() >= config_.braking.max_duration_s ? Event::kBrakingTimeout : Event::kNone;
+}
+void Executive::exit_braking() {
+  out_.jump_regen_energy_j = meter_.total_j() - jump_energy_start_j_;
+  out_.landing_regen_energy_j = meter_.total_j() - landing_energy_start_j_;
+  if (last_event_ != Event::kFaultDetected) ++out_.jumps_completed;
+}
+
+void Executive::enter_recover() { move_from_q_ = q_; }
+void Executive::run_recover() { move_to_start(move_from_q_, elapsed(), config_.recover.duration_s); }
+Event Executive::check_recover() {
+  return elapsed() >= config_.recover.duration_s + config_.recover.hold_s ? Event::kRecovered : Event::kNone;
+}
+
+void Executive::enter_fault() { damped(config_.fault_damping_nm_s_per_rad); }
+void Executive::run_fault() { damped(config_.fault_damping_nm_s_per_rad); }
+Event Executive::check_fault() { return request_ == Request::kReset ? Event::kReset : Event::kNone; }
+
+}  // namespace springbok::fsm

@@ -1,0 +1,104 @@
+#include "springbok/fsm/executive_config.hpp"
+
+namespace springbok::fsm {
+
+using model::Bound;
+using model::StrictNode;
+
+namespace {
+
+Gains read_gains(const StrictNode& n) {
+  Gains g;
+  g.kp_nm_per_rad = n.numbers<2>("kp_nm_per_rad", Bound::kNonNegative);
+  g.kd_nm_s_per_rad = n.numbers<2>("kd_nm_s_per_rad", Bound::kNonNegative);
+  return g;
+}
+
+}  // namespace
+
+ExecutiveConfig read_executive_config(const StrictNode& root) {
+  ExecutiveConfig c;
+  c.tick_s = root.number_in("tick_s", 1e-4, 0.01);
+  c.passive_damping_nm_s_per_rad = root.child("passive").numbers<2>("damping_nm_s_per_rad", Bound::kNonNegative);
+  c.fault_damping_nm_s_per_rad = root.child("fault").numbers<2>("damping_nm_s_per_rad", Bound::kNonNegative);
+
+  const StrictNode settle = root.child("settle");
+  c.settle.duration_s = settle.number("duration_s", Bound::kPositive);
+  c.settle.hold_s = settle.number("hold_s", Bound::kNonNegative);
+  c.settle.gains = read_gains(settle);
+
+  const StrictNode stance = root.child("stance");
+  c.stance.mode = stance.string("mode", {"on_request", "cyclic"}) == "cyclic" ? StanceMode::kCyclic
+                                                                           : StanceMode::kOnRequest;
+  c.stance.dwell_s = stance.number("dwell_s", Bound::kNonNegative);
+
+  const StrictNode thrust = root.child("thrust");
+  c.thrust.gains = read_gains(thrust);
+  c.thrust.feedforward = thrust.string("feedforward", {"plan_current", "plan_link_torque"}) == "plan_current"
+                             ? ThrustFeedforward::kPlanCurrent
+                             : ThrustFeedforward::kPlanLinkTorque;
+  c.thrust.liftoff_window_s = thrust.number("liftoff_window_s", Bound::kPositive);
+
+  const StrictNode flight = root.child("flight");
+  c.flight.touchdown_window_s = flight.number("touchdown_window_s", Bound::kPositive);
+  c.flight.touchdown_tip_height_m = flight.number("touchdown_tip_height_m", Bound::kPositive);
+  c.flight.ramp_margin_s = flight.number("ramp_margin_s", Bound::kNonNegative);
+  c.flight.min_ramp_s = flight.number("min_ramp_s", Bound::kPositive);
+  c.flight.touchdown_timeout_s = flight.number("touchdown_timeout_s", Bound::kPositive);
+  c.flight.impact_velocity_clamp_mps = flight.number("impact_velocity_clamp_mps", Bound::kNonNegative);
+
+  const StrictNode braking = root.child("braking");
+  c.braking.rest_speed_rad_per_s = braking.number("rest_speed_rad_per_s", Bound::kPositive);
+  c.braking.rest_hold_s = braking.number("rest_hold_s", Bound::kNonNegative);
+  c.braking.min_duration_s = braking.number("min_duration_s", Bound::kNonNegative);
+  c.braking.max_duration_s = braking.number("max_duration_s", Bound::kPositive);
+  if (c.braking.max_duration_s < c.braking.min_duration_s)
+    braking.fail("max_duration_s", "expected at least min_duration_s (" + std::to_string(c.braking.min_duration_s) + ")");
+
+  const StrictNode recover = root.child("recover");
+  c.recover.duration_s = recover.number("duration_s", Bound::kPositive);
+  c.recover.hold_s = recover.number("hold_s", Bound::kNonNegative);
+
+  const StrictNode safety = root.child("safety");
+  c.safety.position_margin_rad = safety.number_in("position_margin_rad", 0.0, 0.5);
+  c.safety.speed_limit_factor = safety.number_in("speed_limit_factor", 0.1, 3.0);
+  c.safety.current_margin_a = safety.number("current_margin_a", Bound::kNonNegative);
+  c.safety.bus_voltage_range_v = safety.interval("bus_voltage_range_v", Bound::kPositive);
+  c.safety.max_stale_ticks = safety.integer("max_stale_ticks", 0, 1000);
+  c.safety.max_tick_gap_s = safety.number("max_tick_gap_s", Bound::kPositive);
+  if (c.safety.max_tick_gap_s < c.tick_s)
+    safety.fail("max_tick_gap_s", "expected at least tick_s (" + std::to_string(c.tick_s) + " s)");
+  c.safety.max_kp_nm_per_rad = safety.number("max_kp_nm_per_rad", Bound::kPositive);
+  c.safety.max_kd_nm_s_per_rad = safety.number("max_kd_nm_s_per_rad", Bound::kPositive);
+  c.safety.base_height_range_m = safety.interval("base_height_range_m");
+
+  const StrictNode est = root.child("estimation");
+  c.estimation.observer_gain_per_s = est.number("observer_gain_per_s", Bound::kPositive);
+  c.estimation.contact.attach_n = est.number("attach_n", Bound::kPositive);
+  c.estimation.contact.release_n = est.number("release_n", Bound::kNonNegative);
+  if (!(c.estimation.contact.release_n < c.estimation.contact.attach_n))
+    est.fail("release_n", "expected below attach_n (" + std::to_string(c.estimation.contact.attach_n) +
+                              " N): the hysteresis needs release < attach");
+
+  // Gains the post-tick check would refuse must be refused here, at load.
+  for (const auto* g : {&c.settle.gains, &c.thrust.gains})
+    for (int j = 0; j < 2; ++j)
+      if (g->kp_nm_per_rad[j] > c.safety.max_kp_nm_per_rad || g->kd_nm_s_per_rad[j] > c.safety.max_kd_nm_s_per_rad)
+        (g == &c.settle.gains ? settle : thrust)
+            .fail("kp_nm_per_rad", "expected gains within safety.max_kp_nm_per_rad / max_kd_nm_s_per_rad");
+  return c;
+}
+
+ExecutiveConfig load_executive_config(const std::string& path) {
+  ExecutiveConfig c = model::read_strict(model::StrictDocument::from_file(path), read_executive_config);
+  c.source = path;
+  return c;
+}
+
+ExecutiveConfig parse_executive_config(const std::string& yaml_text, const std::string& name) {
+  ExecutiveConfig c = model::read_strict(model::StrictDocument::from_string(yaml_text, name), read_executive_config);
+  c.source = name;
+  return c;
+}
+
+}  // namespace springbok::fsm
