@@ -23,6 +23,16 @@ std::string format_candump_line(std::int64_t timestamp_us, std::string_view inte
   return line;
 }
 
+std::string format_candump_error_line(std::int64_t timestamp_us, std::string_view interface, std::uint32_t error_classes) {
+  char buf[48];
+  const long long seconds = timestamp_us / 1000000, micros = timestamp_us % 1000000;
+  std::snprintf(buf, sizeof buf, "(%lld.%06lld) ", seconds, micros);
+  std::string line = buf;
+  line += interface;
+  std::snprintf(buf, sizeof buf, " %08X#0000000000000000", static_cast<unsigned>(0x20000000u | (error_classes & 0x1FFFFFFFu)));
+  return line + buf;
+}
+
 namespace {
 bool fail(std::string* error, const std::string& why) {
   if (error) *error = why;
@@ -58,14 +68,22 @@ bool parse(std::string_view s, CandumpLine& out, std::string* error) {
   rest.remove_prefix(space + 1);
   // ID#DATA
   const auto hash = rest.find('#');
-  if (hash == std::string_view::npos || hash != 3) return fail(error, "expected a 3-digit standard id and '#'");
+  if (hash == std::string_view::npos || (hash != 3 && hash != 8))
+    return fail(error, "expected a 3-digit standard id (or an 8-digit error-frame id) and '#'");
   std::uint32_t id = 0;
   for (std::size_t i = 0; i < hash; ++i) {
     const int h = hex_value(rest[i]);
     if (h < 0) return fail(error, "expected hexadecimal digits in the id");
     id = id * 16 + static_cast<std::uint32_t>(h);
   }
-  if (id > 0x7FF) return fail(error, "standard id above 0x7FF");
+  if (hash == 8) {
+    if (!(id & 0x20000000u) || (id & 0xC0000000u)) return fail(error, "an 8-digit id must be an error frame (flag 0x20000000)");
+    out.is_error = true;
+    out.error_classes = id & 0x1FFFFFFFu;
+    id = 0;
+  } else if (id > 0x7FF) {
+    return fail(error, "standard id above 0x7FF");
+  }
   out.frame.id = id;
   std::string_view data = rest.substr(hash + 1);
   while (!data.empty() && (data.back() == '\n' || data.back() == '\r')) data.remove_suffix(1);

@@ -61,6 +61,10 @@ CanFrame encode_reply(std::uint8_t drive_id, const DriveReply& reply, const Driv
   f.data = {drive_id, static_cast<std::uint8_t>(p >> 8), static_cast<std::uint8_t>(p & 0xFF),
             static_cast<std::uint8_t>(v >> 4), static_cast<std::uint8_t>(((v & 0xF) << 4) | (t >> 8)),
             static_cast<std::uint8_t>(t & 0xFF), 0, 0};
+  if (reply.has_bus_voltage) {
+    f.dlc = 7;
+    f.data[6] = static_cast<std::uint8_t>(encode_value(reply.bus_voltage_v, r.bus_voltage_v, 8));
+  }
   return f;
 }
 
@@ -74,8 +78,13 @@ std::optional<DriveReply> decode_reply(const CanFrame& f, const DriveRanges& r, 
   const std::uint32_t p = (d[1] << 8) | d[2];
   const std::uint32_t v = (d[3] << 4) | (d[4] >> 4);
   const std::uint32_t t = ((d[4] & 0xF) << 8) | d[5];
-  return DriveReply{d[0], decode_value(p, r.position_rad, 16), decode_value(v, r.velocity_rad_per_s, 12),
-                    decode_value(t, r.torque_nm, 12)};
+  DriveReply out{d[0], decode_value(p, r.position_rad, 16), decode_value(v, r.velocity_rad_per_s, 12),
+                 decode_value(t, r.torque_nm, 12)};
+  if (f.dlc == 7) {
+    out.has_bus_voltage = true;
+    out.bus_voltage_v = decode_value(d[6], r.bus_voltage_v, 8);
+  }
+  return out;
 }
 
 CanFrame special_frame(std::uint32_t drive_id, SpecialCommand c) {

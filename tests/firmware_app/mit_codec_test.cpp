@@ -89,6 +89,24 @@ TEST(MitCodec, RepliesOfTheWrongLengthAreRefused) {
   EXPECT_NE(why.find("8 bytes"), std::string::npos);
 }
 
+// The optional 7th byte (bus voltage, 8 bits): written only when set, read back to
+// its quantum (63.75 V / 255 = 0.25 V); 6-byte replies carry none.
+TEST(MitCodec, BusVoltageByteRoundTrips) {
+  for (std::uint32_t u = 0; u < 256; ++u)
+    ASSERT_EQ(encode_value(decode_value(u, kRanges.bus_voltage_v, 8), kRanges.bus_voltage_v, 8), u);
+  DriveReply r{2, 0.5, -1.0, 3.0};
+  EXPECT_EQ(encode_reply(2, r, kRanges).dlc, 6);
+  EXPECT_FALSE(decode_reply(encode_reply(2, r, kRanges), kRanges)->has_bus_voltage);
+  r.has_bus_voltage = true;
+  r.bus_voltage_v = 58.3;
+  const CanFrame f = encode_reply(2, r, kRanges);
+  EXPECT_EQ(f.dlc, 7);
+  EXPECT_EQ(f.data[6], 233);  // floor(58.3 * 4)
+  const auto back = decode_reply(f, kRanges);
+  ASSERT_TRUE(back && back->has_bus_voltage);
+  EXPECT_DOUBLE_EQ(back->bus_voltage_v, 58.25);
+}
+
 TEST(Candump, FormatAndParseRoundTrip) {
   const CanFrame f{0x123, 4, {0xDE, 0xAD, 0xBE, 0xEF, 0, 0, 0, 0}};
   const std::string line = format_candump_line(1699999999123456, "can0", f);

@@ -20,10 +20,16 @@ struct CanFrame {
 /// `(1699999999.123456) can0 123#DEADBEEF`; timestamp in microseconds.
 std::string format_candump_line(std::int64_t timestamp_us, std::string_view interface, const CanFrame& frame);
 
+/// An error frame as candump logs it: `(...) can0 20000040#0000000000000000`, the
+/// error flag and classes (linux/can/error.h) in an 8-digit id, 8 data bytes.
+std::string format_candump_error_line(std::int64_t timestamp_us, std::string_view interface, std::uint32_t error_classes);
+
 struct CandumpLine {
   std::int64_t timestamp_us = 0;
   std::string interface;
-  CanFrame frame;
+  CanFrame frame;                  ///< its data for an error frame
+  bool is_error = false;           ///< an 8-digit id with the error flag (0x20000000)
+  std::uint32_t error_classes = 0;
 };
 
 /// Parses one candump log line; on failure returns nullopt and says why in `error`.

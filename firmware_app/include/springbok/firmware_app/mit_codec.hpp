@@ -22,6 +22,9 @@ struct DriveRanges {
   ValueRange kp_nm_per_rad{0.0, 500.0};
   ValueRange kd_nm_s_per_rad{0.0, 5.0};
   ValueRange torque_nm{-18.0, 18.0};
+  /// The optional 7th reply byte of newer firmware: the bus voltage, 8 bits over this
+  /// range (0.25 V a count by default, enough to see a 58 V over-voltage on a 48 V bus).
+  ValueRange bus_voltage_v{0.0, 63.75};
 };
 
 /// One joint's command: the drive computes tau = kp (p - q) + kd (v - qdot) + tau_ff.
@@ -32,6 +35,8 @@ struct DriveCommand {
 struct DriveReply {
   std::uint8_t drive_id = 0;
   double position_rad = 0, velocity_rad_per_s = 0, torque_nm = 0;
+  bool has_bus_voltage = false;  ///< a 7-byte reply (encode_reply writes 7 bytes when set)
+  double bus_voltage_v = 0;
 };
 
 enum class SpecialCommand : std::uint8_t { kEnterMotorMode = 0xFC, kExitMotorMode = 0xFD, kSetZero = 0xFE };

@@ -1,0 +1,43 @@
+#pragma once
+// Replay of a run's logs: the CSV's logged inputs re-run through an executive, its
+// outputs compared bit for bit with the logged ones; and a candump log decoded frame by
+// frame into drive commands, replies and bus errors.
+#include <cstdint>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "springbok/firmware_app/controller.hpp"
+#include "springbok/firmware_app/firmware_config.hpp"
+#include "springbok/firmware_app/run_log.hpp"
+
+namespace springbok::firmware_app {
+
+struct CsvLog {
+  std::map<std::string, std::string> meta;  ///< the `# key: value` lines
+  std::vector<TickRecord> rows;
+};
+/// Reads a run's CSV; throws std::runtime_error naming the file, line and column.
+CsvLog read_csv_log(const std::string& path);
+
+/// Empty when every field is bit-identical (NaN equals NaN), else the first that is not,
+/// "name: logged X, replayed Y" with both printed to 17 digits.
+std::string compare_outputs(const fsm::Outputs& logged, const fsm::Outputs& replayed);
+
+struct ReplayResult {
+  std::uint64_t ticks = 0;
+  bool identical = true;
+  std::uint64_t first_differing_tick = 0;
+  std::string difference;
+};
+ReplayResult replay_ticks(const std::vector<TickRecord>& rows, TickStepper& stepper);
+
+struct CandumpSummary {
+  std::uint64_t lines = 0, commands = 0, replies = 0, special = 0, errors = 0, other = 0;
+};
+/// Decodes each line of a candump log to `out` with the drives and ranges of `config`;
+/// throws std::runtime_error naming the file and line of the first malformed line.
+CandumpSummary decode_candump_log(const std::string& path, const FirmwareConfig& config, std::ostream& out);
+
+}  // namespace springbok::firmware_app
