@@ -3,11 +3,13 @@ add_library(springbok_sim
   src/sim_config.cpp
   src/sensors.cpp
   src/leg_sim.cpp
-  src/drop.cpp)
+  src/drop.cpp
+  src/drive_emulation.cpp
+  src/socketcand_server.cpp)
 add_library(springbok::sim ALIAS springbok_sim)
 target_include_directories(springbok_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(springbok_sim
-  PUBLIC springbok::model
+  PUBLIC springbok::model springbok::firmware_app
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 

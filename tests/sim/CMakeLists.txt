@@ -6,3 +6,5 @@ springbok_add_gtest(sim_tests
 add_dependencies(sim_tests leg_sim)
 target_compile_definitions(sim_tests PRIVATE LEG_SIM_EXE="$<TARGET_FILE:leg_sim>")
 target_include_directories(sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The simulated drives and the socketcand server of leg_sim serve (docs/sim.md, "serve").
+springbok_add_gtest(sim_bus_tests SOURCES drive_emulation_test.cpp socketcand_server_test.cpp LIBS springbok::sim)
