@@ -20,3 +20,9 @@ add_library(springbok::firmware_app ALIAS springbok_firmware_app)
 target_include_directories(springbok_firmware_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                          ${CMAKE_SOURCE_DIR}/fsm/include)
 target_link_libraries(springbok_firmware_app PUBLIC springbok::model Threads::Threads PRIVATE SocketCAN::socketcan)
+
+# The program (needs the executive).
+if(TARGET springbok::fsm)
+  add_executable(firmware_app tools/firmware_app_main.cpp)
+  target_link_libraries(firmware_app PRIVATE springbok::firmware_app springbok::fsm springbok::cli)
+endif()

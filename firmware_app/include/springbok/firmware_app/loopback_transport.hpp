@@ -3,6 +3,7 @@
 // drives (`take_sent`), and what they answer waits for the host (`inject`). Fixed
 // capacity, no allocation after construction, single-threaded.
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "springbok/firmware_app/transport.hpp"
@@ -15,7 +16,11 @@ class LoopbackTransport final : public Transport {
 
   bool send(const CanFrame& frame) override;
   std::size_t receive(std::span<RxFrame> out) override;
-  bool wait_readable(std::int64_t /*timeout_us*/) override { return to_host_count_ > 0; }
+  /// Lets the far side run (`set_peer`) and reports whether something is waiting.
+  bool wait_readable(std::int64_t /*timeout_us*/) override {
+    if (peer_) peer_();
+    return to_host_count_ > 0;
+  }
   const TransportCounters& counters() const override { return counters_; }
   const std::string& interface_name() const override { return name_; }
   std::string describe() const override { return "loopback (in-process) " + name_; }
@@ -29,6 +34,8 @@ class LoopbackTransport final : public Transport {
   bool inject_error(std::uint32_t classes) { return inject(RxFrame{CanFrame{}, true, classes}); }
   /// Makes the next `n` sends fail as a full SocketCAN queue would (ENOBUFS).
   void fail_next_sends(int n) { fail_sends_ = n; }
+  /// Called by wait_readable: a single-threaded test's drives answer there.
+  void set_peer(std::function<void()> peer) { peer_ = std::move(peer); }
 
  private:
   std::vector<CanFrame> to_drives_;
@@ -36,6 +43,7 @@ class LoopbackTransport final : public Transport {
   std::vector<RxFrame> to_host_;
   std::size_t to_host_head_ = 0, to_host_count_ = 0;
   int fail_sends_ = 0;
+  std::function<void()> peer_;
   TransportCounters counters_;
   std::string name_;
 };

@@ -1,0 +1,232 @@
+// The loop's core over the loopback bus under a fake clock: the run's sequencing, and
+// every tier-2 trip (drive silence, reply out of range, error frame, bus-off,
+// over-voltage, deadline streak, non-finite command) and the stop request in flight,
+// each asserted on the frames actually sent (decoded).
+#include <gtest/gtest.h>
+
+#include "fake_drives.hpp"
+#include "springbok/firmware_app/supervisor.hpp"
+
+namespace springbok::firmware_app {
+namespace {
+
+using testing::is_damping;
+using testing::Rig;
+using testing::test_config;
+
+// From the latch on, until exit motor mode, every frame to either drive is damping;
+// then exactly one exit-motor-mode frame per drive, and nothing after it.
+void expect_damped_then_exit(const Rig& rig, std::uint64_t from_tick) {
+  for (int j = 0; j < 2; ++j) {
+    const auto frames = rig.drives.to(j, from_tick);
+    ASSERT_GE(frames.size(), 2u) << "joint " << j;
+    for (std::size_t i = 0; i + 1 < frames.size(); ++i) EXPECT_TRUE(is_damping(frames[i], j)) << "joint " << j << " frame " << i;
+    const auto last = as_special(frames.back());
+    ASSERT_TRUE(last) << "joint " << j;
+    EXPECT_EQ(*last, SpecialCommand::kExitMotorMode);
+  }
+}
+
+TEST(Controller, JumpsThenStopsAndExitsMotorModeWithoutDamping) {
+  Rig rig(2);
+  rig.run(20000);
+  ASSERT_TRUE(rig.ctrl.done());
+  EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kOk);
+  EXPECT_EQ(rig.ctrl.last_outputs().jumps_completed, 2u);
+  EXPECT_FALSE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.stats().damping_frames, 0u);
+  EXPECT_EQ(rig.ctrl.stats().late_replies, 0u);  // the fake drives answer within the tick
+  for (int j = 0; j < 2; ++j) {
+    const auto frames = rig.drives.to(j);
+    ASSERT_TRUE(as_special(frames.back()));
+    EXPECT_EQ(*as_special(frames.back()), SpecialCommand::kExitMotorMode);
+    // Until then the executive's commands went out as they were (Kp 40 in Stance):
+    // its stop reached Passive, so the run left motor mode without the damped state.
+    const DriveCommand c = decode_command(frames[frames.size() - 2], test_config().drives[j].ranges);
+    EXPECT_NEAR(c.kp_nm_per_rad, 40.0, 500.0 / 4095);
+    EXPECT_FALSE(is_damping(frames[frames.size() - 2], j));
+  }
+  // The inputs carried the replies: fresh every tick, the drive's position, i_q from
+  // the reported torque (Kt i_q / eta), the reported bus voltage.
+  const fsm::Inputs& in = rig.exec.seen[100];
+  EXPECT_TRUE(in.joints[0].fresh && in.joints[1].fresh);
+  EXPECT_NEAR(in.joints[0].position_rad, 0.1, 25.0 / 65535);
+  EXPECT_NEAR(in.bus_voltage_v, 50.0, 0.25);
+  EXPECT_DOUBLE_EQ(in.time_s, 100 * 0.001);
+}
+
+TEST(Controller, DriveSilentFor20MsLatchesDamping) {
+  Rig rig;
+  rig.run(50);
+  ASSERT_EQ(rig.exec.phase(), fsm::Phase::kStance);
+  const std::uint64_t silent_from = rig.ctrl.tick_index();
+  rig.drives.drive[1].silent = true;
+  while (!rig.ctrl.supervisor().latched() && rig.ctrl.tick_index() < silent_from + 100) rig.tick();
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kDriveSilent);
+  EXPECT_EQ(rig.ctrl.supervisor().tripped_joint(), 1);
+  // Its last reply was read at tick silent_from; 20 ticks of 1 ms later it trips.
+  EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), silent_from + 20);
+  const std::uint64_t latch = rig.ctrl.supervisor().latch_tick();
+  rig.run(10000);  // the silent knee is never "at rest": leaves after the shutdown timeout
+  ASSERT_TRUE(rig.ctrl.done());
+  EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kSupervisorFault);
+  expect_damped_then_exit(rig, latch);
+  EXPECT_GE(rig.ctrl.stats().damping_frames, 2u * 3000);  // 3 s shutdown timeout at 1 kHz, both drives
+}
+
+TEST(Controller, OverVoltageDuringRegenerationLatchesDamping) {
+  Rig rig(1);
+  rig.run_until(fsm::Phase::kBraking);
+  rig.drives.drive[0].bus_voltage_v = 57.9;  // below 58 V: nothing
+  rig.run(5);
+  EXPECT_FALSE(rig.ctrl.supervisor().latched());
+  rig.drives.drive[0].bus_voltage_v = 58.6;  // regeneration pumps the bus
+  const std::uint64_t at = rig.ctrl.tick_index();
+  rig.run(3);
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kOverVoltage);
+  EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), at + 1);  // the reply is read at the next tick
+  rig.drives.drive[0].bus_voltage_v = 50;
+  rig.run(10000);
+  ASSERT_TRUE(rig.ctrl.done());
+  EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kSupervisorFault);
+  expect_damped_then_exit(rig, rig.ctrl.supervisor().latch_tick());
+}
+
+TEST(Controller, BusOffLatchesDamping) {
+  Rig rig(1);
+  rig.run_until(fsm::Phase::kFlight);
+  rig.bus.inject_error(bus_error::kBusOff);
+  const std::uint64_t at = rig.ctrl.tick_index();
+  rig.tick();
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kBusOff);
+  EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), at);
+  rig.run(10000);
+  EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kSupervisorFault);
+  expect_damped_then_exit(rig, at);
+}
+
+TEST(Controller, ErrorFrameLatchesDamping) {
+  Rig rig;
+  rig.run(30);
+  rig.bus.inject_error(bus_error::kController | bus_error::kNoAck);
+  const std::uint64_t at = rig.ctrl.tick_index();
+  rig.tick();
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kBusError);
+  rig.run(10000);
+  expect_damped_then_exit(rig, at);
+}
+
+TEST(Controller, ReplyOutOfRangeLatchesDamping) {
+  for (int which = 0; which < 2; ++which) {
+    Rig rig;
+    rig.run(30);
+    if (which == 0)
+      rig.drives.drive[0].position_rad = 2.7;  // beyond 2.4 rad + 0.2 rad margin
+    else
+      rig.drives.drive[1].velocity_rad_per_s = -31;  // beyond 30 rad/s
+    const std::uint64_t at = rig.ctrl.tick_index();
+    rig.run(2);
+    ASSERT_TRUE(rig.ctrl.supervisor().latched()) << which;
+    EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kReplyOutOfRange);
+    EXPECT_EQ(rig.ctrl.supervisor().tripped_joint(), which);
+    EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), at + 1);
+    rig.drives.drive[0].position_rad = 0.1;
+    rig.drives.drive[1].velocity_rad_per_s = 0;
+    rig.run(10000);
+    expect_damped_then_exit(rig, at + 1);
+  }
+}
+
+TEST(Controller, MissedDeadlineStreakLatchesDamping) {
+  Rig rig;
+  rig.run(30);
+  const std::int64_t late = 600000;  // 0.6 ms > deadline_late_s = 0.5 ms
+  for (int i = 0; i < test_config().supervisor.deadline_miss_streak - 1; ++i) rig.tick(late);
+  rig.tick(0);  // the streak is broken
+  EXPECT_FALSE(rig.ctrl.supervisor().latched());
+  for (int i = 0; i < test_config().supervisor.deadline_miss_streak; ++i) rig.tick(late);
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kDeadlineStreak);
+  EXPECT_EQ(rig.ctrl.stats().overruns, 2u * test_config().supervisor.deadline_miss_streak - 1);
+  const std::uint64_t at = rig.ctrl.supervisor().latch_tick();
+  rig.run(10000);
+  expect_damped_then_exit(rig, at);
+}
+
+TEST(Controller, NonFiniteCommandIsNeverSentAndLatchesDamping) {
+  Rig rig(1);
+  rig.exec.nan_at_tick = 180;  // mid-thrust
+  rig.run(200);
+  ASSERT_TRUE(rig.ctrl.supervisor().latched());
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kNonFiniteCommand);
+  EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), 180u);
+  rig.run(10000);
+  expect_damped_then_exit(rig, 180);  // tick 180's own frames are already damping
+}
+
+// SIGTERM in flight: the leg lands on the damped impedance (moving joints: no exit),
+// comes to rest, and only then leaves motor mode; exit code 0.
+TEST(Controller, StopRequestInFlightLandsDampedThenExitsMotorMode) {
+  Rig rig(3);
+  rig.run_until(fsm::Phase::kFlight);
+  rig.run(20);
+  ASSERT_EQ(rig.exec.phase(), fsm::Phase::kFlight);
+  rig.ctrl.request_stop();
+  const std::uint64_t at = rig.ctrl.tick_index();
+  rig.drives.drive[1].velocity_rad_per_s = 3.0;  // landing: the knee yields against the damping
+  rig.run(150);
+  EXPECT_EQ(rig.ctrl.mode(), ControlMode::kDamp);
+  rig.drives.drive[1].velocity_rad_per_s = 0.0;  // at rest on the ground
+  rig.run(10000);
+  ASSERT_TRUE(rig.ctrl.done());
+  EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kOk);
+  EXPECT_FALSE(rig.ctrl.supervisor().latched());
+  expect_damped_then_exit(rig, at);
+  // Damped for the 150 moving ticks plus the 200 ms rest, not fewer.
+  const std::size_t damped = rig.drives.to(1, at).size() - 1;
+  EXPECT_GE(damped, 150u + 200u);
+  EXPECT_LE(damped, 150u + 200u + 2u);
+}
+
+TEST(Controller, ExecutiveFaultIsDampedAndExitsWithItsCode) {
+  struct Faulting final : TickStepper {
+    fsm::Outputs out;
+    const fsm::Outputs& step(const fsm::Inputs&) override {
+      out.phase = fsm::Phase::kFault;
+      out.fault = fsm::FaultCode::kPositionLimit;
+      return out;
+    }
+  } exec;
+  LoopbackTransport bus;
+  testing::FakeDrives drives(bus);
+  Controller ctrl(test_config(), testing::test_model(), bus, exec, 0, nullptr);
+  for (int k = 0; k < 10000 && !ctrl.done(); ++k) {
+    ctrl.tick(TickTime{k * 1000000LL, 0, 0});
+    drives.service(static_cast<std::uint64_t>(k));
+  }
+  ASSERT_TRUE(ctrl.done());
+  EXPECT_EQ(ctrl.exit_code(), exit_code::kExecutiveFault);
+}
+
+TEST(Supervisor, DescribesItsTrips) {
+  char buf[160];
+  EXPECT_STREQ(describe_trips(trip::kDriveSilent | trip::kBusOff, buf), "drive-silent|bus-off");
+  EXPECT_STREQ(describe_trips(0, buf), "none");
+}
+
+TEST(Histogram, QuantilesOfKnownLateness) {
+  LatenessHistogram h;
+  for (int i = 0; i < 1000; ++i) h.add(i * 1000);  // 0..999 us
+  EXPECT_DOUBLE_EQ(h.quantile_us(0.5), 500);
+  EXPECT_DOUBLE_EQ(h.quantile_us(0.99), 990);
+  EXPECT_EQ(h.max_ns(), 999000);
+  h.add(1000000000);  // beyond the last bin: counted in the overflow bin
+  EXPECT_DOUBLE_EQ(h.quantile_us(1.0), LatenessHistogram::kBins + 1.0);
+}
+
+}  // namespace
+}  // namespace springbok::firmware_app
