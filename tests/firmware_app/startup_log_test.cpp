@@ -1,0 +1,222 @@
+// Start-up over the loopback bus (probe, positions, motor mode only after every check),
+// and the run logs: nothing dropped at 1 kHz, every frame in the candump log, the CSV
+// replaying bit for bit, and a changed row found at its tick.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "fake_drives.hpp"
+#include "springbok/firmware_app/replay.hpp"
+#include "springbok/firmware_app/startup.hpp"
+
+namespace springbok::firmware_app {
+namespace {
+
+using testing::FakeDrives;
+using testing::test_config;
+
+struct StartRig {
+  LoopbackTransport bus;
+  FakeDrives drives{bus};
+  std::int64_t clock_us = 0;
+  std::vector<FrameRecord> logged;
+  StartRig() {
+    bus.set_peer([this] {
+      clock_us += 1000;  // each wait is a millisecond of the fake clock
+      drives.service(0);
+    });
+  }
+  StartupReport start() {
+    return start_drives(bus, test_config(), testing::test_model().config, [this](const FrameRecord& r) { logged.push_back(r); },
+                        [this] { return clock_us; });
+  }
+  int motor_mode_frames() const {
+    int n = 0;
+    for (const auto& s : drives.sent)
+      if (as_special(s.frame) == SpecialCommand::kEnterMotorMode) ++n;
+    return n;
+  }
+};
+
+TEST(Startup, ProbesReadsPositionsThenEntersMotorMode) {
+  StartRig rig;
+  rig.drives.drive[0].position_rad = -0.5;
+  rig.drives.drive[1].position_rad = 1.25;
+  const StartupReport r = rig.start();
+  EXPECT_NEAR(r.probe[0].position_rad, -0.5, 25.0 / 65535);
+  EXPECT_NEAR(r.probe[1].position_rad, 1.25, 25.0 / 65535);
+  EXPECT_TRUE(rig.drives.drive[0].motor_mode && rig.drives.drive[1].motor_mode);
+  // The first frames were zero-gain probes, motor mode came after both answered.
+  ASSERT_GE(rig.drives.sent.size(), 4u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_FALSE(as_special(rig.drives.sent[i].frame));
+    const DriveCommand c = decode_command(rig.drives.sent[i].frame, test_config().drives[i].ranges);
+    EXPECT_EQ(c.kp_nm_per_rad, 0.0);
+    EXPECT_EQ(c.kd_nm_s_per_rad, 0.0);
+  }
+  EXPECT_EQ(rig.motor_mode_frames(), 2);
+  EXPECT_EQ(rig.logged.size(), 8u);  // 2 probes + 2 replies + 2 enter + 2 replies
+}
+
+TEST(Startup, ASilentDriveIsNamedAndNothingIsEnabled) {
+  StartRig rig;
+  rig.drives.drive[1].silent = true;
+  try {
+    rig.start();
+    FAIL() << "expected a StartupError";
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("knee (id 2) did not reply to 5 probes"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rig.motor_mode_frames(), 0);
+}
+
+TEST(Startup, APositionOutsideTheJointLimitsIsRefusedBeforeMotorMode) {
+  StartRig rig;
+  rig.drives.drive[0].position_rad = 3.0;  // hip limits [-2.4, 2.4]
+  try {
+    rig.start();
+    FAIL() << "expected a StartupError";
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("hip reports 2.99"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rig.motor_mode_frames(), 0);
+}
+
+TEST(Startup, BusOffIsReported) {
+  StartRig rig;
+  rig.bus.inject_error(bus_error::kBusOff);
+  try {
+    rig.start();
+    FAIL() << "expected a StartupError";
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("bus is off"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rig.motor_mode_frames(), 0);
+}
+
+std::string temp_dir() {
+  char tmpl[] = "/tmp/springbok_fw_test_XXXXXX";
+  const char* d = mkdtemp(tmpl);
+  return d ? d : "/tmp";
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+TEST(RunLog, RowsRoundTripExactly) {
+  TickRecord r;
+  r.tick = 12345;
+  r.inputs.time_s = 0.1 + 0.2;  // not representable in few digits
+  r.inputs.joints[0] = {-1.0 / 3.0, 2.5e-300, -0.0, true};
+  r.inputs.bus_voltage_v = 51.2;
+  r.inputs.request = fsm::Request::kJump;
+  r.outputs.joints[1].torque_ff_nm = 1e-17;
+  r.outputs.phase = fsm::Phase::kBraking;
+  r.outputs.fault = fsm::FaultCode::kBusOverVoltage;
+  r.outputs.jumps_completed = 7;
+  r.outputs.contact = false;
+  r.outputs.regen_energy_j = 123.456789012345678;
+  r.supervisor_trips = trip::kBusOff;
+  r.mode = ControlMode::kDamp;
+  r.late_ns = -5;
+  char buf[1024];
+  const std::size_t n = format_csv_row(r, buf, sizeof buf);
+  ASSERT_GT(n, 0u);
+  TickRecord back;
+  std::string why;
+  ASSERT_TRUE(parse_csv_row(std::string(buf, n), back, &why)) << why;
+  EXPECT_EQ(std::memcmp(&back.inputs.time_s, &r.inputs.time_s, sizeof(double)), 0);
+  EXPECT_TRUE(compare_outputs(r.outputs, back.outputs).empty()) << compare_outputs(r.outputs, back.outputs);
+  EXPECT_EQ(back.inputs.request, fsm::Request::kJump);
+  EXPECT_EQ(back.inputs.joints[0].velocity_rad_per_s, 2.5e-300);
+  EXPECT_TRUE(std::signbit(back.inputs.joints[0].current_a));
+  EXPECT_EQ(back.mode, ControlMode::kDamp);
+  EXPECT_EQ(back.late_ns, -5);
+  // A row that does not fit is refused, not cut.
+  EXPECT_EQ(format_csv_row(r, buf, 40), 0u);
+}
+
+TEST(RunLog, TwoJumpRunLogsEveryTickAndFrameAndReplaysBitIdentical) {
+  const std::string dir = temp_dir();
+  const RunLogPaths paths = run_log_paths(dir, "test");
+  std::uint64_t ticks = 0, frames = 0, dropped = 0;
+  {
+    LogWriter log(paths, "can0", {"springbok firmware_app run log", "thrust_table: scripted"});
+    testing::Rig rig(2, &log);
+    rig.run(20000);
+    ASSERT_TRUE(rig.ctrl.done());
+    log.close();
+    ticks = rig.ctrl.stats().ticks;
+    frames = rig.bus.counters().frames_sent + rig.bus.counters().frames_received;
+    dropped = log.dropped();
+  }
+  EXPECT_EQ(dropped, 0u);
+  const CsvLog csv = read_csv_log(paths.csv);
+  EXPECT_EQ(csv.meta.at("thrust_table"), "scripted");
+  ASSERT_EQ(csv.rows.size(), ticks);
+  EXPECT_EQ(csv.rows.back().outputs.jumps_completed, 2u);
+  EXPECT_EQ(lines_of(paths.candump).size(), frames);
+
+  testing::ScriptedExecutive fresh;
+  const ReplayResult same = replay_ticks(csv.rows, fresh);
+  EXPECT_TRUE(same.identical) << same.difference;
+  EXPECT_EQ(same.ticks, ticks);
+
+  // One input changed by 1e-9 rad (far below the encoder's 3.8e-4 rad quantum): the
+  // replay finds the tick.
+  std::vector<TickRecord> changed = csv.rows;
+  changed[700].inputs.joints[0].position_rad += 1e-9;
+  testing::ScriptedExecutive again;
+  const ReplayResult diff = replay_ticks(changed, again);
+  EXPECT_FALSE(diff.identical);
+  EXPECT_EQ(diff.first_differing_tick, 700u);
+  EXPECT_NE(diff.difference.find("base_height_m"), std::string::npos) << diff.difference;
+
+  // The frame log decodes: commands, replies and the final exit-motor-mode frames.
+  std::ostringstream decoded;
+  const CandumpSummary s = decode_candump_log(paths.candump, test_config(), decoded);
+  EXPECT_EQ(s.lines, frames);
+  EXPECT_EQ(s.special, 2u);
+  EXPECT_EQ(s.other, 0u);
+  EXPECT_EQ(s.commands + s.special, s.replies);  // every frame answered by the fake drives
+  EXPECT_NE(decoded.str().find("-> knee EXIT-MOTOR-MODE"), std::string::npos);
+  std::remove(paths.csv.c_str());
+  std::remove(paths.candump.c_str());
+  rmdir(dir.c_str());
+}
+
+TEST(RunLog, ErrorFramesAreLoggedInCandumpForm) {
+  const std::string line = format_candump_error_line(1500000, "can0", bus_error::kBusOff);
+  EXPECT_EQ(line, "(1.500000) can0 20000040#0000000000000000");
+  const auto p = parse_candump_line(line);
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->is_error);
+  EXPECT_EQ(p->error_classes, bus_error::kBusOff);
+}
+
+TEST(RunLog, AForeignFileIsRefusedNamingTheLine) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/bad.csv";
+  {
+    std::ofstream(path) << "# x: y\n" << csv_header() << "\n1,2,3\n";
+  }
+  try {
+    read_csv_log(path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3: expected"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+}  // namespace
+}  // namespace springbok::firmware_app
