@@ -15,7 +15,10 @@ void BaseEstimator::relative_heights(const model::Vec2& q, const model::Vec2& v,
 }
 
 void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const model::Vec2& v) {
-  (void)time_s;
+  has_prev_ = mode_ == BaseMode::kStance && time_s > t_now_;
+  t_prev_ = t_now_;
+  z_com_prev_ = z_com_;
+  t_now_ = time_s;
   mode_ = BaseMode::kStance;
   q_ = q;
   v_ = v;
@@ -33,6 +36,10 @@ void BaseEstimator::start_flight(double time_s) {
   t_lo_ = time_s;
   z_com_lo_ = z_com_;
   vz_com_lo_ = vz_com_;
+  if (has_prev_ && t_now_ == time_s) {
+    const double dt = t_now_ - t_prev_;
+    vz_com_lo_ = (z_com_ - z_com_prev_) / dt - 0.5 * m_.gravity_mps2 * dt;
+  }
 }
 
 void BaseEstimator::update_flight(double time_s, const model::Vec2& q, const model::Vec2& v) {

@@ -31,7 +31,7 @@ void MomentumObserver::update(const Vec3& q, const Vec3& v, const model::Vec2& c
   const Vec3 u = tau_ + momentum_drift(q, v);
   const Vec3 p = d_.B * v;
   Jj_ = d_.kin.J_tip.rightCols<2>();
-  det_ = Jj_.determinant();
+  det_ = Jj_(0, 0) * Jj_(1, 1) - Jj_(0, 1) * Jj_(1, 0);
   if (!initialised_) {
     p0_ = p;
     integral_.setZero();

@@ -177,7 +177,7 @@ void Executive::estimate() {
   else
     base_.update_stance(time_s_, q_, v_);
   observer_.update(base_.q(), base_.v(), i_, dt_s_);
-  if (!first_tick_) meter_.add(i_, v_, dt_s_);
+  meter_.add(i_, q_, dt_s_);
 
   // Normal force: in stance the guide's row gives f_z without inverting the leg's
   // Jacobian (singular at full extension, where the thrust ends); in flight that row
@@ -262,6 +262,16 @@ void Executive::move_to_start(const Vec2& from, double elapsed_s, double duratio
   for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q[j], v[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff[j]};
 }
 
+double Executive::thrust_feedforward(const trajectories::ThrustSample& s, int j) const {
+  const double ff = config_.thrust.feedforward == ThrustFeedforward::kPlanCurrent
+                        ? model::drive_reported_torque_nm(model_, j, s.iq_a[j])
+                        : s.tau_ff_nm[j];
+  // The plan's peak current (50 A) is 112.5 Nm at the drive, a hair above the joint's
+  // 112 Nm limit; the drive's own clamp makes the difference moot.
+  const double lim = model::torque_limit_nm(model_, j);
+  return std::clamp(ff, -lim, lim);
+}
+
 int Executive::table_index() const {
   const long k = std::lround((time_s_ - thrust_start_s_) / thrust_.dt_s);
   return static_cast<int>(std::clamp<long>(k, 0, thrust_.num_samples - 1));
@@ -306,10 +316,7 @@ void Executive::run_thrust() {
   const trajectories::ThrustSample& s = thrust_.samples[table_index()];
   const Gains& g = config_.thrust.gains;
   for (int j = 0; j < 2; ++j) {
-    const double ff = config_.thrust.feedforward == ThrustFeedforward::kPlanCurrent
-                          ? model::drive_reported_torque_nm(model_, j, s.iq_a[j])
-                          : s.tau_ff_nm[j];
-    cmd_[j] = JointCommand{s.q_rad[j], s.v_rad_per_s[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff};
+    cmd_[j] = JointCommand{s.q_rad[j], s.v_rad_per_s[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], thrust_feedforward(s, j)};
   }
 }
 Event Executive::check_thrust() {
@@ -369,9 +376,7 @@ void Executive::run_flight() {
   min_jerk(time_s_ - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);
   for (int j = 0; j < 2; ++j) {
     const double dq = landing_.q_landing_rad[j] - from.q_rad[j];
-    const double ff0 = config_.thrust.feedforward == ThrustFeedforward::kPlanCurrent
-                           ? model::drive_reported_torque_nm(model_, j, from.iq_a[j])
-                           : from.tau_ff_nm[j];
+    const double ff0 = thrust_feedforward(from, j);
     cmd_[j] = JointCommand{from.q_rad[j] + s * dq, ds * dq,
                            g.kp_nm_per_rad[j] + s * (landing_.kp_nm_per_rad[j] - g.kp_nm_per_rad[j]),
                            g.kd_nm_s_per_rad[j] + s * (landing_.kd_nm_s_per_rad[j] - g.kd_nm_s_per_rad[j]),

@@ -24,7 +24,11 @@ class BaseEstimator {
 
   /// Tip on the ground: z_base and its rate from the joints alone.
   void update_stance(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
-  /// Switches to flight at `time_s`, the CoM leaving with the last stance estimate.
+  /// Switches to flight at `time_s`, the CoM leaving from the last stance estimate.
+  /// Its velocity comes from the difference of the last two stance CoM heights (the
+  /// encoders' positions carry no filter lag, the drives' velocities ~1 ms of it, worth
+  /// ~0.07 m/s at take-off), advanced half a tick at -g: at lift-off the ground force
+  /// is ~0 (below the release threshold: within 0.5 ms x 50 N / 12 kg = 2 mm/s).
   void start_flight(double time_s);
   /// Flight: the CoM falls freely since start_flight; the base follows from the joints.
   void update_flight(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
@@ -54,6 +58,8 @@ class BaseEstimator {
   model::Vec2 q_ = model::Vec2::Zero(), v_ = model::Vec2::Zero();
   double z_base_ = 0, vz_base_ = 0, z_com_ = 0, vz_com_ = 0, z_tip_ = 0;
   double t_lo_ = 0, z_com_lo_ = 0, vz_com_lo_ = 0;
+  double t_now_ = 0, t_prev_ = 0, z_com_prev_ = 0;  ///< this and the previous stance tick
+  bool has_prev_ = false;
 };
 
 }  // namespace springbok::estimation

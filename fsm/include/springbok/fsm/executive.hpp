@@ -113,6 +113,7 @@ class Executive {
   model::Vec2 stance_hold_torque(const model::Vec2& q);
   void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s);
   int table_index() const;
+  double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
   double elapsed() const { return time_s_ - phase_entry_s_; }
 
   model::Model model_;
