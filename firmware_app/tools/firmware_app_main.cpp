@@ -173,9 +173,9 @@ std::string run_name() {
 int run(const std::string& config_path, const std::string& transport_flag, bool dry_run, int jumps, std::string log_dir) {
   cli::require_input_file("--config", config_path);
   const fw::FirmwareConfig config = fw::load_firmware_config(config_path);
+  const TransportSpec spec = parse_transport(transport_flag, config);
   Loaded l = load_all(config.leg_config_path, config.executive_config_path, config.thrust_table, config.landing_mode, config_path + ":");
   fw::check_against_leg(config, l.leg);
-  const TransportSpec spec = parse_transport(transport_flag, config);
   if (log_dir.empty()) log_dir = config.log_dir;
 
   std::printf("firmware_app: config %s\n", config_path.c_str());

@@ -1,1 +1,30 @@
-springbok_add_gtest(firmware_app_tests SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp LIBS springbok::firmware_app)
+springbok_add_gtest(firmware_app_tests
+  SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp config_test.cpp fuzz_test.cpp
+  LIBS springbok::firmware_app)
+
+# The binary's command line (exit codes and messages, docs/firmware.md).
+if(TARGET firmware_app)
+  set(check ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.cmake)
+  set(bin $<TARGET_FILE:firmware_app>)
+  add_test(NAME firmware_app_cli_help
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=--help" -DEXPECT_RC=0 "-DEXPECT_OUT=socketcand:HOST:PORT:BUS" -P ${check})
+  add_test(NAME firmware_app_cli_dry_run
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=--config;${SPRINGBOK_CONFIG_DIR}/firmware.yaml;--dry-run;--log-dir;${CMAKE_CURRENT_BINARY_DIR}"
+                   -DEXPECT_RC=0 "-DEXPECT_OUT=dry run: configs, tables and transport settings valid" -P ${check})
+  # The committed config with an unknown key appended: refused naming file, line, key.
+  add_test(NAME firmware_app_cli_unknown_key
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=--config;${CMAKE_CURRENT_BINARY_DIR}/firmware_bad.yaml;--dry-run"
+                   -DCONFIG=${SPRINGBOK_CONFIG_DIR}/firmware.yaml -DCOPY=${CMAKE_CURRENT_BINARY_DIR}/firmware_bad.yaml
+                   "-DAPPEND_TO_CONFIG=bogus_key: 1" -DEXPECT_RC=2
+                   "-DEXPECT_OUT=firmware_bad.yaml:[0-9]+:1: bogus_key: unknown key" -P ${check})
+  add_test(NAME firmware_app_cli_bad_transport
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=--config;${SPRINGBOK_CONFIG_DIR}/firmware.yaml;--dry-run;--transport;socketcand:nohost"
+                   -DEXPECT_RC=2 "-DEXPECT_OUT=--transport: expected socketcan:IFACE, socketcand:HOST:PORT:BUS or loopback" -P ${check})
+  add_test(NAME firmware_app_cli_no_config
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=--dry-run" -DEXPECT_RC=2 "-DEXPECT_OUT=--config is required" -P ${check})
+  add_test(NAME firmware_app_cli_replay_missing
+           COMMAND ${CMAKE_COMMAND} -DBIN=${bin} "-DARGS=replay;/nonexistent/run.csv" -DEXPECT_RC=2 "-DEXPECT_OUT=no such file" -P ${check})
+  # A server that is not there: a clear error after the connect timeout, exit 1.
+  set_tests_properties(firmware_app_cli_help firmware_app_cli_dry_run firmware_app_cli_unknown_key firmware_app_cli_bad_transport
+                       firmware_app_cli_no_config firmware_app_cli_replay_missing PROPERTIES LABELS firmware_app_cli)
+endif()

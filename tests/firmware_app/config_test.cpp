@@ -1,0 +1,103 @@
+// config/firmware.yaml and its strict loader: the committed file loads, typos and bad
+// values are refused naming file, line and key, and the drives' ranges are checked
+// against the leg (a torque range below Kt I_peak GR would saturate the replies).
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "springbok/firmware_app/firmware_config.hpp"
+#include "springbok/model/leg_config.hpp"
+
+namespace springbok::firmware_app {
+namespace {
+
+std::string committed_text() {
+  std::ifstream in(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int line_count(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(FirmwareConfig, CommittedFileLoadsAndFitsTheLeg) {
+  const FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  EXPECT_EQ(c.drives[0].joint, "hip");
+  EXPECT_EQ(c.drives[0].id, 1u);
+  EXPECT_EQ(c.drives[1].id, 2u);
+  EXPECT_EQ(c.drives[0].ranges.torque_nm.max, 112.5);
+  EXPECT_EQ(c.supervisor.drive_silent_s, 0.020);
+  EXPECT_EQ(c.supervisor.over_voltage_v, 58.0);
+  EXPECT_EQ(c.leg_config_path, SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");  // relative to the file
+  const model::LegConfig leg = model::load_leg_config(c.leg_config_path);
+  EXPECT_NO_THROW(check_against_leg(c, leg));
+  // 50 A * 0.045 Nm/A * 50 = 112.5 Nm: the range is exactly the drive's peak.
+  EXPECT_DOUBLE_EQ(leg.actuators[0].peak_current_a * leg.actuators[0].kt_nm_per_a * leg.actuators[0].gear_ratio, 112.5);
+}
+
+TEST(FirmwareConfig, AnUnknownKeyAppendedIsRefusedNamingFileLineAndKey) {
+  const std::string text = committed_text() + "bogus_key: 1\n";
+  try {
+    parse_firmware_config(text, "firmware.yaml");
+    FAIL();
+  } catch (const model::ConfigError& e) {
+    EXPECT_EQ(e.key_path(), "bogus_key");
+    EXPECT_EQ(e.line(), line_count(text));
+    EXPECT_NE(std::string(e.what()).find("firmware.yaml:" + std::to_string(line_count(text)) + ":1: bogus_key: unknown key"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(FirmwareConfig, BadValuesAreRefusedNamingTheKey) {
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"transport: socketcand", "transport: usb", "bus.transport"},
+      {"drive_silent_s: 0.020", "drive_silent_ms: 20", "supervisor.drive_silent_s"},
+      {"over_voltage_v: 58.0", "over_voltage_v: 70.0", "supervisor.over_voltage_v"},  // the reply byte saturates at 63.75 V
+      {"    id: 2", "    id: 1", "drives.knee.id"},
+      {"      kp_nm_per_rad: [0.0, 500.0]\n      kd_nm_s_per_rad: [0.0, 5.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
+       "      kp_nm_per_rad: [500.0, 0.0]\n      kd_nm_s_per_rad: [0.0, 5.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
+       "drives.knee.ranges.kp_nm_per_rad"},
+      {"damping_kd_nm_s_per_rad: 3.0", "damping_kd_nm_s_per_rad: 9.0", "supervisor.damping_kd_nm_s_per_rad"},
+      {"rate_hz: 1000.0", "rate_hz: nan", "loop.rate_hz"},
+  };
+  for (const Case& c : cases) {
+    std::string text = committed_text();
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, std::string(c.from).size(), c.to);
+    try {
+      parse_firmware_config(text, "firmware.yaml");
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const model::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.key), std::string::npos) << c.to << " -> " << e.what();
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+}
+
+TEST(FirmwareConfig, ATorqueRangeBelowTheDrivesPeakIsRefused) {
+  FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  c.drives[1].ranges.torque_nm = {-18, 18};  // the AK80-6 default: this leg's drive reaches 112.5 Nm
+  const model::LegConfig leg = model::load_leg_config(c.leg_config_path);
+  try {
+    check_against_leg(c, leg);
+    FAIL();
+  } catch (const model::ConfigError& e) {
+    EXPECT_EQ(e.key_path(), "drives.knee.ranges.torque_nm");
+    EXPECT_NE(std::string(e.what()).find("+-112.5 Nm"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace springbok::firmware_app
