@@ -40,7 +40,7 @@ drives:
 
 leg_config: awesome_leg.yaml
 executive_config: executive.yaml
-thrust_table: jump               # a compiled table of trajectories/generated/ (offline_opt takeoff --table)
+thrust_table: max_height             # a compiled table of trajectories/generated/ (offline_opt takeoff --table)
 landing_mode: optimized          # optimized (the landing table) | baseline (config/landing.yaml's fixed landing)
 
 loop:

@@ -154,6 +154,23 @@ void make_dirs(const std::string& dir) {
   if (access(dir.c_str(), W_OK) != 0) throw cli::UsageError("--log-dir: cannot write in " + dir);
 }
 
+// The log directory exists and is writable, or can be made: its nearest existing
+// ancestor is a writable directory.
+void check_log_dir_creatable(const std::string& dir) {
+  std::string d = dir;
+  struct stat st{};
+  while (stat(d.c_str(), &st) != 0) {
+    const auto slash = d.find_last_of('/');
+    if (slash == std::string::npos) {
+      d = ".";
+      break;
+    }
+    d = slash == 0 ? "/" : d.substr(0, slash);
+  }
+  if (stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(d.c_str(), W_OK) != 0)
+    throw cli::UsageError("--log-dir: cannot create or write " + dir + " (" + d + " is not a writable directory)");
+}
+
 std::string absolute(const std::string& p) {
   if (!p.empty() && p[0] == '/') return p;
   char buf[4096];
@@ -198,7 +215,7 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
                                                : "start and stand until SIGINT/SIGTERM");
   std::printf("  logs         %s/firmware_<run>.csv and .log\n", log_dir.c_str());
   if (dry_run) {
-    cli::require_writable_output("--log-dir", log_dir + "/firmware_dry_run.csv");
+    check_log_dir_creatable(log_dir);
     std::printf("dry run: configs, tables and transport settings valid; nothing opened\n");
     return 0;
   }
