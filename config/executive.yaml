@@ -30,8 +30,8 @@ thrust:
   kp_nm_per_rad: [3000.0, 3000.0]
   kd_nm_s_per_rad: [20.0, 20.0]
   feedforward: plan_current      # plan_current (Kt i_q / eta of the plan) | plan_link_torque
-  # Lift-off accepted within this of the plan's lift-off sample, and a fault if none by
-  # then (a 10 % mass error moves the real lift-off by a few ms).
+  # Lift-off accepted from this long before the plan's lift-off sample on (no false
+  # release in the counter-movement); a fault if none by the table's last (apex) sample.
   liftoff_window_s: 0.04
 
 flight:

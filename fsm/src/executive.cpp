@@ -321,8 +321,10 @@ void Executive::run_thrust() {
 }
 Event Executive::check_thrust() {
   if (edge_ == estimation::ContactEdge::kLiftoff) return Event::kLiftoff;
-  const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
-  return table_index() > thrust_.stance_samples + window ? Event::kLiftoffMissed : Event::kNone;
+  // A late lift-off is normal at the current limit (the leg then lags the plan: 40 ms
+  // after a landing that left the tip 18 cm aside); the table's flight part plays on
+  // meanwhile. Still on the ground at the table's apex sample: something is wrong.
+  return table_index() >= thrust_.num_samples - 1 ? Event::kLiftoffMissed : Event::kNone;
 }
 void Executive::enter_flight() {
   base_.start_flight(time_s_);

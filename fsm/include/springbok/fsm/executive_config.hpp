@@ -38,7 +38,7 @@ struct ExecutiveConfig {
   struct {
     Gains gains;
     ThrustFeedforward feedforward = ThrustFeedforward::kPlanCurrent;
-    double liftoff_window_s = 0;          ///< lift-off accepted from this long before the plan's
+    double liftoff_window_s = 0;          ///< lift-off accepted from this long before the plan's on
   } thrust;
   struct {
     double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this

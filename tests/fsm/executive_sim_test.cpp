@@ -1,0 +1,86 @@
+// The executive in the simulator (software in the loop): cyclic jumps on a thrust table
+// recorded from the simulated leg itself, with missed drive replies, and the
+// bit-identical replay of the recorded inputs. The synthetic table is a feasible jump,
+// not the optimised one: these tests check the machine, not the jump's performance.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "executive_sim.hpp"
+#include "springbok/sim/sim_config.hpp"
+
+namespace springbok::fsm {
+namespace {
+
+const model::LegConfig& leg() {
+  static const model::LegConfig c = model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+  return c;
+}
+const sim::SimConfig& sim_config() {
+  static const sim::SimConfig c = sim::load_sim_config(SPRINGBOK_CONFIG_DIR "/sim.yaml");
+  return c;
+}
+const testing::RecordedTable& push_table() {
+  static const auto t = testing::record_push_table(leg(), sim_config());
+  return *t;
+}
+ExecutiveConfig cyclic_config() {
+  ExecutiveConfig c = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
+  c.stance.mode = StanceMode::kCyclic;
+  return c;
+}
+
+struct CyclicRun {
+  sim::RunResult result;
+  std::vector<Inputs> inputs;
+  std::vector<std::array<unsigned char, sizeof(Outputs)>> output_bytes;
+  Outputs last{};
+};
+
+// Two jumps from a pose away from the table's start: Settle, then the cycle twice.
+CyclicRun run_cyclic(LandingMode mode, bool drop_replies) {
+  sim::LegSimulator simulator(leg(), sim_config());
+  Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(), mode);
+  testing::ExecutiveController ctl(ex);
+  // One reply in 100 missed, the joints in turn (the campaign's rate).
+  if (drop_replies) ctl.drop_reply = [](long k, int j) { return k % 100 == 50 && (k / 100) % 2 == j; };
+  sim::RunOptions opt;
+  opt.stop_when_settled = false;
+  opt.record_log = false;
+  CyclicRun run;
+  run.result = simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 7.3, opt);
+  run.inputs = ctl.inputs;
+  run.output_bytes = ctl.output_bytes;
+  run.last = ctl.outputs.back();
+  return run;
+}
+
+TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
+  ASSERT_GT(push_table().table.num_samples, 0) << "the push did not lift off";
+  for (LandingMode mode : {LandingMode::kOptimized, LandingMode::kBaseline}) {
+    SCOPED_TRACE(mode == LandingMode::kOptimized ? "optimized" : "baseline");
+    const CyclicRun run = run_cyclic(mode, true);
+    EXPECT_EQ(run.result.termination, sim::Termination::kDuration) << sim::to_string(run.result.termination);
+    EXPECT_EQ(run.last.fault, FaultCode::kNone) << to_string(run.last.fault);
+    EXPECT_EQ(run.last.jumps_completed, 2u);
+    EXPECT_EQ(run.result.end_stop_hits, 0);
+    int touchdowns = 0;
+    for (const sim::Event& e : run.result.events) touchdowns += e.kind == sim::EventKind::kTouchdown;
+    EXPECT_EQ(touchdowns, 2);  // no bounce: the landing impedance holds the leg down
+  }
+}
+
+TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
+  const CyclicRun run = run_cyclic(LandingMode::kOptimized, true);
+  ASSERT_GT(run.inputs.size(), 7000u);
+  Executive fresh(model::Model::from_config(leg()), cyclic_config(), push_table().table, trajectories::landing_table(),
+                  LandingMode::kOptimized);
+  for (std::size_t k = 0; k < run.inputs.size(); ++k) {
+    const Outputs& o = fresh.step(run.inputs[k]);
+    ASSERT_EQ(std::memcmp(&o, run.output_bytes[k].data(), sizeof(Outputs)), 0) << "tick " << k;
+  }
+  EXPECT_EQ(fresh.outputs().jumps_completed, 2u);
+}
+
+}  // namespace
+}  // namespace springbok::fsm

@@ -1,0 +1,251 @@
+// The phase machine on a synthetic table and synthetic drive readings (no simulator):
+// start-up, the safety checks and their reason codes, the latched Fault and its reset,
+// missed replies, stop requests, a lift-off that never comes.
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "springbok/fsm/executive.hpp"
+#include "springbok/model/actuator.hpp"
+#include "springbok/model/config_hash.hpp"
+
+namespace springbok::fsm {
+namespace {
+
+const model::LegConfig& leg() {
+  static const model::LegConfig c = model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+  return c;
+}
+
+constexpr double kCrouch[2] = {-0.9, -1.8};
+
+/// A table that holds the crouch: 100 stance samples, 50 "flight" samples.
+struct SyntheticTable {
+  std::vector<trajectories::ThrustSample> samples;
+  trajectories::ThrustTable table{};
+  explicit SyntheticTable(std::uint64_t leg_hash) : samples(150) {
+    for (auto& s : samples) {
+      s = trajectories::ThrustSample{};
+      s.q_rad[0] = kCrouch[0];
+      s.q_rad[1] = kCrouch[1];
+    }
+    table = trajectories::ThrustTable{"synthetic_hold", {leg_hash, 0, "test", "", "test"}, 0.001, 100, 150,
+                                      samples.data(), 0.3, 2.4, 2.0};
+  }
+};
+
+class Machine : public ::testing::Test {
+ protected:
+  Machine()
+      : model_(model::Model::from_config(leg(), model::ModelOptions{.rotor_inertia_in_mass_matrix = true})),
+        config_(load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml")),
+        table_(model::leg_config_hash(leg())) {}
+
+  std::unique_ptr<Executive> make(const trajectories::ThrustTable& t) {
+    return std::make_unique<Executive>(model_, config_, t, trajectories::landing_table(), LandingMode::kOptimized);
+  }
+
+  /// The leg standing still at q with the currents that hold it (statics, vertical
+  /// ground force), as a drive would report them.
+  Inputs standing(double t, const double q[2], Request r = Request::kNone) {
+    model::Data d;
+    model::compute_dynamics_terms<double>(model_, model::Vec3(0, q[0], q[1]), model::Vec3::Zero(), d);
+    Inputs in{};
+    in.time_s = t;
+    for (int j = 0; j < 2; ++j) {
+      const double tau = d.h[j + 1] - d.kin.J_tip(1, j + 1) * d.h[0];
+      in.joints[j] = JointReading{q[j], 0.0, model::current_for_torque<double>(model_, j, tau, 0.0, 0.0), true};
+    }
+    in.bus_voltage_v = 51.2;
+    in.request = r;
+    return in;
+  }
+
+  /// Ticks from t0 for n ticks standing at the crouch; returns the last outputs.
+  Outputs run(Executive& ex, double& t, int n, Request first = Request::kNone) {
+    Outputs o{};
+    for (int k = 0; k < n; ++k) {
+      o = ex.step(standing(t, kCrouch, k == 0 ? first : Request::kNone));
+      t += 0.001;
+    }
+    return o;
+  }
+
+  /// Passive -> Settle -> Stance, standing at the crouch all along.
+  void to_stance(Executive& ex, double& t) {
+    run(ex, t, 1, Request::kStart);
+    ASSERT_EQ(ex.phase(), Phase::kSettle);
+    run(ex, t, static_cast<int>((config_.settle.duration_s + config_.settle.hold_s) / 0.001) + 2);
+    ASSERT_EQ(ex.phase(), Phase::kStance) << to_string(ex.outputs().fault);
+  }
+
+  model::Model model_;
+  ExecutiveConfig config_;
+  SyntheticTable table_;
+};
+
+TEST_F(Machine, StartsPassiveDampedAndWaitsForStart) {
+  auto ex = make(table_.table);
+  double t = 0;
+  const Outputs o = run(*ex, t, 50, Request::kJump);
+  EXPECT_EQ(o.phase, Phase::kPassive);
+  EXPECT_EQ(o.fault, FaultCode::kNone);
+  for (const JointCommand& c : o.joints) {
+    EXPECT_EQ(c.kp_nm_per_rad, 0.0);
+    EXPECT_EQ(c.torque_ff_nm, 0.0);
+    EXPECT_EQ(c.kd_nm_s_per_rad, config_.passive_damping_nm_s_per_rad[0]);
+  }
+}
+
+TEST_F(Machine, SettleHoldsTheStartPoseWithTheStaticTorque) {
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  const Outputs& o = ex->outputs();
+  const Inputs hold = standing(0, kCrouch);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_DOUBLE_EQ(o.joints[j].position_rad, kCrouch[j]);
+    EXPECT_EQ(o.joints[j].velocity_rad_per_s, 0.0);
+    EXPECT_EQ(o.joints[j].kp_nm_per_rad, config_.settle.gains.kp_nm_per_rad[j]);
+    // The feed-forward is the torque the standing currents make (drive torque Kt i / eta).
+    EXPECT_NEAR(o.joints[j].torque_ff_nm, model::drive_reported_torque_nm(model_, j, hold.joints[j].current_a), 1e-9);
+  }
+  // Standing still on the synthetic currents, the observer sees the leg's weight.
+  EXPECT_NEAR(o.normal_force_n, model_.total_mass_kg * model_.gravity_mps2, 0.5);
+  EXPECT_TRUE(o.contact);
+}
+
+TEST_F(Machine, StopInStanceGoesPassive) {
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  run(*ex, t, 1, Request::kStop);
+  EXPECT_EQ(ex->phase(), Phase::kPassive);
+}
+
+TEST_F(Machine, ALiftoffThatNeverComesFaultsAtTheTablesLastSample) {
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  run(*ex, t, 1, Request::kJump);
+  ASSERT_EQ(ex->phase(), Phase::kThrust);
+  // Standing on the weight: the force never drops below the release threshold.
+  run(*ex, t, table_.table.num_samples - 3);
+  EXPECT_EQ(ex->phase(), Phase::kThrust);
+  run(*ex, t, 2);
+  EXPECT_EQ(ex->phase(), Phase::kFault);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kLiftoffNotDetected);
+}
+
+TEST_F(Machine, EachSafetyCheckLatchesItsReasonAndFaultIsLeftOnlyByReset) {
+  struct Case {
+    const char* what;
+    void (*spoil)(Inputs&);
+    FaultCode expected;
+  } cases[] = {
+      {"nan position", [](Inputs& in) { in.joints[0].position_rad = std::numeric_limits<double>::quiet_NaN(); },
+       FaultCode::kNonFiniteInput},
+      {"inf current", [](Inputs& in) { in.joints[1].current_a = std::numeric_limits<double>::infinity(); },
+       FaultCode::kNonFiniteInput},
+      {"hip at its end stop", [](Inputs& in) { in.joints[0].position_rad = 2.395; }, FaultCode::kPositionLimit},
+      {"knee too fast", [](Inputs& in) { in.joints[1].velocity_rad_per_s = -26.0; }, FaultCode::kSpeedLimit},
+      {"current beyond the clamp", [](Inputs& in) { in.joints[0].current_a = 53.0; }, FaultCode::kCurrentLimit},
+      {"bus sagging", [](Inputs& in) { in.bus_voltage_v = 35.0; }, FaultCode::kBusUnderVoltage},
+      {"bus pumped up", [](Inputs& in) { in.bus_voltage_v = 62.0; }, FaultCode::kBusOverVoltage},
+      {"time backwards", [](Inputs& in) { in.time_s -= 0.002; }, FaultCode::kTimeNotMonotonic},
+      {"loop stalled", [](Inputs& in) { in.time_s += 0.01; }, FaultCode::kTimeNotMonotonic},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    auto ex = make(table_.table);
+    double t = 0;
+    to_stance(*ex, t);
+    Inputs bad = standing(t, kCrouch);
+    c.spoil(bad);
+    ex->step(bad);
+    t += 0.001;
+    EXPECT_EQ(ex->phase(), Phase::kFault);
+    EXPECT_EQ(ex->outputs().fault, c.expected) << to_string(ex->outputs().fault);
+    // Latched: damped joints, no stiffness, no feed-forward, through any request but reset.
+    for (Request r : {Request::kNone, Request::kStart, Request::kJump, Request::kStop}) {
+      const Outputs o = ex->step(standing(bad.time_s + 0.001 * (1 + static_cast<int>(r)), kCrouch, r));
+      EXPECT_EQ(o.phase, Phase::kFault);
+      EXPECT_EQ(o.fault, c.expected);
+      for (int j = 0; j < 2; ++j) {
+        EXPECT_EQ(o.joints[j].kp_nm_per_rad, 0.0);
+        EXPECT_EQ(o.joints[j].torque_ff_nm, 0.0);
+        EXPECT_EQ(o.joints[j].kd_nm_s_per_rad, config_.fault_damping_nm_s_per_rad[j]);
+      }
+    }
+    const Outputs o = ex->step(standing(bad.time_s + 0.01, kCrouch, Request::kReset));
+    EXPECT_EQ(o.phase, Phase::kPassive);
+    EXPECT_EQ(o.fault, FaultCode::kNone);
+  }
+}
+
+TEST_F(Machine, MissedRepliesAreToleratedUpToTheConfiguredRun) {
+  const int max_stale = config_.safety.max_stale_ticks;
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  // One reply in 100 missed, on either joint, over 5 s: never a fault.
+  for (int k = 0; k < 5000; ++k) {
+    Inputs in = standing(t, kCrouch);
+    if (k % 100 == 37) in.joints[k / 100 % 2].fresh = false;
+    ex->step(in);
+    t += 0.001;
+  }
+  EXPECT_EQ(ex->phase(), Phase::kStance);
+  // max_stale in a row: still fine; one more: kDriveStale.
+  for (int k = 0; k < max_stale; ++k) {
+    Inputs in = standing(t, kCrouch);
+    in.joints[1].fresh = false;
+    in.joints[1].position_rad = std::numeric_limits<double>::quiet_NaN();  // a stale slot is not read
+    ex->step(in);
+    t += 0.001;
+  }
+  EXPECT_EQ(ex->phase(), Phase::kStance);
+  Inputs in = standing(t, kCrouch);
+  in.joints[1].fresh = false;
+  ex->step(in);
+  EXPECT_EQ(ex->phase(), Phase::kFault);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kDriveStale);
+}
+
+TEST_F(Machine, ATableForAnotherLegIsRefusedAtStart) {
+  SyntheticTable other(model::leg_config_hash(leg()) ^ 1);
+  auto ex = make(other.table);
+  double t = 0;
+  run(*ex, t, 10);
+  EXPECT_EQ(ex->phase(), Phase::kPassive);
+  run(*ex, t, 2, Request::kStart);
+  EXPECT_EQ(ex->phase(), Phase::kFault);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kTableRefused);
+}
+
+TEST_F(Machine, ResetReturnsToTheConstructedState) {
+  auto ex = make(table_.table);
+  using Bytes = std::array<unsigned char, sizeof(Outputs)>;
+  auto record = [&] {
+    std::vector<Bytes> out;
+    for (int k = 0; k < 300; ++k) {
+      const Outputs& o = ex->step(standing(0.001 * k, kCrouch, k == 0 ? Request::kStart : Request::kNone));
+      Bytes b;
+      std::memcpy(b.data(), &o, sizeof o);  // the executive's own bytes, padding included
+      out.push_back(b);
+    }
+    return out;
+  };
+  const std::vector<Bytes> first = record();
+  ex->reset();
+  const std::vector<Bytes> second = record();
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t k = 0; k < first.size(); ++k) ASSERT_EQ(first[k], second[k]) << "tick " << k;
+}
+
+}  // namespace
+}  // namespace springbok::fsm
