@@ -15,6 +15,21 @@ option(SPRINGBOK_BUILD_BENCH "Build the benchmarks" ON)
 set(SPRINGBOK_EXCLUDE "" CACHE STRING "Semicolon-separated folders to leave out")
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Bit-identical results on amd64 and arm64 (a log recorded on one replays exactly on the
+# other, docs/deploy.md): for C++, GCC contracts a*b+c into one fused multiply-add,
+# rounded once, wherever the target has FMA (-ffp-contract=fast is its default even
+# under -std=c++20). aarch64 always has FMA, the x86-64 baseline has none, so the same
+# source would round differently on the two. Off for every target: the run-time
+# libraries and every program or test that compiles their header templates (model/).
+# It changes no amd64 code (no FMA to contract into) and costs arm64 nothing measurable.
+add_compile_options(-ffp-contract=off)
+# Eigen's NEON code fuses explicitly (pmadd is vfmaq_f64 when __ARM_FEATURE_FMA is
+# defined), which -ffp-contract cannot reach: the stance dynamics and impact maps then
+# differ from amd64 in the last bits (tests/deploy finds it). Without the macro Eigen
+# multiplies and adds separately, in the same order as SSE2 does on amd64.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  add_compile_options(-U__ARM_FEATURE_FMA)
+endif()
 
 # Dependencies, all Debian packages (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -60,6 +75,10 @@ if(SPRINGBOK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+# The leg computer's Debian package (make package / package-arm64): packaging/.
+if(SPRINGBOK_FIRMWARE_ONLY)
+  add_subdirectory(packaging)
 endif()
 if(SPRINGBOK_BUILD_BENCH AND NOT SPRINGBOK_FIRMWARE_ONLY)
   find_package(benchmark REQUIRED)

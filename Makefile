@@ -2,12 +2,15 @@
 #   make demo   install deps, build, run the main job (outputs under out/)
 #   make test   install deps, build, run the whole test suite (ctest)
 #   make bench  install deps, build, run the speed comparisons (outputs under out/bench/)
+#   make firmware-arm64 / test-arm64 / package / package-arm64: the leg computer
+#               (README "Run on the leg computer", docs/deploy.md)
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 OUT_DIR ?= out
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
 .PHONY: all deps configure build test demo bench tables clean
+.PHONY: deps-arm64 firmware-native firmware-arm64 test-arm64 package package-arm64 check-package
 
 all: build
 
@@ -53,6 +56,49 @@ tables: build
 	$(BUILD_DIR)/offline_opt/offline_opt landing-table --config config/awesome_leg.yaml --problem config/landing.yaml \
 	  --out-dir trajectories/generated --plot $(OUT_DIR)/landing_table.png --json $(OUT_DIR)/landing_table.json \
 	  --solver ipopt --commit $$(git rev-parse HEAD)
+
+# The leg computer: firmware-only trees (SPRINGBOK_FIRMWARE_ONLY: model, trajectories,
+# estimation, fsm, firmware_app and their tests; no optimiser, simulator, MuJoCo, Ipopt),
+# amd64 in build/deploy-native, arm64 cross-built in build/arm64 (its tests run under
+# qemu-aarch64-static and compare their results with the amd64 tree's byte for byte).
+# Not part of `make test`: see docs/deploy.md for why and for the measured times.
+DEPLOY_NATIVE_DIR := build/deploy-native
+ARM64_DIR := build/arm64
+FIRMWARE_CMAKE_ARGS := -DCMAKE_BUILD_TYPE=Release -DSPRINGBOK_FIRMWARE_ONLY=ON -DSPRINGBOK_BUILD_BENCH=OFF \
+  $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+deps-arm64:
+	sh scripts/install-deps.sh arm64
+
+firmware-native: deps-arm64
+	cmake -S . -B $(DEPLOY_NATIVE_DIR) $(FIRMWARE_CMAKE_ARGS)
+	cmake --build $(DEPLOY_NATIVE_DIR) -j $(JOBS)
+
+firmware-arm64: deps-arm64
+	cmake -S . -B $(ARM64_DIR) --toolchain cmake/toolchains/aarch64-linux-gnu.cmake $(FIRMWARE_CMAKE_ARGS) \
+	  -DSPRINGBOK_NATIVE_BUILD_DIR=$(CURDIR)/$(DEPLOY_NATIVE_DIR)
+	cmake --build $(ARM64_DIR) -j $(JOBS) --target firmware_app
+	file $(ARM64_DIR)/firmware_app/firmware_app
+
+test-arm64: firmware-native firmware-arm64
+	cmake --build $(ARM64_DIR) -j $(JOBS)
+	ctest --test-dir $(ARM64_DIR) --output-on-failure -j $(JOBS) --timeout 900
+
+# springbok-firmware_VERSION_ARCH.deb in <tree>/packages/ (CPack's DEB generator), its
+# contents listed, and lintian's verdict where lintian is installed.
+package: firmware-native
+	cd $(DEPLOY_NATIVE_DIR) && cpack -G DEB
+	@$(MAKE) --no-print-directory check-package DEB=$(DEPLOY_NATIVE_DIR)/packages/springbok-firmware_*_amd64.deb
+
+package-arm64: firmware-arm64
+	cd $(ARM64_DIR) && DEB_HOST_ARCH=arm64 cpack -G DEB
+	@$(MAKE) --no-print-directory check-package DEB=$(ARM64_DIR)/packages/springbok-firmware_*_arm64.deb
+
+check-package:
+	dpkg-deb --info $(DEB)
+	dpkg-deb --contents $(DEB)
+	@if command -v lintian >/dev/null; then echo "lintian $(DEB)"; lintian --fail-on error,warning $(DEB); \
+	else echo "lintian not installed: package not checked (sh scripts/install-deps.sh arm64)"; fi
 
 clean:
 	rm -rf build $(OUT_DIR)
