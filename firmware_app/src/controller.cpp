@@ -60,10 +60,11 @@ void Controller::send_frame(const CanFrame& f, std::int64_t log_us) {
   if (log_) log_->push_frame(FrameRecord{log_us, f, false, 0});
 }
 
-void Controller::read_bus(std::int64_t log_us) {
-  for (auto& j : inputs_.joints) j.fresh = false;
+std::size_t Controller::drain(std::int64_t log_us) {
+  std::size_t total = 0;
   while (true) {
     const std::size_t n = transport_.receive(rx_);
+    total += n;
     for (std::size_t i = 0; i < n; ++i) {
       const RxFrame& item = rx_[i];
       if (log_) log_->push_frame(FrameRecord{log_us, item.frame, item.is_error, item.error_classes});
@@ -94,6 +95,7 @@ void Controller::read_bus(std::int64_t log_us) {
       r.current_a = model::current_from_reported_torque_a(model_, j, reply->torque_nm);
       r.fresh = true;
       awaiting_reply_[j] = false;
+      missing_[j] = false;
       if (mode_ == ControlMode::kExit) exit_acked_[j] = true;
       if (reply->has_bus_voltage) {
         have_voltage_[j] = true;
@@ -101,7 +103,29 @@ void Controller::read_bus(std::int64_t log_us) {
       }
       supervisor_.on_reply(j, reply->position_rad, reply->velocity_rad_per_s, tick_);
     }
-    if (n < rx_.size()) break;
+    if (n < rx_.size()) return total;
+  }
+}
+
+void Controller::read_bus(std::int64_t log_us) {
+  for (auto& j : inputs_.joints) j.fresh = false;
+  drain(log_us);
+  if (reply_wait_us_ > 0) {
+    // Lock-step: wait for the replies to the last commands, except from a drive that
+    // already missed one (it is not waited for again until it answers, so a silent
+    // drive costs one wait, and the supervisor still counts its silence in ticks).
+    // Only empty polls count against the budget: no clock needed.
+    std::int64_t waited_us = 0;
+    constexpr std::int64_t kPollUs = 1000;
+    while (waited_us < reply_wait_us_) {
+      bool need = false;
+      for (int j = 0; j < 2; ++j) need = need || (awaiting_reply_[j] && !missing_[j]);
+      if (!need) break;
+      const bool readable = transport_.wait_readable(kPollUs);
+      if (drain(log_us) == 0 || !readable) waited_us += kPollUs;
+    }
+    for (int j = 0; j < 2; ++j)
+      if (awaiting_reply_[j]) missing_[j] = true;
   }
   for (int j = 0; j < 2; ++j)
     if (awaiting_reply_[j]) ++stats_.late_replies;

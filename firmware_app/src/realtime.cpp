@@ -70,4 +70,14 @@ void run_realtime(Controller& controller, double rate_hz, const volatile std::si
   }
 }
 
+void run_lockstep(Controller& controller, const volatile std::sig_atomic_t& stop, std::int64_t origin_ns) {
+  std::int64_t compute_ns = 0;
+  while (!controller.done()) {
+    const std::int64_t start = monotonic_ns();
+    if (stop) controller.request_stop();
+    controller.tick(TickTime{start - origin_ns, 0, compute_ns});
+    compute_ns = monotonic_ns() - start;
+  }
+}
+
 }  // namespace springbok::firmware_app

@@ -187,12 +187,14 @@ std::string run_name() {
   return std::string(buf) + "_" + std::to_string(getpid());
 }
 
-int run(const std::string& config_path, const std::string& transport_flag, bool dry_run, int jumps, std::string log_dir) {
+int run(const std::string& config_path, const std::string& transport_flag, bool dry_run, int jumps, std::string log_dir, bool lockstep) {
   cli::require_input_file("--config", config_path);
   const fw::FirmwareConfig config = fw::load_firmware_config(config_path);
   const TransportSpec spec = parse_transport(transport_flag, config);
   Loaded l = load_all(config.leg_config_path, config.executive_config_path, config.thrust_table, config.landing_mode, config_path + ":");
   fw::check_against_leg(config, l.leg);
+  if (lockstep && spec.kind == fw::TransportKind::kSocketCan)
+    throw cli::UsageError("--lockstep: only for a simulated bus (socketcand or loopback); a real CAN bus runs on the clock");
   if (log_dir.empty()) log_dir = config.log_dir;
 
   std::printf("firmware_app: config %s\n", config_path.c_str());
@@ -207,7 +209,11 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
   for (const auto& d : config.drives)
     std::printf("  drive        %-4s id %u, replies on id %u, torque range [%g, %g] Nm\n", d.joint.c_str(), static_cast<unsigned>(d.id),
                 static_cast<unsigned>(config.host_id), d.ranges.torque_nm.min, d.ranges.torque_nm.max);
-  std::printf("  loop         %g Hz, CPU %d, SCHED_FIFO %d when permitted\n", config.loop.rate_hz, config.loop.cpu, config.loop.priority);
+  if (lockstep)
+    std::printf("  loop         lock-step with the simulated bus: each tick waits up to %g s for the replies, no deadlines\n",
+                config.bus.reply_timeout_s);
+  else
+    std::printf("  loop         %g Hz, CPU %d, SCHED_FIFO %d when permitted\n", config.loop.rate_hz, config.loop.cpu, config.loop.priority);
   std::printf("  supervisor   silent %g s, over-voltage %g V, %d missed deadlines, damping Kd %g Nm s/rad\n",
               config.supervisor.drive_silent_s, config.supervisor.over_voltage_v, config.supervisor.deadline_miss_streak,
               config.supervisor.damping_kd_nm_s_per_rad);
@@ -288,10 +294,15 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
 
   ExecutiveStepper exec(*l.model, l.exec, *l.thrust, *l.landing, l.landing_mode);
   fw::Controller ctrl(config, *l.model, *bus, exec, jumps, &log, epoch_us);
-  const fw::RealtimeSetup rt = fw::prepare_realtime(config.loop);
-  for (const std::string& w : rt.warnings) std::fprintf(stderr, "firmware_app: warning: %s\n", w.c_str());
   std::fflush(stdout);
-  fw::run_realtime(ctrl, config.loop.rate_hz, g_stop, origin_ns);
+  if (lockstep) {
+    ctrl.set_lockstep_reply_wait(static_cast<std::int64_t>(config.bus.reply_timeout_s * 1e6));
+    fw::run_lockstep(ctrl, g_stop, origin_ns);
+  } else {
+    const fw::RealtimeSetup rt = fw::prepare_realtime(config.loop);
+    for (const std::string& w : rt.warnings) std::fprintf(stderr, "firmware_app: warning: %s\n", w.c_str());
+    fw::run_realtime(ctrl, config.loop.rate_hz, g_stop, origin_ns);
+  }
   log.close();
 
   const fw::ControllerStats& s = ctrl.stats();
@@ -368,13 +379,16 @@ int main(int argc, char** argv) {
                "3 supervisor fault, 4 executive fault, 5 start-up failed.",
                "firmware_app"};
   std::string config, transport, log_dir;
-  bool dry_run = false;
+  bool dry_run = false, lockstep = false;
   int jumps = 0;
   app.add_option("--config", config, "Firmware config (config/firmware.yaml)");
   app.add_option("--transport", transport, "socketcan:IFACE | socketcand:HOST:PORT:BUS | loopback (default: the config's bus)");
   app.add_flag("--dry-run", dry_run, "Validate configs, tables and transport settings, print the plan, exit");
   app.add_option("--jumps", jumps, "Jump N times, stop and exit 0 (default 0: stand until SIGINT/SIGTERM)")->check(CLI::Range(0, 1000000));
   app.add_option("--log-dir", log_dir, "Directory of the run's logs (default: the config's log.dir)");
+  app.add_flag("--lockstep", lockstep,
+               "Pace ticks by the replies of a simulated bus (leg_sim serve) instead of the clock: each tick waits for "
+               "the drives' answers (up to bus.socketcand.reply_timeout_s), no deadlines. Never on a real bus.");
   CLI::App* rep = app.add_subcommand("replay", "Re-run the executive on a run's CSV log and verify its outputs bit for bit, or decode a candump log");
   std::string replay_path, replay_config;
   bool candump = false;
@@ -384,6 +398,6 @@ int main(int argc, char** argv) {
   return cli::run(app, argc, argv, [&]() {
     if (rep->parsed()) return replay(replay_path, candump, replay_config);
     if (config.empty()) throw cli::UsageError("--config is required (e.g. --config config/firmware.yaml)");
-    return run(config, transport, dry_run, jumps, log_dir);
+    return run(config, transport, dry_run, jumps, log_dir, lockstep);
   });
 }

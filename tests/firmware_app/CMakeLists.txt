@@ -1,5 +1,5 @@
 springbok_add_gtest(firmware_app_tests
-  SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp config_test.cpp fuzz_test.cpp
+  SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp config_test.cpp fuzz_test.cpp allocation_test.cpp
   LIBS springbok::firmware_app)
 
 # The binary's command line (exit codes and messages, docs/firmware.md).
@@ -27,4 +27,16 @@ if(TARGET firmware_app)
   # A server that is not there: a clear error after the connect timeout, exit 1.
   set_tests_properties(firmware_app_cli_help firmware_app_cli_dry_run firmware_app_cli_unknown_key firmware_app_cli_bad_transport
                        firmware_app_cli_no_config firmware_app_cli_replay_missing PROPERTIES LABELS firmware_app_cli)
+endif()
+
+# libFuzzer target (clang only; configure a build dir with CMAKE_CXX_COMPILER=clang++).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  find_package(Threads REQUIRED)
+  set(fw ${CMAKE_SOURCE_DIR}/firmware_app/src)
+  add_executable(firmware_app_fuzz fuzz/decoders_fuzz.cpp ${fw}/can_frame.cpp ${fw}/mit_codec.cpp ${fw}/socketcand.cpp
+                                   ${fw}/run_log.cpp ${fw}/firmware_config.cpp)
+  target_include_directories(firmware_app_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/firmware_app/include ${CMAKE_SOURCE_DIR}/fsm/include)
+  target_link_libraries(firmware_app_fuzz PRIVATE springbok::model Threads::Threads)
+  target_compile_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()

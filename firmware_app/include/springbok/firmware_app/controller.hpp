@@ -75,6 +75,10 @@ class Controller {
              int jumps, LogWriter* log, std::int64_t log_epoch_us = 0);
 
   void tick(const TickTime& t);
+  /// Lock-step with a simulated bus (drives that advance one tick per command set): each
+  /// tick first waits up to `budget_us` for the replies to the previous commands.
+  /// 0 (the default, and always on a real bus): never wait.
+  void set_lockstep_reply_wait(std::int64_t budget_us) { reply_wait_us_ = budget_us; }
   /// From the signal handler's flag: land on the damped impedance, then exit motor mode.
   void request_stop() { stop_requested_ = true; }
   bool done() const { return mode_ == ControlMode::kDone; }
@@ -91,6 +95,7 @@ class Controller {
 
  private:
   void read_bus(std::int64_t log_us);
+  std::size_t drain(std::int64_t log_us);  ///< everything received now; returns the count
   fsm::Request sequence();
   void enter(ControlMode m, int code);
   void send_frame(const CanFrame& f, std::int64_t log_us);
@@ -115,6 +120,8 @@ class Controller {
   bool resting_ = false;
   std::array<bool, 2> awaiting_reply_{};  ///< a command went out last tick, no reply yet
   std::array<bool, 2> exit_acked_{};
+  std::array<bool, 2> missing_{};         ///< lock-step: missed a reply, not waited for
+  std::int64_t reply_wait_us_ = 0;
   std::array<RxFrame, 64> rx_{};
   fsm::Inputs inputs_{};
   fsm::Outputs last_out_{};

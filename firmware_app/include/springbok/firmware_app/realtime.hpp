@@ -32,4 +32,8 @@ std::int64_t realtime_us();
 /// clock counts from.
 void run_realtime(Controller& controller, double rate_hz, const volatile std::sig_atomic_t& stop, std::int64_t origin_ns);
 
+/// Lock-step pacing for a simulated bus: ticks back to back, each paced by the drives'
+/// replies (Controller::set_lockstep_reply_wait), no deadlines (lateness 0).
+void run_lockstep(Controller& controller, const volatile std::sig_atomic_t& stop, std::int64_t origin_ns);
+
 }  // namespace springbok::firmware_app
