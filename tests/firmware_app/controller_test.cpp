@@ -212,6 +212,35 @@ TEST(Controller, ExecutiveFaultIsDampedAndExitsWithItsCode) {
   EXPECT_EQ(ctrl.exit_code(), exit_code::kExecutiveFault);
 }
 
+// Lock-step (a simulated bus): every tick waits for the replies, which arrive during
+// the wait; a drive that falls silent is waited for once, then its silence is counted
+// in ticks as on the clock.
+TEST(Controller, LockstepWaitsForRepliesAndASilentDriveOnlyOnce) {
+  Rig rig;
+  int polls = 0;
+  rig.bus.set_peer([&] {
+    ++polls;
+    rig.drives.service(rig.ctrl.tick_index());
+  });
+  rig.ctrl.set_lockstep_reply_wait(2000000);  // 2 s in 1 ms polls
+  auto step = [&] { rig.ctrl.tick(TickTime{static_cast<std::int64_t>(rig.ctrl.tick_index()) * 1000000, 0, 0}); };
+  for (int i = 0; i < 50; ++i) step();
+  EXPECT_EQ(rig.ctrl.stats().late_replies, 0u);
+  EXPECT_TRUE(rig.ctrl.last_inputs().joints[0].fresh && rig.ctrl.last_inputs().joints[1].fresh);
+  rig.drives.drive[1].silent = true;
+  const std::uint64_t from = rig.ctrl.tick_index();
+  polls = 0;
+  step();  // waits the whole budget for the knee once
+  EXPECT_GE(polls, 2000);
+  polls = 0;
+  while (!rig.ctrl.supervisor().latched() && rig.ctrl.tick_index() < from + 100) step();
+  EXPECT_LE(polls, 40);  // about one poll a tick: the silent knee is not waited for again
+  EXPECT_EQ(rig.ctrl.supervisor().first_trip(), trip::kDriveSilent);
+  // In lock-step the replies to tick k-1's commands are read in tick k's wait: the
+  // last knee reply was read at tick from - 1; 20 ticks later it trips.
+  EXPECT_EQ(rig.ctrl.supervisor().latch_tick(), from - 1 + 20);
+}
+
 TEST(Supervisor, DescribesItsTrips) {
   char buf[160];
   EXPECT_STREQ(describe_trips(trip::kDriveSilent | trip::kBusOff, buf), "drive-silent|bus-off");
