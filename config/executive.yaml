@@ -69,6 +69,6 @@ safety:
 estimation:
   # Observer bandwidth K: the residual lags the ground force by 1/K = 3.3 ms; the
   # sensor noise (0.05 A, 0.002 rad/s) makes < 1 N of it at this gain.
-  observer_gain_per_s: 300.0
+  observer_gain_per_s: 1000.0
   attach_n: 60.0                 # the authors' hardware thresholds
   release_n: 50.0

@@ -177,7 +177,14 @@ void Executive::estimate() {
   else
     base_.update_stance(time_s_, q_, v_);
   observer_.update(base_.q(), base_.v(), i_, dt_s_);
-  meter_.add(i_, q_, dt_s_);
+  {
+    // cmd_ still holds the command of the last tick: what the drives applied until now.
+    std::array<estimation::HeldCommand, 2> held;
+    for (int j = 0; j < 2; ++j)
+      held[j] = {cmd_[j].position_rad, cmd_[j].velocity_rad_per_s, cmd_[j].kp_nm_per_rad, cmd_[j].kd_nm_s_per_rad,
+                 cmd_[j].torque_ff_nm};
+    meter_.add(i_, q_, dt_s_, held);
+  }
 
   // Normal force: in stance the guide's row gives f_z without inverting the leg's
   // Jacobian (singular at full extension, where the thrust ends); in flight that row

@@ -1,0 +1,11 @@
+# The estimators: the observer's algebra on model/, and every estimator against the
+# simulator's truth with its sensor noise on (touchdown / lift-off delays, false
+# detections, base height, apex, energy meter).
+springbok_add_gtest(estimation_tests
+  SOURCES observer_test.cpp
+  LIBS springbok::estimation springbok::model)
+if(TARGET springbok::sim)  # not in firmware-only builds
+  springbok_add_gtest(estimation_sim_tests
+    SOURCES estimation_sim_test.cpp
+    LIBS springbok_executive_sim)
+endif()

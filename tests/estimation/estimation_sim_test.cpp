@@ -1,0 +1,243 @@
+// The estimators against the simulator's truth, with its sensor noise on
+// (config/sim.yaml: 0.05 A current, 0.002 rad/s velocity noise, 14-bit encoders):
+// the executive runs cyclic jumps and every tick is compared with the simulated leg.
+// The jumps come from a thrust table recorded from the simulator (and from every
+// compiled thrust table, once there are any).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "executive_sim.hpp"
+#include "springbok/sim/sim_config.hpp"
+
+namespace springbok::estimation {
+namespace {
+
+using fsm::Phase;
+
+const model::LegConfig& leg() {
+  static const model::LegConfig c = model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+  return c;
+}
+const sim::SimConfig& sim_config() {
+  static const sim::SimConfig c = sim::load_sim_config(SPRINGBOK_CONFIG_DIR "/sim.yaml");
+  return c;
+}
+
+struct JumpStats {
+  double touchdown_delay_ms = 0, liftoff_delay_ms = 0;
+  double landing_regen_j = 0, landing_regen_truth_j = 0;
+  double apex_time_error_ms = 0, apex_height_error_m = 0;
+};
+
+struct Analysis {
+  std::vector<JumpStats> jumps;
+  int false_touchdowns = 0, false_liftoffs = 0;          // the executive's (gated) edges
+  int raw_false_touchdowns = 0, raw_false_liftoffs = 0;  // the ungated Schmitt trigger
+  double max_stance_base_error_m = 0, max_flight_base_error_m = 0;
+  double regen_j = 0, regen_truth_j = 0;
+  fsm::FaultCode fault = fsm::FaultCode::kNone;
+  unsigned jumps_completed = 0;
+};
+
+Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMode mode, double duration_s) {
+  sim::LegSimulator simulator(leg(), sim_config());
+  const model::Model& m = simulator.model();
+  fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
+  cfg.stance.mode = fsm::StanceMode::kCyclic;
+  fsm::Executive ex(m, cfg, table, trajectories::landing_table(), mode);
+  testing::ExecutiveController ctl(ex);
+  std::vector<ContactEdge> raw;
+  ctl.around_step = [&](bool entering) {
+    if (!entering) raw.push_back(ex.detector().raw_edge());
+  };
+  sim::RunOptions opt;
+  opt.stop_when_settled = false;
+  const sim::RunResult r = simulator.run(testing::standing_state(m, {-0.6, -1.2}), ctl, duration_s, opt);
+
+  if (std::getenv("SPRINGBOK_DEBUG")) {
+    for (const sim::Event& e : r.events) std::printf("event %s %.4f\n", sim::to_string(e.kind), e.time_s);
+    for (std::size_t i = 1; i < ctl.outputs.size(); ++i)
+      if (ctl.outputs[i].phase != ctl.outputs[i - 1].phase)
+        std::printf("%.4f -> %s (%s) F %.1f\n", ctl.inputs[i].time_s, fsm::to_string(ctl.outputs[i].phase),
+                    fsm::to_string(ctl.outputs[i].fault), ctl.outputs[i].normal_force_n);
+  }
+  std::vector<const sim::LogRow*> ticks;
+  for (const sim::LogRow& row : r.log)
+    if (row.event < 0 && (ticks.empty() || row.time_s > ticks.back()->time_s)) ticks.push_back(&row);
+  if (std::getenv("SPRINGBOK_DEBUG")) {
+    double m0 = 0, t0 = 0;
+    for (std::size_t i = 1; i < std::min(ticks.size(), ctl.outputs.size()); ++i)
+      if (ctl.outputs[i].phase != ctl.outputs[i - 1].phase) {
+        std::printf("  %-10s metered %8.3f J true %8.3f J\n", fsm::to_string(ctl.outputs[i - 1].phase),
+                    ctl.outputs[i].regen_energy_j - m0, ticks[i]->energy.regen_j - t0);
+        m0 = ctl.outputs[i].regen_energy_j;
+        t0 = ticks[i]->energy.regen_j;
+      }
+  }
+  const std::size_t n = std::min(ticks.size(), ctl.outputs.size());
+  // The truth's flights: airborne intervals longer than 0.15 s. The tip may also hop
+  // for a few ms (up to ~75 ms seen) when a plan runs at f_z = 0 in its
+  // counter-movement; those are not the jump's flight.
+  struct Interval {
+    double liftoff_s, touchdown_s;
+  };
+  std::vector<Interval> flights;
+  {
+    double lo = -1;
+    for (const sim::Event& e : r.events) {
+      if (e.kind == sim::EventKind::kLiftoff && lo < 0) lo = e.time_s;
+      if (e.kind == sim::EventKind::kTouchdown && lo >= 0) {
+        if (e.time_s - lo > 0.15) flights.push_back({lo, e.time_s});
+        lo = -1;
+      }
+    }
+  }
+  Analysis a;
+  a.fault = ctl.outputs.back().fault;
+  a.jumps_completed = ctl.outputs.back().jumps_completed;
+  a.regen_j = ctl.outputs.back().regen_energy_j;
+  a.regen_truth_j = r.energy.regen_j;
+  auto airborne = [&](double t) {  // in any airborne interval, hops included
+    bool air = false;
+    for (const sim::Event& e : r.events) {
+      if (e.time_s > t) break;
+      if (e.kind == sim::EventKind::kLiftoff) air = true;
+      if (e.kind == sim::EventKind::kTouchdown) air = false;
+    }
+    return air;
+  };
+  auto in_flight = [&](double t, const Interval** which) {  // in one of the jump's flights
+    for (const Interval& f : flights)
+      if (t > f.liftoff_s && t <= f.touchdown_s) {
+        if (which) *which = &f;
+        return true;
+      }
+    return false;
+  };
+  model::Kinematics k;
+  const Interval* current = nullptr;  // the flight whose touchdown is awaited
+  double apex_time = -1, apex_height = -1e9;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double t = ticks[i]->time_s;
+    const fsm::Outputs& o = ctl.outputs[i];
+    const Phase before = ctl.outputs[i - 1].phase;
+    const bool air = airborne(t);
+    // Gated edges against the truth. A lift-off may be seen up to a few ticks early:
+    // the release threshold (50 N) is crossed before the force reaches zero. It is
+    // false if no jump's flight starts within 5 ms of it; a touchdown cannot be seen
+    // before the impact, and is false unless a flight ended 0-5 ms before it.
+    const Interval* f = nullptr;
+    const bool flying = in_flight(t, &f);
+    if (o.phase == Phase::kFlight && before == Phase::kThrust) {
+      const Interval* near = nullptr;
+      for (const Interval& fl : flights)
+        if (std::abs(t - fl.liftoff_s) <= 0.005) near = &fl;
+      if (!near) {
+        ++a.false_liftoffs;
+      } else {
+        a.jumps.push_back(JumpStats{});
+        a.jumps.back().liftoff_delay_ms = 1e3 * (t - near->liftoff_s);
+        current = near;
+      }
+    }
+    if (o.phase == Phase::kTouchdown) {
+      if (!current || t < current->touchdown_s || t - current->touchdown_s > 0.005) {
+        ++a.false_touchdowns;
+      } else {
+        JumpStats& js = a.jumps.back();
+        js.touchdown_delay_ms = 1e3 * (t - current->touchdown_s);
+        js.apex_time_error_ms = 1e3 * (o.predicted_apex_time_s - apex_time);
+        js.apex_height_error_m = o.predicted_apex_com_height_m - apex_height;
+        current = nullptr;
+        apex_height = -1e9;
+      }
+    }
+    // The raw trigger: a touchdown while airborne, a lift-off in Thrust before the real one.
+    if (raw[i] == ContactEdge::kTouchdown && flying) ++a.raw_false_touchdowns;
+    if (raw[i] == ContactEdge::kLiftoff && o.phase == Phase::kThrust && !air) ++a.raw_false_liftoffs;
+    // Base height: kinematics in stance, ballistic in flight.
+    const double err = std::abs(o.base_height_m - ticks[i]->q[0]);
+    if (flying && o.phase == Phase::kFlight) a.max_flight_base_error_m = std::max(a.max_flight_base_error_m, err);
+    if (!air && (o.phase == Phase::kStance || o.phase == Phase::kThrust || o.phase == Phase::kBraking))
+      a.max_stance_base_error_m = std::max(a.max_stance_base_error_m, err);
+    if (flying) {
+      model::forward_kinematics<double>(m, ticks[i]->q, ticks[i]->v, k);
+      if (k.com.y() > apex_height) {
+        apex_height = k.com.y();
+        apex_time = t;
+      }
+    }
+    // Landing energy, metered and true, from Touchdown to the end of Braking.
+    if (o.phase == Phase::kRecover && before == Phase::kBraking && !a.jumps.empty()) {
+      a.jumps.back().landing_regen_j = o.landing_regen_energy_j;
+      double start_truth = 0;
+      for (std::size_t b = i; b > 0; --b)
+        if (ctl.outputs[b].phase == Phase::kTouchdown) {
+          start_truth = ticks[b]->energy.regen_j;
+          break;
+        }
+      a.jumps.back().landing_regen_truth_j = ticks[i]->energy.regen_j - start_truth;
+    }
+  }
+  return a;
+}
+
+void check(const Analysis& a, int expected_jumps, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.fault, fsm::FaultCode::kNone) << fsm::to_string(a.fault);
+  EXPECT_EQ(a.jumps_completed, static_cast<unsigned>(expected_jumps));
+  ASSERT_EQ(a.jumps.size(), static_cast<std::size_t>(expected_jumps));
+  // The bound: touchdown seen within 5 ms (five ticks) of the true event.
+  for (const JumpStats& j : a.jumps) {
+    EXPECT_GE(j.touchdown_delay_ms, 0.0);
+    EXPECT_LE(j.touchdown_delay_ms, 5.0);
+    EXPECT_LE(std::abs(j.liftoff_delay_ms), 5.0);
+    // The ballistic apex from the lift-off state: within a tick and a millimetre or
+    // two (the lift-off velocity is good to ~0.01 m/s: 1 ms, 3 mm at 3 m/s).
+    EXPECT_LE(std::abs(j.apex_time_error_ms), 2.0);
+    EXPECT_LE(std::abs(j.apex_height_error_m), 0.005);
+    if (j.landing_regen_truth_j > 1.0) {
+      EXPECT_NEAR(j.landing_regen_j, j.landing_regen_truth_j, 0.05 * j.landing_regen_truth_j);
+    }
+    std::printf("[ %s ] touchdown delay %.2f ms, lift-off delay %.2f ms, apex error %.2f ms %.2f mm, landing regen %.3f J (truth %.3f J)\n",
+                what.c_str(), j.touchdown_delay_ms, j.liftoff_delay_ms, j.apex_time_error_ms,
+                1e3 * j.apex_height_error_m, j.landing_regen_j, j.landing_regen_truth_j);
+  }
+  EXPECT_EQ(a.false_touchdowns, 0);
+  EXPECT_EQ(a.false_liftoffs, 0);
+  // Stance kinematics: encoder quantisation 7.7e-6 rad on a 0.75 m leg: ~10 um.
+  EXPECT_LT(a.max_stance_base_error_m, 1e-4);
+  // Flight: the lift-off velocity error over ~0.5 s of flight.
+  EXPECT_LT(a.max_flight_base_error_m, 0.01);
+  // The bound on the energy meter.
+  EXPECT_NEAR(a.regen_j, a.regen_truth_j, 0.05 * a.regen_truth_j);
+  std::printf("[ %s ] false detections: %d touchdown, %d lift-off (raw trigger: %d, %d); base error stance %.1f um, "
+              "flight %.2f mm; regen %.3f J metered, %.3f J true (%+.2f %%)\n",
+              what.c_str(), a.false_touchdowns, a.false_liftoffs, a.raw_false_touchdowns, a.raw_false_liftoffs,
+              1e6 * a.max_stance_base_error_m, 1e3 * a.max_flight_base_error_m, a.regen_j, a.regen_truth_j,
+              100.0 * (a.regen_j / a.regen_truth_j - 1.0));
+}
+
+TEST(EstimationSim, RecordedPushJumpsWithNoise) {
+  const auto table = testing::record_push_table(leg(), sim_config());
+  ASSERT_GT(table->table.num_samples, 0);
+  // Settle 1.8 s, then a cycle of ~2.7 s: three jumps in 10 s.
+  check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 10.0), 3, "push table, optimized landing");
+  check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 10.0), 3, "push table, baseline landing");
+}
+
+TEST(EstimationSim, CompiledThrustTablesWithNoise) {
+  if (trajectories::thrust_tables().empty()) GTEST_SKIP() << "no compiled thrust table yet";
+  for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
+    check(run_and_compare(*t, fsm::LandingMode::kOptimized, 7.5), 2, std::string(t->name) + ", optimized landing");
+    check(run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5), 2, std::string(t->name) + ", baseline landing");
+  }
+}
+
+}  // namespace
+}  // namespace springbok::estimation
