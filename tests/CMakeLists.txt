@@ -21,3 +21,7 @@ foreach(area IN LISTS SPRINGBOK_TEST_AREAS)
     add_subdirectory(${area})
   endif()
 endforeach()
+# End to end: the firmware_app binary against leg_sim serve over socketcand (tests/e2e/).
+if(NOT SPRINGBOK_FIRMWARE_ONLY AND NOT "e2e" IN_LIST SPRINGBOK_EXCLUDE)
+  add_subdirectory(e2e)
+endif()

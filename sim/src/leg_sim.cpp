@@ -642,6 +642,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
 
   // Tick 0: first readings (drives idle), first command.
   read_sensors(0.0);
+  controller.observe_events(r.events);
   s.cmd = controller.step(readings);
   make_row(0.0, -1);
   double t = 0.0;
@@ -700,6 +701,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       restart = true;
     }
     read_sensors(t);
+    controller.observe_events(r.events);
     const JointCommands next = controller.step(readings);
     if (!(next == s.cmd)) restart = true;  // the right-hand side jumps: restart the multistep method
     s.cmd = next;

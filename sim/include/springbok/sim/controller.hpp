@@ -3,10 +3,13 @@
 // per joint out (../shared/reference/protocols.md), held for one control tick.
 #include <array>
 #include <functional>
+#include <vector>
 
 #include "springbok/sim/sensors.hpp"
 
 namespace springbok::sim {
+
+struct Event;  // leg_sim.hpp
 
 /// The MIT "mini-cheetah" command: the drive applies
 ///   tau_cmd = kp (position - q) + kd (velocity - qdot) + torque_ff
@@ -26,6 +29,10 @@ class Controller {
   virtual ~Controller() = default;
   /// Called once per tick, at the tick's time, with that tick's readings.
   virtual JointCommands step(const SensorReadings& readings) = 0;
+  /// Ground truth for harnesses that play hardware around a controller (the bus
+  /// server's fault injection at the first lift-off): every event of the run so far,
+  /// before each step(). A controller under test must not look.
+  virtual void observe_events(const std::vector<Event>& events_so_far) { (void)events_so_far; }
 };
 
 /// Fixed joint impedance about a fixed configuration (the dropdown tests).
