@@ -11,5 +11,6 @@ using Command = std::function<int()>;
 Command add_impact_map_command(CLI::App& app);
 Command add_takeoff_command(CLI::App& app);
 Command add_landing_command(CLI::App& app);
+Command add_calibrate_friction_command(CLI::App& app);
 
 }  // namespace springbok::offline_opt_tool

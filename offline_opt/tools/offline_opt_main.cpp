@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
       offline_opt_tool::add_impact_map_command(app),
       offline_opt_tool::add_takeoff_command(app),
       offline_opt_tool::add_landing_command(app),
+      offline_opt_tool::add_calibrate_friction_command(app),
   };
   return cli::run(app, argc, argv, [&]() -> int {
     for (const auto& run : commands)
