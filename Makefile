@@ -48,6 +48,9 @@ bench: build
 	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json; fi
 	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench; fi
+	@if [ -x $(BUILD_DIR)/bench/executive_bench ]; then \
+	  echo "$(BUILD_DIR)/bench/executive_bench"; $(BUILD_DIR)/bench/executive_bench \
+	    --benchmark_out=$(OUT_DIR)/bench/executive_bench.json --benchmark_out_format=json; fi
 
 # Regenerates the compiled tables under trajectories/generated/ (committed; the
 # firmware builds without running this). The landing table takes ~20 min on one core.

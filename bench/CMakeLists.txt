@@ -11,3 +11,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cpp AND TARGET springbok::sim)
   add_executable(sim_bench sim_bench.cpp)
   target_link_libraries(sim_bench PRIVATE springbok::sim springbok_test_support mujoco::mujoco benchmark::benchmark)
 endif()
+
+# The executive's tick over a recorded jump (the simulator records it; the harness is
+# the fsm tests' one).
+if(TARGET springbok::sim AND TARGET springbok::fsm)
+  add_executable(executive_bench executive_bench.cpp ${CMAKE_SOURCE_DIR}/tests/fsm/executive_sim.cpp)
+  target_include_directories(executive_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/fsm)
+  target_link_libraries(executive_bench PRIVATE springbok::fsm springbok::sim benchmark::benchmark)
+  target_compile_definitions(executive_bench PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}")
+endif()
