@@ -185,8 +185,10 @@ void Controller::tick(const TickTime& t) {
       enter(ControlMode::kDamp, exit_code::kSupervisorFault);
     else if (stop_requested_)
       enter(ControlMode::kDamp, exit_code::kOk);
-    else if (out.phase == fsm::Phase::kFault)
+    else if (out.phase == fsm::Phase::kFault) {
       enter(ControlMode::kDamp, exit_code::kExecutiveFault);
+      executive_damps_ = true;  // tier 1 holds its own damped state; tier 2 overrides only on its trips
+    }
     else if (stopping_ && out.phase == fsm::Phase::kPassive)
       enter(ControlMode::kExit, exit_code::kOk);
     else if (stopping_ && static_cast<double>(tick_ - stop_tick_) * period_s_ > config_.supervisor.shutdown_timeout_s)
@@ -214,11 +216,12 @@ void Controller::tick(const TickTime& t) {
       }
       break;
     case ControlMode::kDamp: {
+      const bool own = !executive_damps_ || supervisor_.latched() || stop_requested_;
       const DriveCommand d = to_drive(damping_command(config_.supervisor));
       for (int j = 0; j < 2; ++j) {
-        send_frame(encode_command(config_.drives[j].id, d, config_.drives[j].ranges), log_us);
+        send_frame(encode_command(config_.drives[j].id, own ? d : to_drive(out.joints[j]), config_.drives[j].ranges), log_us);
         awaiting_reply_[j] = true;
-        ++stats_.damping_frames;
+        if (own) ++stats_.damping_frames;
       }
       break;
     }

@@ -192,24 +192,37 @@ TEST(Controller, StopRequestInFlightLandsDampedThenExitsMotorMode) {
   EXPECT_LE(damped, 150u + 200u + 2u);
 }
 
-TEST(Controller, ExecutiveFaultIsDampedAndExitsWithItsCode) {
-  struct Faulting final : TickStepper {
-    fsm::Outputs out;
-    const fsm::Outputs& step(const fsm::Inputs&) override {
-      out.phase = fsm::Phase::kFault;
-      out.fault = fsm::FaultCode::kPositionLimit;
-      return out;
+// An executive Fault is tier 1's own latched damped state: its commands keep going out
+// (the supervisor does not override what it did not trip on) until the joints rest,
+// then exit motor mode, exit code 4. A supervisor trip on top takes over the drives.
+TEST(Controller, ExecutiveFaultKeepsItsOwnDampingThenExitsWithItsCode) {
+  for (bool then_bus_off : {false, true}) {
+    struct Faulting final : TickStepper {
+      fsm::Outputs out;
+      const fsm::Outputs& step(const fsm::Inputs&) override {
+        out.phase = fsm::Phase::kFault;
+        out.fault = fsm::FaultCode::kDriveStale;
+        for (auto& j : out.joints) j = fsm::JointCommand{0.1, 0, 0, 5.0, 0};  // its fault damping, Kd 5
+        return out;
+      }
+    } exec;
+    LoopbackTransport bus;
+    testing::FakeDrives drives(bus);
+    Controller ctrl(test_config(), testing::test_model(), bus, exec, 0, nullptr);
+    for (int k = 0; k < 10000 && !ctrl.done(); ++k) {
+      if (then_bus_off && k == 100) bus.inject_error(bus_error::kBusOff);
+      ctrl.tick(TickTime{k * 1000000LL, 0, 0});
+      drives.service(static_cast<std::uint64_t>(k));
     }
-  } exec;
-  LoopbackTransport bus;
-  testing::FakeDrives drives(bus);
-  Controller ctrl(test_config(), testing::test_model(), bus, exec, 0, nullptr);
-  for (int k = 0; k < 10000 && !ctrl.done(); ++k) {
-    ctrl.tick(TickTime{k * 1000000LL, 0, 0});
-    drives.service(static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(ctrl.done());
+    EXPECT_EQ(ctrl.exit_code(), exit_code::kExecutiveFault);  // the first cause
+    const auto frames = drives.to(1);
+    const DriveCommand early = decode_command(frames[50], test_config().drives[1].ranges);
+    EXPECT_NEAR(early.kd_nm_s_per_rad, 5.0, 5.0 / 4095);
+    EXPECT_FALSE(is_damping(frames[50], 1));
+    EXPECT_EQ(is_damping(frames[frames.size() - 2], 1), then_bus_off);
+    EXPECT_EQ(ctrl.stats().damping_frames > 0, then_bus_off);
   }
-  ASSERT_TRUE(ctrl.done());
-  EXPECT_EQ(ctrl.exit_code(), exit_code::kExecutiveFault);
 }
 
 // Lock-step (a simulated bus): every tick waits for the replies, which arrive during

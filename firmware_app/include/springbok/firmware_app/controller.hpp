@@ -118,6 +118,7 @@ class Controller {
   std::uint64_t stop_tick_ = 0;       ///< tick at which the jump sequence asked the executive to stop
   std::uint64_t rest_since_ = 0;      ///< first tick of the current at-rest streak
   bool resting_ = false;
+  bool executive_damps_ = false;  ///< in kDamp for the executive's Fault: its own (damped) commands go out
   std::array<bool, 2> awaiting_reply_{};  ///< a command went out last tick, no reply yet
   std::array<bool, 2> exit_acked_{};
   std::array<bool, 2> missing_{};         ///< lock-step: missed a reply, not waited for
