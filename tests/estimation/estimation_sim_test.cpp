@@ -44,12 +44,14 @@ struct Analysis {
   unsigned jumps_completed = 0;
 };
 
-Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMode mode, double duration_s) {
-  sim::LegSimulator simulator(leg(), sim_config());
+Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMode mode, double duration_s,
+                         const model::LegConfig& sim_leg = leg(), const sim::SimConfig& sc = sim_config()) {
+  // The executive knows the nominal leg; the simulated one may differ.
+  sim::LegSimulator simulator(sim_leg, sc);
   const model::Model& m = simulator.model();
   fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   cfg.stance.mode = fsm::StanceMode::kCyclic;
-  fsm::Executive ex(m, cfg, table, trajectories::landing_table(), mode);
+  fsm::Executive ex(model::Model::from_config(leg()), cfg, table, trajectories::landing_table(), mode);
   testing::ExecutiveController ctl(ex);
   std::vector<ContactEdge> raw;
   ctl.around_step = [&](bool entering) {
@@ -238,6 +240,32 @@ TEST(EstimationSim, RecordedPushJumpsWithNoise) {
   // Settle 1.8 s, then a cycle of ~2.7 s: three jumps in 10 s.
   check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 10.0), 3, "push table, optimized landing");
   check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 10.0), 3, "push table, baseline landing");
+}
+
+// The campaign's worst corners (issue 7): masses +-10 %, joint friction +-30 %, sensor
+// noise doubled; the executive keeps the nominal model. Model errors enter the observer
+// as a force offset: 10 % of the 12 kg leg is 12 N in stance, friction +-30 % of the
+// knee's 10.7 Nm static friction is ~3 Nm, ~10 N at the tip: well inside the 10 N
+// hysteresis band plus the 50 N margin to zero.
+TEST(EstimationSim, RobustToTheCampaignsModelErrors) {
+  const auto table = testing::record_push_table(leg(), sim_config());
+  ASSERT_GT(table->table.num_samples, 0);
+  sim::SimConfig noisy = sim_config();
+  noisy.sensors.current_noise_std_a *= 2;
+  noisy.sensors.velocity_noise_std_rad_per_s *= 2;
+  // The two opposite corners (all four pass; two keep the test short).
+  for (const auto& [mass, friction] : {std::pair{0.9, 0.7}, std::pair{1.1, 1.3}}) {
+    {
+      model::LegConfig off = leg();
+      for (model::BodyConfig* b : {&off.base, &off.femur, &off.shin}) b->mass_kg *= mass;
+      for (model::ActuatorConfig& a : off.actuators) {
+        a.static_friction_nm *= friction;
+        a.viscous_friction_nm_s_per_rad *= friction;
+      }
+      char what[96];
+      std::snprintf(what, sizeof what, "push table, masses x%.1f, friction x%.1f, noise x2", mass, friction);
+      check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 7.3, off, noisy), 2, what);
+    }
 }
 
 TEST(EstimationSim, CompiledThrustTablesWithNoise) {
