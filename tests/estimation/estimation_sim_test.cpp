@@ -255,7 +255,6 @@ TEST(EstimationSim, RobustToTheCampaignsModelErrors) {
   noisy.sensors.velocity_noise_std_rad_per_s *= 2;
   // The two opposite corners (all four pass; two keep the test short).
   for (const auto& [mass, friction] : {std::pair{0.9, 0.7}, std::pair{1.1, 1.3}}) {
-    {
       model::LegConfig off = leg();
       for (model::BodyConfig* b : {&off.base, &off.femur, &off.shin}) b->mass_kg *= mass;
       for (model::ActuatorConfig& a : off.actuators) {
