@@ -40,3 +40,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
   target_link_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# The binary's signal path, end to end against an in-test socketcand server.
+if(TARGET firmware_app)
+  add_executable(firmware_app_binary_tests binary_signal_test.cpp)
+  target_link_libraries(firmware_app_binary_tests PRIVATE springbok::firmware_app GTest::gtest GTest::gtest_main)
+  add_dependencies(firmware_app_binary_tests firmware_app)
+  target_compile_definitions(firmware_app_binary_tests PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}"
+                                                               FIRMWARE_APP_EXE="$<TARGET_FILE:firmware_app>")
+  gtest_discover_tests(firmware_app_binary_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS firmware_app_cli TIMEOUT 120)
+endif()
