@@ -59,6 +59,21 @@ tables: build
 	$(BUILD_DIR)/offline_opt/offline_opt landing-table --config config/awesome_leg.yaml --problem config/landing.yaml \
 	  --out-dir trajectories/generated --plot $(OUT_DIR)/landing_table.png --json $(OUT_DIR)/landing_table.json \
 	  --solver ipopt --commit $$(git rev-parse HEAD)
+	$(MAKE) thrust-tables
+
+# The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
+# 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
+# then the index of every table. Deterministic: the same commit gives the same bytes.
+TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
+	  --solver ipopt --quiet --commit $$(git rev-parse HEAD)
+.PHONY: thrust-tables
+thrust-tables:
+	@mkdir -p $(OUT_DIR)/takeoff/max_height
+	$(TAKEOFF) --out $(OUT_DIR)/takeoff/max_height --json $(OUT_DIR)/takeoff/max_height/summary.json --table max_height
+	python3 scripts/plot_takeoff_family.py heights $(OUT_DIR)/takeoff/max_height/summary.json 0.10 0.05 | \
+	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --apex-tip-height $$(echo {} | tr p .) \
+	    --out $(OUT_DIR)/takeoff/apex_{} --json $(OUT_DIR)/takeoff/apex_{}/summary.json --table apex_{}'
+	$(BUILD_DIR)/offline_opt/offline_opt thrust-index --table-dir trajectories/generated
 
 # The leg computer: firmware-only trees (SPRINGBOK_FIRMWARE_ONLY: model, trajectories,
 # estimation, fsm, firmware_app and their tests; no optimiser, simulator, MuJoCo, Ipopt),

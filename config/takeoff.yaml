@@ -12,6 +12,12 @@ limits:
   speed_limit_rad_per_s: 19.285 # 0.95 x 20.3 rad/s
   min_joint_height_m: 0.02      # hip and knee stay this far above the ground
   apex_min_extension: 0.9       # (hip height - tip height) at the apex / full leg length
+  # The tip stays loaded through the stance (f_z >= this): with f_z >= 0 only, the optimum
+  # lets the body nearly fall free at the bottom of its counter-movement (f_z ~0.3 N), and
+  # played with the joint impedance the foot then slides, as friction allows only
+  # mu f_z of the horizontal force a millirad of tracking error makes (3000 Nm/rad x 1e-3
+  # rad / 0.3 m ~ 10 N; mu = 0.6 needs ~17 N). About a quarter of the weight (118 N).
+  min_normal_force_n: 30.0
   # Current and torque limits, friction coefficient: from the leg config.
 
 # Quadratic regularisations, integrated over time (weight x integral of |.|^2 dt).

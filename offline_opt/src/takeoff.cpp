@@ -5,6 +5,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
+#include "springbok/model/battery.hpp"
 #include "springbok/offline_opt/leg_bounds.hpp"
 
 namespace springbok::offline_opt {
@@ -44,6 +45,7 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   s.speed_limit_rad_per_s = lim.number("speed_limit_rad_per_s", model::Bound::kPositive);
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
+  s.min_normal_force_n = lim.number("min_normal_force_n", model::Bound::kNonNegative);
   const auto w = root.child("weights");
   s.w_force = w.number("force", model::Bound::kNonNegative);
   s.w_yank = w.number("yank", model::Bound::kNonNegative);
@@ -132,7 +134,7 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
   x_hi.segment<2>(4).setConstant(s_.speed_limit_rad_per_s);
   if (stage == 0) x_lo.segment<3>(3).setZero(), x_hi.segment<3>(3).setZero();  // starts at rest
   if (in_stance(stage)) {
-    x_lo[10] = 0.0;  // unilateral contact
+    x_lo[10] = s_.min_normal_force_n;  // unilateral contact, with a margin (config/takeoff.yaml)
   } else {
     x_lo.segment<2>(9).setZero();  // no force in flight
     x_hi.segment<2>(9).setZero();
@@ -153,7 +155,10 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
       case kTipVelX: case kTipVelZ: lo = hi = 0.0; break;
       case kConePlus: case kConeMinus: hi = 0.0; break;
       case kKneeHeight: lo = s_.min_joint_height_m; break;
-      case kTipHeight: lo = 0.0, hi = in_stance(stage) ? 0.0 : kInf; break;
+      case kTipHeight:
+        lo = 0.0, hi = in_stance(stage) ? 0.0 : kInf;
+        if (stage == num_stages() && s_.targets_height()) lo = hi = s_.target_apex_tip_height_m;
+        break;
       case kComVelZ: lo = hi = 0.0; break;
       case kHipAboveTip: lo = s_.apex_min_extension * model_.leg_length_m(); break;
     }
@@ -207,26 +212,36 @@ void TakeoffOcp::initial_parameters(sqp::Vec p) const {
 
 namespace {
 
-// Time-integrated quadratic regularisation of one running stage, w = (x, u, p).
+// Time-integrated quadratic regularisation of one running stage, w = (x, u, p), and
+// for the family of jumps the battery energy drawn over the interval (net: what the
+// drives regenerate in the counter-movement goes back into the pack; the inductive
+// term is dropped, as in the paper).
 template <class S>
-S running_cost(const TakeoffSettings& s, bool stance, const Eigen::Matrix<S, kNw, 1>& w) {
+S running_cost(const model::Model& m, const TakeoffSettings& s, bool stance, const Eigen::Matrix<S, kNw, 1>& w) {
   const S dt = stance ? w[kTakeoffNx + kTakeoffNu] : w[kTakeoffNx + kTakeoffNu + 1];
-  const S sum = S(s.w_force) * w.template segment<2>(9).squaredNorm() +
-                S(s.w_yank) * w.template segment<2>(kTakeoffNx + 3).squaredNorm() +
-                S(s.w_velocity) * w.template segment<3>(3).squaredNorm() +
-                S(s.w_acceleration) * w.template segment<3>(6).squaredNorm() +
-                S(s.w_jerk) * w.template segment<3>(kTakeoffNx).squaredNorm();
+  S sum = S(s.w_force) * w.template segment<2>(9).squaredNorm() +
+          S(s.w_yank) * w.template segment<2>(kTakeoffNx + 3).squaredNorm() +
+          S(s.w_velocity) * w.template segment<3>(3).squaredNorm() +
+          S(s.w_acceleration) * w.template segment<3>(6).squaredNorm() +
+          S(s.w_jerk) * w.template segment<3>(kTakeoffNx).squaredNorm();
+  if (s.targets_height()) {
+    const Eigen::Matrix<S, kTakeoffNx, 1> x = w.template head<kTakeoffNx>();
+    const auto nq = node_quantities<S>(m, m.config.friction_coefficient, x);
+    for (int j = 0; j < 2; ++j)
+      sum -= model::battery_power_w<S>(m.config.actuators[j], nq[kCurrentHip + j], S(0.0), x[4 + j]) /
+             S(kTakeoffEnergyScaleJ);
+  }
   return dt * sum;
 }
 
 // [running cost; next state] of a running stage.
 // Takes solver (scaled) values; the next state comes back scaled too.
 template <class S>
-Eigen::Matrix<S, 1 + kTakeoffNx, 1> cost_and_transition(const TakeoffSettings& s, bool stance,
+Eigen::Matrix<S, 1 + kTakeoffNx, 1> cost_and_transition(const model::Model& m, const TakeoffSettings& s, bool stance,
                                                        const Eigen::Matrix<S, kNw, 1>& w_scaled) {
   const Eigen::Matrix<S, kNw, 1> w = unscaled<S, kNw>(w_scaled, 0);
   Eigen::Matrix<S, 1 + kTakeoffNx, 1> y;
-  y[0] = running_cost<S>(s, stance, w);
+  y[0] = running_cost<S>(m, s, stance, w);
   const S dt = stance ? w[kTakeoffNx + kTakeoffNu] : w[kTakeoffNx + kTakeoffNu + 1];
   const Eigen::Matrix<S, kTakeoffNx, 1> x = w.template head<kTakeoffNx>();
   const Eigen::Matrix<S, kTakeoffNu, 1> u = w.template segment<kTakeoffNu>(kTakeoffNx);
@@ -235,13 +250,16 @@ Eigen::Matrix<S, 1 + kTakeoffNx, 1> cost_and_transition(const TakeoffSettings& s
   return y;
 }
 
-// Terminal cost: the apex tip height, maximised.
+// Terminal cost: the apex tip height, maximised (none for the family: the height is a
+// constraint there).
 template <class S>
-Eigen::Matrix<S, 1, 1> terminal_cost(const model::Model& m, const Eigen::Matrix<S, kTakeoffNx, 1>& x) {  // q is unscaled
+Eigen::Matrix<S, 1, 1> terminal_cost(const model::Model& m, const TakeoffSettings& s,
+                                     const Eigen::Matrix<S, kTakeoffNx, 1>& x) {  // q is unscaled
   model::KinematicsTpl<S> k;
   const model::Vec3T<S> q = x.template head<3>(), v = model::Vec3T<S>::Zero();
   model::forward_kinematics<S>(m, q, v, k);
-  return Eigen::Matrix<S, 1, 1>(-k.tip[1]);
+  const S tip = k.tip[1];
+  return Eigen::Matrix<S, 1, 1>(s.targets_height() ? S(S(0.0) * tip) : S(-tip));
 }
 
 // Node quantities of a scaled node state.
@@ -266,9 +284,9 @@ bool TakeoffOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::Cons
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) path[r] = nq[rows[r]];
   if (stage == num_stages()) {
-    cost = terminal_cost<double>(model_, xs)[0];
+    cost = terminal_cost<double>(model_, s_, xs)[0];
   } else {
-    const auto y = cost_and_transition<double>(s_, in_stance(stage), stack(x, u, p));
+    const auto y = cost_and_transition<double>(model_, s_, in_stance(stage), stack(x, u, p));
     cost = y[0];
     next_state = y.tail<kTakeoffNx>();
   }
@@ -289,7 +307,7 @@ bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec 
   if (stage == num_stages()) {
     Eigen::Matrix<double, 1, 1> c;
     Eigen::Matrix<double, 1, kTakeoffNx> dc;
-    model::ad::jacobian<1, kTakeoffNx>([&](const auto& xx) { return terminal_cost(model_, xx); }, xs, c, dc);
+    model::ad::jacobian<1, kTakeoffNx>([&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs, c, dc);
     cost_gradient.setZero();
     cost_gradient.head<kTakeoffNx>() = dc.transpose();
     return dnq.allFinite();
@@ -297,7 +315,7 @@ bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec 
   Eigen::Matrix<double, 1 + kTakeoffNx, 1> y;
   Eigen::Matrix<double, 1 + kTakeoffNx, kNw> dy;
   const bool stance = in_stance(stage);
-  model::ad::jacobian<1 + kTakeoffNx, kNw>([&](const auto& w) { return cost_and_transition(s_, stance, w); },
+  model::ad::jacobian<1 + kTakeoffNx, kNw>([&](const auto& w) { return cost_and_transition(model_, s_, stance, w); },
                                            stack(x, u, p), y, dy);
   cost_gradient = dy.row(0).transpose();
   dynamics_jacobian = dy.bottomRows<kTakeoffNx>();
@@ -316,14 +334,14 @@ bool TakeoffOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, s
       [&](const auto& xx) { return scaled_node_quantities(model_, mu, xx); }, xs, weights);
   if (stage == num_stages()) {
     hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += model::ad::weighted_hessian<1, kTakeoffNx>(
-        [&](const auto& xx) { return terminal_cost(model_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));
+        [&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));
     return hessian.allFinite();
   }
   Eigen::Matrix<double, 1 + kTakeoffNx, 1> w_dyn;
   w_dyn << cost_weight, dynamics_weights;
   const bool stance = in_stance(stage);
   hessian += model::ad::weighted_hessian<1 + kTakeoffNx, kNw>(
-      [&](const auto& w) { return cost_and_transition(s_, stance, w); }, stack(x, u, p), w_dyn);
+      [&](const auto& w) { return cost_and_transition(model_, s_, stance, w); }, stack(x, u, p), w_dyn);
   return hessian.allFinite();
 }
 
@@ -341,6 +359,20 @@ TakeoffTrajectory TakeoffOcp::unpack(const Eigen::VectorXd& z) const {
                             : Vec5::Zero());
   }
   return t;
+}
+
+Eigen::VectorXd TakeoffOcp::pack(const TakeoffTrajectory& t) const {
+  const sqp::OcpLayout layout(*this);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(layout.num_variables);
+  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  z[layout.p_offset] = t.dt_stance_s / dt_scale;
+  z[layout.p_offset + 1] = t.dt_flight_s / dt_scale;
+  for (int k = 0; k <= num_stages(); ++k) {
+    const auto& st = layout.stages[k];
+    for (int i = 0; i < kTakeoffNx; ++i) z[st.x_offset + i] = t.x[k][i] / kTakeoffScale[i];
+    for (int i = 0; i < st.nu; ++i) z[st.x_offset + kTakeoffNx + i] = t.u[k][i] / kTakeoffScale[kTakeoffNx + i];
+  }
+  return z;
 }
 
 double TakeoffTrajectory::time_of(int node) const {

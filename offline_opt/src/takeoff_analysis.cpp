@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "springbok/model/actuator.hpp"
+#include "springbok/model/battery.hpp"
 
 namespace springbok::offline_opt {
 
@@ -99,6 +100,9 @@ TakeoffAnalysis analyse_takeoff(const model::Model& m, TakeoffOcp& ocp, const Ta
     a.max_guide_force_residual_n = std::max(a.max_guide_force_residual_n, std::abs(nq[kGuideForce]));
     a.max_iq_between_nodes_a = std::max({a.max_iq_between_nodes_a, std::abs(nq[kCurrentHip]), std::abs(nq[kCurrentKnee])});
     a.max_speed_between_nodes_radps = std::max({a.max_speed_between_nodes_radps, std::abs(x[4]), std::abs(x[5])});
+    for (int j = 0; j < 2; ++j)
+      a.battery_energy_drawn_j -= model::battery_power_w<double>(m.config.actuators[j], nq[kCurrentHip + j], 0.0, x[4 + j]) *
+                                  resample_dt_s;
   }
   a.resimulated_apex_tip_height_m = resimulate_apex(m, t, resample_dt_s);
   return a;

@@ -1,45 +1,135 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <ostream>
 
 #include "springbok/offline_opt/takeoff.hpp"
+#include "springbok/offline_opt/takeoff_ipopt.hpp"
 
 namespace springbok::offline_opt {
+
+namespace {
+
+// Ipopt through the take-off adapter (primal-dual warm start when `warm` is set).
+OcpSolveReport solve_with_takeoff_ipopt(TakeoffOcp& ocp, const TakeoffSettings& settings, std::ostream* log,
+                                        const IpoptWarmStart* warm) {
+  OcpSolveReport r;
+  const auto start = std::chrono::steady_clock::now();
+  sqp::OcpAsNlp nlp(ocp);
+  TakeoffIpoptOptions o;
+  o.tolerance = settings.tolerance;
+  o.max_iterations = settings.max_iterations;
+  o.print_level = log ? 5 : 0;
+  o.warm = warm;
+  const sqp::IpoptResult res = solve_takeoff_with_ipopt(nlp, o);
+  r.converged = res.converged;
+  r.acceptable = res.converged || res.acceptable;
+  r.status = res.message;
+  r.iterations = res.iterations;
+  r.objective = res.objective;
+  r.z = res.x;
+  r.lambda = res.lambda;
+  r.bound_multipliers = res.z;
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+// The coarse stage whose multipliers a refined stage inherits: the same phase and
+// the same fraction of that phase's duration (the re-sampling stretches each phase).
+int coarse_stage_of(int i, const TakeoffOcp& fine, const TakeoffOcp& coarse) {
+  const int nf = fine.num_stages(), nc = coarse.num_stages();
+  const int fs = fine.stance_intervals(), cs = coarse.stance_intervals();
+  if (i == 0) return 0;
+  if (i == nf) return nc;
+  if (i < fs) return std::clamp(static_cast<int>(std::lround(double(i) / fs * cs)), 1, cs - 1);
+  return std::clamp(cs + static_cast<int>(std::lround(double(i - fs) / (nf - fs) * (nc - cs))), cs, nc - 1);
+}
+
+// Path rows that hold at one instant, not along a phase: their multipliers do not
+// scale with the step.
+bool point_row(int quantity) { return quantity == kTipHeight || quantity == kComVelZ || quantity == kHipAboveTip; }
+
+}  // namespace
 
 TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, const TakeoffSettings& settings,
                                          std::ostream* log, const Eigen::VectorXd* warm_lambda,
                                          const Eigen::VectorXd* warm_bound_multipliers) {
-  OcpSolveOptions options;
-  options.tolerance = settings.tolerance;
-  options.max_iterations = settings.max_iterations;
-  // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
-  // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
-  // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
-  // from this infeasible start) make its first QP fail (docs/sqp.md).
-  options.backend = SqpBackend::kSparse;
-  options.log = log;
-  options.warm_lambda = warm_lambda;
-  options.warm_bound_multipliers = warm_bound_multipliers;
   TakeoffSolveReport r;
-  static_cast<OcpSolveReport&>(r) = solve_ocp(ocp, solver, options);
+  if (solver == SolverChoice::kIpopt) {
+    IpoptWarmStart warm{warm_lambda, warm_bound_multipliers};
+    if (const char* e = std::getenv("SPRINGBOK_EXPERIMENT_MU")) warm.mu_init = std::atof(e);  // EXPERIMENT: remove
+    static_cast<OcpSolveReport&>(r) =
+        solve_with_takeoff_ipopt(ocp, settings, log, warm_lambda && warm_bound_multipliers ? &warm : nullptr);
+  } else {
+    OcpSolveOptions options;
+    options.tolerance = settings.tolerance;
+    options.max_iterations = settings.max_iterations;
+    // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
+    // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
+    // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
+    // from this infeasible start) make its first QP fail (docs/sqp.md).
+    options.backend = SqpBackend::kSparse;
+    options.log = log;
+    options.warm_lambda = warm_lambda;
+    options.warm_bound_multipliers = warm_bound_multipliers;
+    static_cast<OcpSolveReport&>(r) = solve_ocp(ocp, solver, options);
+  }
   if (r.z.size() > 0) r.trajectory = ocp.unpack(r.z);
   return r;
 }
 
+TakeoffMultipliers map_takeoff_multipliers(const TakeoffOcp& coarse, const OcpSolveReport& solved, const TakeoffOcp& fine) {
+  const sqp::OcpLayout lc(coarse), lf(fine);
+  TakeoffMultipliers out;
+  out.lambda = Eigen::VectorXd::Zero(lf.num_constraints);
+  out.bound = Eigen::VectorXd::Zero(lf.num_variables);
+  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  const double dt_fine = fine.fixed_step_s();
+  const double ratio_stance = dt_fine / (solved.z[lc.p_offset] * dt_scale);
+  const double ratio_flight = dt_fine / (solved.z[lc.p_offset + 1] * dt_scale);
+  for (int i = 0; i <= fine.num_stages(); ++i) {
+    const int k = coarse_stage_of(i, fine, coarse);
+    const auto& sc = lc.stages[k];
+    const auto& sf = lf.stages[i];
+    // Multipliers of constraints along a phase are densities times the step; those
+    // of the start and the apex, and the costates (dynamics rows), are not.
+    const bool running = i > 0 && i < fine.num_stages();
+    const double r = i < fine.stance_intervals() ? ratio_stance : ratio_flight;
+    const auto& rows = fine.constrained_quantities(i);
+    for (int j = 0; j < sf.ng; ++j)
+      out.lambda[sf.g_offset + j] = solved.lambda[sc.g_offset + j] * (point_row(rows[j]) || i == fine.num_stages() ? 1.0 : r);
+    for (int j = 0; j < sf.nx_next; ++j) out.lambda[sf.d_offset + j] = solved.lambda[sc.d_offset + j];
+    for (int j = 0; j < sf.nx; ++j)
+      out.bound[sf.x_offset + j] = solved.bound_multipliers[sc.x_offset + j] * (running ? r : 1.0);
+  }
+  return out;
+}
+
 TakeoffResult solve_takeoff(const model::Model& model, const TakeoffSettings& settings, SolverChoice solver,
-                            std::ostream* log) {
+                            SolverChoice refine_solver, std::ostream* log, bool refine) {
   TakeoffResult result;
   TakeoffOcp coarse(model, settings, settings.stance_intervals, settings.flight_intervals);
   if (log) *log << "take-off: coarse problem, " << coarse.num_stages() << " intervals, free phase durations\n";
   result.coarse = solve_takeoff_problem(coarse, solver, settings, log);
-  if (!result.coarse.converged) return result;
+  // The coarse optimum only seeds the refined solve: the solver's acceptable level will do.
+  if (!result.coarse.acceptable) return result;
 
   const TakeoffTrajectory guess = result.coarse.trajectory.resampled(settings.refined_dt_s);
   TakeoffOcp refined(model, settings, guess.stance_intervals, guess.intervals() - guess.stance_intervals,
                      settings.refined_dt_s);
   refined.set_initial_trajectory(guess);
+  if (!refine) {
+    result.refined.status = "not re-solved: the coarse optimum re-sampled at the refined step";
+    result.refined.z = refined.pack(guess);
+    result.refined.trajectory = guess;
+    return result;
+  }
   if (log)
     *log << "take-off: refined problem, " << refined.num_stages() << " intervals of " << settings.refined_dt_s * 1e3
-         << " ms (" << guess.stance_intervals << " in stance)\n";
-  result.refined = solve_takeoff_problem(refined, solver, settings, log);
+         << " ms (" << guess.stance_intervals << " in stance), warm-started (primal and dual)\n";
+  const TakeoffMultipliers warm = map_takeoff_multipliers(coarse, result.coarse, refined);
+  result.refined = solve_takeoff_problem(refined, refine_solver, settings, log, &warm.lambda, &warm.bound);
   return result;
 }
 

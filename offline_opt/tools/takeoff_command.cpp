@@ -1,14 +1,21 @@
 // offline_opt takeoff: the paper's take-off optimisation (problem 21), coarse then
 // refined at 1 kHz; node CSVs, a Fig. 9 plot and a summary JSON.
+#include <algorithm>
+#include <cmath>
+#include <cctype>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "springbok/cli/cli.hpp"
 #include "springbok/model/actuator.hpp"
+#include "springbok/model/config_hash.hpp"
+#include "springbok/offline_opt/table_writer.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
 
 namespace springbok::offline_opt_tool {
@@ -16,9 +23,32 @@ namespace springbok::offline_opt_tool {
 namespace {
 
 struct TakeoffOptions {
-  std::string config, problem, out_dir, json, solver = "sqp";
-  bool quiet = false;
+  std::string config, problem, out_dir, json, solver = "sqp", refine_solver;
+  std::string table, table_dir = "trajectories/generated", commit, apex_tip_height;
+  bool quiet = false, no_refine = false;
 };
+
+// A table name becomes a C++ identifier and a file name.
+void check_table_name(const std::string& name) {
+  const bool ok = !name.empty() && std::isalpha(static_cast<unsigned char>(name[0])) &&
+                  std::all_of(name.begin(), name.end(), [](char c) {
+                    return std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_';
+                  });
+  if (!ok) throw cli::UsageError("--table: expected a name of lower-case letters, digits and '_' starting with a letter, got '" + name + "'");
+}
+
+// What the provenance records about how the table was solved.
+std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffSettings& s) {
+  std::ostringstream t;
+  t << o.solver << " tol " << s.tolerance << " max_iter " << s.max_iterations << "; coarse " << s.stance_intervals << "+"
+    << s.flight_intervals << " intervals, steps in [" << s.dt_min_s << ", " << s.dt_max_s << "] s; ";
+  if (o.no_refine)
+    t << "NOT re-solved at " << s.refined_dt_s << " s: the coarse optimum re-sampled (its interval defects at the "
+      << "phase stretch are not repaired)";
+  else
+    t << "re-solved on the fixed " << s.refined_dt_s << " s grid, warm-started";
+  return t.str();
+}
 
 void write_nodes_csv(std::ostream& out, const model::Model& m, const offline_opt::TakeoffTrajectory& t) {
   out << "t_s,phase,z_base_m,q_hip_rad,q_knee_rad,v_base_mps,v_hip_radps,v_knee_radps,a_base_mps2,a_hip_radps2,"
@@ -42,14 +72,46 @@ int run_takeoff(const TakeoffOptions& o) {
   const std::string dir = o.out_dir + "/";
   cli::OutputFile coarse_csv("--out", dir + "takeoff_coarse.csv"), refined_csv("--out", dir + "takeoff_refined.csv"),
       plot("--out", dir + "takeoff.png"), json("--json", o.json);
+  std::unique_ptr<cli::OutputFile> table;
+  if (!o.table.empty()) {
+    check_table_name(o.table);
+    if (!std::filesystem::is_directory(o.table_dir)) throw cli::UsageError("--table-dir: no such directory: " + o.table_dir);
+    if (o.commit.empty()) throw cli::UsageError("--table: give --commit SHA (the generating commit recorded in the provenance)");
+    table = std::make_unique<cli::OutputFile>("--table-dir", o.table_dir + "/thrust_" + o.table + ".cpp");
+  }
 
   const model::Model m = model::Model::from_config(model::load_leg_config(o.config));
-  const offline_opt::TakeoffSettings s = offline_opt::load_takeoff_settings(o.problem);
+  offline_opt::TakeoffSettings s = offline_opt::load_takeoff_settings(o.problem);
+  if (!o.apex_tip_height.empty()) {
+    double h = -1;
+    std::size_t used = 0;
+    try {
+      h = std::stod(o.apex_tip_height, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != o.apex_tip_height.size() || !std::isfinite(h) || h <= 0 || h > 10)
+      throw cli::UsageError("--apex-tip-height: expected a height in (0, 10] m, got '" + o.apex_tip_height + "'");
+    s.target_apex_tip_height_m = h;
+  }
   const auto solver = o.solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
   std::ostream* log = o.quiet ? nullptr : &std::cout;
-  const offline_opt::TakeoffResult r = offline_opt::solve_takeoff(m, s, solver, log);
-  if (!r.coarse.converged) throw std::runtime_error("coarse take-off problem not solved: " + r.coarse.status);
-  if (!r.refined.converged) throw std::runtime_error("refined take-off problem not solved: " + r.refined.status);
+  const std::string refine_name = o.refine_solver.empty() ? o.solver : o.refine_solver;
+  const auto refine_solver = refine_name == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
+  const offline_opt::TakeoffResult r = offline_opt::solve_takeoff(m, s, solver, refine_solver, log, !o.no_refine);
+  if (!r.coarse.acceptable) {
+    if (s.targets_height()) {
+      // The family's request is a constraint: a solver that finds no point meeting it
+      // means no jump within the drive limits reaches that apex.
+      const bool infeasible = r.coarse.status.find("infeasible") != std::string::npos;
+      std::cout << "takeoff: " << (infeasible ? "infeasible" : "not solved") << ": no jump within the limits found that reaches an apex tip height of "
+                << s.target_apex_tip_height_m << " m (" << r.coarse.status << "); nothing written\n";
+      return infeasible ? 3 : 1;
+    }
+    throw std::runtime_error("coarse take-off problem not solved: " + r.coarse.status);
+  }
+  if (!o.no_refine && !r.refined.converged)
+    throw std::runtime_error("refined take-off problem not solved: " + r.refined.status);
 
   offline_opt::TakeoffOcp refined_ocp(m, s, r.refined.trajectory.stance_intervals,
                                       r.refined.trajectory.intervals() - r.refined.trajectory.stance_intervals,
@@ -74,6 +136,8 @@ int run_takeoff(const TakeoffOptions& o) {
   j["peak_speed_radps"] = a.peak_speed_radps;
   j["max_constraint_violation"] = a.max_constraint_violation;
   j["max_limit_violation"] = a.max_limit_violation;
+  j["battery_energy_drawn_j"] = a.battery_energy_drawn_j;
+  j["target_apex_tip_height_m"] = s.targets_height() ? nlohmann::ordered_json(s.target_apex_tip_height_m) : nullptr;
   j["refined_nodes"] = r.refined.trajectory.intervals() + 1;
   j["iterations"] = {{"coarse", r.coarse.iterations}, {"refined", r.refined.iterations}};
   j["solve_time_s"] = {{"coarse", r.coarse.solve_time_s}, {"refined", r.refined.solve_time_s},
@@ -83,6 +147,9 @@ int run_takeoff(const TakeoffOptions& o) {
   j["max_speed_between_nodes_radps"] = a.max_speed_between_nodes_radps;
   j["resimulated_apex_tip_height_m"] = a.resimulated_apex_tip_height_m;
   j["solver"] = o.solver;
+  j["refine_solver"] = refine_name;
+  j["coarse_status"] = r.coarse.status;
+  j["refined_status"] = r.refined.status;
   json.stream() << j.dump(2) << "\n";
 
   cli::run_plot_script("plot_takeoff.py", {dir + "takeoff_refined.csv", plot.temporary_path(),
@@ -92,6 +159,17 @@ int run_takeoff(const TakeoffOptions& o) {
                                            std::to_string(model::torque_limit_nm(m, 0))});
   plot.commit();
   json.commit();
+  if (table) {
+    const offline_opt::TableProvenanceInfo prov{model::leg_config_hash(model::load_leg_config(o.config)),
+                                                offline_opt::takeoff_settings_hash(s), o.solver, solver_settings(o, s),
+                                                o.commit};
+    table->stream() << offline_opt::thrust_table_source(o.table, m, r.refined.trajectory, a, prov);
+    table->commit();
+    cli::OutputFile index("--table-dir", o.table_dir + "/index.cpp");
+    index.stream() << offline_opt::thrust_table_index_source(o.table_dir);
+    index.commit();
+    std::cout << "takeoff: wrote table " << o.table_dir << "/thrust_" << o.table << ".cpp and the index\n";
+  }
   std::cout << "takeoff: apex tip height " << a.apex_tip_height_m << " m, peak |i_q| " << a.peak_iq_a << " A, "
             << r.refined.trajectory.intervals() + 1 << " refined nodes, iterations " << r.coarse.iterations << " + "
             << r.refined.iterations << ", " << r.coarse.solve_time_s + r.refined.solve_time_s << " s\n"
@@ -109,8 +187,30 @@ Command add_takeoff_command(CLI::App& app) {
   c->add_option("--out", o->out_dir, "Directory for the node CSVs and the plot")->required();
   c->add_option("--json", o->json, "Summary JSON")->required();
   c->add_option("--solver", o->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}));
+  c->add_option("--apex-tip-height", o->apex_tip_height,
+                "Family of jumps: reach exactly this apex tip height [m] with the least battery energy");
+  c->add_option("--table", o->table, "Also write the compiled thrust table NAME (trajectories/generated/thrust_NAME.cpp)");
+  c->add_option("--table-dir", o->table_dir, "Directory of the generated tables")->capture_default_str();
+  c->add_option("--commit", o->commit, "Generating commit recorded in the table's provenance (with --table)");
+  c->add_option("--refine-solver", o->refine_solver, "Solver of the refined problem (default: --solver)")
+      ->check(CLI::IsMember({"sqp", "ipopt"}));
+  c->add_flag("--no-refine", o->no_refine,
+              "Skip the refined solve: the summary and the table are the coarse optimum re-sampled at the refined step");
   c->add_flag("--quiet", o->quiet, "No iteration log");
-  return [o, c]() { return c->parsed() ? run_takeoff(*o) : -1; };
+  auto index_dir = std::make_shared<std::string>();
+  CLI::App* ic = app.add_subcommand("thrust-index", "Regenerate the index of the compiled thrust tables (after make tables)");
+  ic->add_option("--table-dir", *index_dir, "Directory of the generated tables (trajectories/generated)")->required();
+  return [o, c, ic, index_dir]() {
+    if (c->parsed()) return run_takeoff(*o);
+    if (ic->parsed()) {
+      if (!std::filesystem::is_directory(*index_dir)) throw cli::UsageError("--table-dir: no such directory: " + *index_dir);
+      cli::OutputFile index("--table-dir", *index_dir + "/index.cpp");
+      index.stream() << offline_opt::thrust_table_index_source(*index_dir);
+      index.commit();
+      return 0;
+    }
+    return -1;
+  };
 }
 
 }  // namespace springbok::offline_opt_tool

@@ -1,1 +1,7 @@
 springbok_add_gtest(trajectories_tests SOURCES thrust_table_test.cpp landing_table_test.cpp LIBS springbok::trajectories springbok::model)
+# The shipped thrust table played through the simulator's drive emulation (leg_sim
+# replay --check): the apex within 5 % of the plan and no drive over its current limit.
+if(TARGET leg_sim)
+  add_test(NAME thrust_table_replay_max_height
+           COMMAND leg_sim replay --config ${SPRINGBOK_CONFIG_DIR}/awesome_leg.yaml --table max_height --check)
+endif()

@@ -42,7 +42,17 @@ TEST(ThrustTable, ShippedTablesAreForTheShippedLegAndWithinItsLimits) {
         EXPECT_LE(std::abs(s.iq_a[j]), leg.actuators[j].peak_current_a * (1 + 1e-6));
         EXPECT_LE(std::abs(s.v_rad_per_s[j]), leg.joints[j].velocity_limit_rad_per_s);
         EXPECT_LE(std::abs(s.tau_ff_nm[j]), leg.joints[j].torque_limit_nm * (1 + 1e-6));
+        // The drive's command is the plan's current through Kt and the gear (the
+        // MIT drive's own conversion); printed round-trip exact, so equal to rounding.
+        const double kt_over_eta = leg.actuators[j].kt_nm_per_a * leg.actuators[j].gear_ratio;
+        EXPECT_NEAR(s.drive_torque_ff_nm[j], s.iq_a[j] * kt_over_eta, 1e-12 * kt_over_eta * 50);
       }
+    ASSERT_GT(t->dt_s, 0.0);
+    // The stance starts at rest and the last sample is the apex the table promises.
+    EXPECT_EQ(t->samples[0].v_rad_per_s[0], 0.0);
+    EXPECT_EQ(t->samples[0].v_rad_per_s[1], 0.0);
+    EXPECT_GT(t->planned_apex_tip_height_m, 0.0);
+    EXPECT_NEAR(t->planned_impact_velocity_mps, std::sqrt(2 * leg.gravity_mps2 * t->planned_apex_tip_height_m), 1e-12);
   }
   EXPECT_EQ(find_thrust_table("no-such-table"), nullptr);
 }

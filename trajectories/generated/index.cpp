@@ -3,10 +3,11 @@
 
 namespace springbok::trajectories::generated {
 
+extern const ThrustTable thrust_max_height;
 
 extern const ThrustTable* const kThrustTables[];
-const ThrustTable* const kThrustTables[] = {nullptr};
+const ThrustTable* const kThrustTables[] = {&thrust_max_height};
 extern const int kNumThrustTables;
-const int kNumThrustTables = 0;
+const int kNumThrustTables = 1;
 
 }  // namespace springbok::trajectories::generated

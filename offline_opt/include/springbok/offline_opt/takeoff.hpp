@@ -29,12 +29,21 @@ struct TakeoffSettings {
   double speed_limit_rad_per_s = 19.285;
   double min_joint_height_m = 0.02;
   double apex_min_extension = 0.9;
+  double min_normal_force_n = 0;
   double w_force = 0, w_yank = 0, w_velocity = 0, w_acceleration = 0, w_jerk = 0;
   std::array<double, 2> guess_pose_rad{0.6, 1.2};
   double guess_dt_s = 0.005;
   double tolerance = 1e-6;
   int max_iterations = 300;
+  /// < 0: the highest apex (problem 21). Otherwise the family of jumps: reach exactly
+  /// this apex tip height [m] with the least battery energy drawn (`--apex-tip-height`).
+  double target_apex_tip_height_m = -1;
+  bool targets_height() const { return target_apex_tip_height_m >= 0; }
 };
+
+/// The family's objective is the battery energy drawn divided by this [J], so that it
+/// is of order one like the apex height of problem 21.
+inline constexpr double kTakeoffEnergyScaleJ = 100.0;
 
 TakeoffSettings read_takeoff_settings(const model::StrictNode& root);
 TakeoffSettings load_takeoff_settings(const std::string& path);
@@ -128,10 +137,13 @@ class TakeoffOcp final : public sqp::OcpProblem {
   void set_initial_trajectory(const TakeoffTrajectory& guess) { guess_ = &guess; }
   /// The node values of a flat solution vector in OcpLayout order.
   TakeoffTrajectory unpack(const Eigen::VectorXd& z) const;
+  /// The inverse of unpack: `t` (on this problem's grid) as a flat scaled vector.
+  Eigen::VectorXd pack(const TakeoffTrajectory& t) const;
   /// Which node quantities stage k constrains, in order.
   const std::vector<int>& constrained_quantities(int stage) const;
   int stance_intervals() const { return n_stance_; }
   double speed_limit_rad_per_s() const { return s_.speed_limit_rad_per_s; }
+  double fixed_step_s() const { return fixed_dt_; }  ///< 0 when the steps are free
 
  private:
   bool in_stance(int stage) const { return stage < n_stance_; }
@@ -158,12 +170,24 @@ TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, c
                                          std::ostream* log, const Eigen::VectorXd* warm_lambda = nullptr,
                                          const Eigen::VectorXd* warm_bound_multipliers = nullptr);
 
+/// The coarse solution's multipliers carried to the refined grid (same phase, same
+/// fraction of it), for a primal-dual warm start; flat, in OcpLayout order.
+struct TakeoffMultipliers {
+  Eigen::VectorXd lambda, bound;  ///< constraint rows; variable bounds (z_U - z_L)
+};
+TakeoffMultipliers map_takeoff_multipliers(const TakeoffOcp& coarse, const OcpSolveReport& coarse_solution,
+                                           const TakeoffOcp& refined);
+
 /// The paper's pipeline: the coarse problem with free phase durations, re-sampled at
 /// the refined step and re-solved on that fixed grid, warm-started.
 struct TakeoffResult {
   TakeoffSolveReport coarse, refined;
 };
+/// `refine` false: `refined` is the coarse optimum re-sampled at the refined step,
+/// not re-solved (converged false, status says so).
+/// `solver` solves the coarse problem (its acceptable level suffices), `refine_solver`
+/// the refined one.
 TakeoffResult solve_takeoff(const model::Model& model, const TakeoffSettings& settings, SolverChoice solver,
-                            std::ostream* log);
+                            SolverChoice refine_solver, std::ostream* log, bool refine = true);
 
 }  // namespace springbok::offline_opt

@@ -20,6 +20,7 @@ struct TakeoffAnalysis {
   double max_guide_force_residual_n = 0;  ///< guide force the motion would need
   double max_iq_between_nodes_a = 0;
   double max_speed_between_nodes_radps = 0;
+  double battery_energy_drawn_j = 0;  ///< net, both drives, inductive term dropped (the family's objective)
   // Open-loop forward simulation (RK4) under the re-sampled joint torques:
   double resimulated_apex_tip_height_m = 0;
 };

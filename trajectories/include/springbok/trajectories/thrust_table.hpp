@@ -16,6 +16,10 @@ struct ThrustSample {
   double tau_ff_nm[2];   ///< the link torque of the plan (inverse dynamics)
   double iq_a[2];        ///< the drive current the plan expects
   double z_base_m;       ///< the base height of the plan (for the estimators)
+  /// What to send as the MIT command's torque_ff to get the plan: Kt i_q / eta. The
+  /// drive turns a torque into a current by Kt and the gear alone, so this is
+  /// tau_ff_nm plus the rotor-inertia and friction torques the drive must overcome.
+  double drive_torque_ff_nm[2];
 };
 
 /// Where a table came from: a table built for another leg must never run.
