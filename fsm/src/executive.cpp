@@ -298,7 +298,7 @@ void Executive::run_passive() { damped(config_.passive_damping_nm_s_per_rad); }
 Event Executive::check_passive() { return request_ == Request::kStart ? Event::kStart : Event::kNone; }
 
 void Executive::enter_settle() { move_from_q_ = q_; }
-void Executive::run_settle() { move_to_start(move_from_q_, elapsed(), config_.settle.duration_s); }
+void Executive::run_settle() { move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.settle.duration_s); }
 Event Executive::check_settle() {
   if (stop_pending_) return Event::kStop;
   return elapsed() >= config_.settle.duration_s + config_.settle.hold_s ? Event::kSettled : Event::kNone;
@@ -320,10 +320,22 @@ void Executive::enter_thrust() {
   out_.landing_regen_energy_j = 0;
 }
 void Executive::run_thrust() {
-  const trajectories::ThrustSample& s = thrust_.samples[table_index()];
+  // The command is held over the coming tick: the plan is sampled at the tick's middle
+  // (linear between samples), so the held set point neither lags nor leads on average.
+  // Sampled at the tick's start it lags half a tick: at 20 rad/s and 3000 Nm/rad that is
+  // a 30 Nm brake on the thrust.
+  const double k = std::clamp((time_s_ + 0.5 * config_.tick_s - thrust_start_s_) / thrust_.dt_s, 0.0,
+                              static_cast<double>(thrust_.num_samples - 1));
+  const int k0 = std::min(static_cast<int>(k), thrust_.num_samples - 1);
+  const int k1 = std::min(k0 + 1, thrust_.num_samples - 1);
+  const double w = k - k0;
+  const trajectories::ThrustSample& a = thrust_.samples[k0];
+  const trajectories::ThrustSample& b = thrust_.samples[k1];
   const Gains& g = config_.thrust.gains;
   for (int j = 0; j < 2; ++j) {
-    cmd_[j] = JointCommand{s.q_rad[j], s.v_rad_per_s[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], thrust_feedforward(s, j)};
+    auto mix = [w](double x, double y) { return w == 0.0 ? x : x + w * (y - x); };
+    cmd_[j] = JointCommand{mix(a.q_rad[j], b.q_rad[j]), mix(a.v_rad_per_s[j], b.v_rad_per_s[j]), g.kp_nm_per_rad[j],
+                           g.kd_nm_s_per_rad[j], mix(thrust_feedforward(a, j), thrust_feedforward(b, j))};
   }
 }
 Event Executive::check_thrust() {
@@ -375,14 +387,14 @@ void Executive::enter_flight() {
   ramp_end_s_ = std::max(earliest_touchdown_s_ - config_.flight.ramp_margin_s, ramp_start_s_ + config_.flight.min_ramp_s);
 }
 void Executive::run_flight() {
-  if (time_s_ < ramp_start_s_) {
+  if (time_s_ + 0.5 * config_.tick_s < ramp_start_s_) {
     run_thrust();
     return;
   }
   const trajectories::ThrustSample& from = thrust_.samples[thrust_.num_samples - 1];
   const Gains& g = config_.thrust.gains;
   double s, ds;
-  min_jerk(time_s_ - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);
+  min_jerk(time_s_ + 0.5 * config_.tick_s - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);
   for (int j = 0; j < 2; ++j) {
     const double dq = landing_.q_landing_rad[j] - from.q_rad[j];
     const double ff0 = thrust_feedforward(from, j);
@@ -427,7 +439,9 @@ void Executive::exit_braking() {
 }
 
 void Executive::enter_recover() { move_from_q_ = q_; }
-void Executive::run_recover() { move_to_start(move_from_q_, elapsed(), config_.recover.duration_s); }
+void Executive::run_recover() {
+  move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.recover.duration_s);
+}
 Event Executive::check_recover() {
   return elapsed() >= config_.recover.duration_s + config_.recover.hold_s ? Event::kRecovered : Event::kNone;
 }

@@ -1,5 +1,6 @@
 // The momentum observer's algebra on model/: its drift term against the dynamics, and
 // its residual on exactly integrated motions with and without a known tip force.
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -51,7 +52,10 @@ TEST(MomentumObserver, ResidualFollowsTheStanceGroundForce) {
   Vec3 q(0, -0.9, -1.8), v = Vec3::Zero();
   model::forward_kinematics<double>(m, q, v, d.kin);
   q[0] = -d.kin.tip.y();
-  auto torque = [&](double t) { return Vec3(0.0, 20.0 + 15.0 * std::sin(6 * t), -40.0 + 20.0 * std::sin(9 * t)); };
+  // The static torques that hold the crouch (vertical ground force), plus a +-8 Nm wobble.
+  model::compute_dynamics_terms<double>(m, q, v, d);
+  const Vec3 hold(0.0, d.h[1] - d.kin.J_tip(1, 1) * d.h[0], d.h[2] - d.kin.J_tip(1, 2) * d.h[0]);
+  auto torque = [&](double t) { return Vec3(hold + Vec3(0.0, 8.0 * std::sin(6 * t), -8.0 * std::sin(9 * t))); };
   auto accel = [&](const Vec3& qq, const Vec3& vv, double t) {
     model::forward_dynamics_stance<double>(m, qq, vv, torque(t), d);
     return Vec3(d.a);
@@ -78,9 +82,10 @@ TEST(MomentumObserver, ResidualFollowsTheStanceGroundForce) {
       v += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
     }
   }
-  // After 50 ms (15 time constants) the residual lags the ~100-300 N force, which
-  // changes at up to ~2e3 N/s, by ~1/K = 3.3 ms: a few N. 10 N bounds it.
-  EXPECT_LT(worst_fz, 10.0);
+  // After 50 ms (15 time constants) the residual lags the ~120 N force, which the
+  // wobble moves at up to ~300 N/s, by ~1/K = 3.3 ms: ~1 N. 2 N bounds it.
+  EXPECT_LT(worst_fz, 2.0);
+  std::printf("worst |f_z error| %.3f N\n", worst_fz);
 }
 
 TEST(ContactDetector, HysteresisAndGates) {

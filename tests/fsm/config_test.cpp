@@ -67,7 +67,7 @@ TEST(ExecutiveConfig, BadValuesNameTheKeyAndWhatWasExpected) {
       {"max_stale_ticks: 5", "max_stale_ticks: -1", "safety.max_stale_ticks", ""},
       {"bus_voltage_range_v: [40.0, 60.0]", "bus_voltage_range_v: [60.0, 40.0]", "safety.bus_voltage_range_v", ""},
       {"max_duration_s: 1.5", "max_duration_s: 0.1", "braking.max_duration_s", "min_duration_s"},
-      {"observer_gain_per_s: 300.0", "observer_gain_per_s: .nan", "estimation.observer_gain_per_s", ""},
+      {"observer_gain_per_s: 1000.0", "observer_gain_per_s: .nan", "estimation.observer_gain_per_s", ""},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);
