@@ -35,6 +35,10 @@ sensors:
   velocity_noise_std_rad_per_s: 0.002
   current_resolution_a: 0.01
   current_noise_std_a: 0.05
+  missed_reply_probability: 0.0        # a drive reply lost on the bus: reading held, marked stale
+
+ground:
+  height_m: 0.0                  # where the tip lands; the executive assumes 0 (campaign: +-0.02)
 
 guide:
   lower_end_hip_height_m: 0.05   # the base's end stop on the guide (hip height above ground)

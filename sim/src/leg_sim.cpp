@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ostream>
+#include <stdexcept>
 
 #include <Eigen/LU>
 #include <cvode/cvode.h>
@@ -45,6 +46,7 @@ const char* to_string(Phase p) {
     case Phase::kStick: return "stick";
     case Phase::kSlide: return "slide";
     case Phase::kCompliant: return "compliant_contact";
+    case Phase::kClamped: return "base_clamped";
   }
   return "?";
 }
@@ -62,6 +64,7 @@ const char* to_string(EventKind k) {
     case EventKind::kGuideEnd: return "guide_lower_end";
     case EventKind::kContactStart: return "contact_start";
     case EventKind::kContactEnd: return "contact_end";
+    case EventKind::kJam: return "painleve_jam";
   }
   return "?";
 }
@@ -75,6 +78,7 @@ const char* to_string(Termination t) {
     case Termination::kGuideEnd: return "guide_lower_end";
     case Termination::kTooManyEvents: return "too_many_events";
     case Termination::kIntegratorFailure: return "integrator_failure";
+    case Termination::kControllerFinished: return "controller_finished";
   }
   return "?";
 }
@@ -119,6 +123,7 @@ struct LegSimulator::Impl {
     std::array<double, 2> iq{}, tau{}, fric{};
     std::array<double, 2> iq_demand{};  ///< before the current clamp
     double p_batt = 0, copper = 0, fric_power = 0, contact_power = 0;
+    double slide_normal_gain = 1;  ///< slide: d(tip normal acceleration)/d f_n on the cone's edge
     Vec2 tip = Vec2::Zero(), tip_v = Vec2::Zero();
     double knee_z = 0;
   };
@@ -230,12 +235,22 @@ struct LegSimulator::Impl {
         model::forward_dynamics_sliding<double>(m, q, v, tau, mu, slide_sigma, d);
         e.a = d.a;
         e.f = d.contact_force;
+        e.slide_normal_gain = d.tip_inverse_inertia.row(1).dot(Vec2(-slide_sigma * mu, 1.0));
         break;
+      case Phase::kClamped: {
+        // The base held on the guide (a_z = 0): the joint rows of B a + h = tau alone;
+        // the guide's row is the clamp force, which does no work (v_z = 0).
+        model::compute_dynamics_terms<double>(m, q, v, d);
+        const Vec2 joint_rhs(tau[1] - d.h[1], tau[2] - d.h[2]);
+        const Vec2 a_joints = d.B.block<2, 2>(1, 1).ldlt().solve(joint_rhs);
+        e.a = Vec3(0.0, a_joints[0], a_joints[1]);
+        break;
+      }
       case Phase::kCompliant: {
         model::forward_kinematics<double>(m, q, v, d.kin);
         const Vec2 tip_v = d.kin.J_tip * v;
         const auto& cc = cfg.contact.compliant;
-        const double pen = -d.kin.tip.y();
+        const double pen = cfg.ground_height_m - d.kin.tip.y();
         const double fn = std::max(0.0, cc.stiffness_n_per_m * pen - compliant_damping_n_s_per_m * tip_v.y());
         e.f = Vec2(-mu * fn * std::tanh(tip_v.x() / cc.friction_regularisation_velocity_mps), fn);
         const Vec3 tau_c = tau + d.kin.J_tip.transpose() * e.f;
@@ -277,7 +292,7 @@ struct LegSimulator::Impl {
     switch (phase) {
       case Phase::kFlight:
       case Phase::kCompliant:
-        g[kRootPrimary] = e.tip.y();
+        g[kRootPrimary] = e.tip.y() - cfg.ground_height_m;
         break;
       case Phase::kStick:
         g[kRootPrimary] = e.f.y();
@@ -287,7 +302,9 @@ struct LegSimulator::Impl {
       case Phase::kSlide:
         g[kRootPrimary] = e.f.y();
         g[kRootSecond] = e.tip_v.x();
+        g[kRootThird] = e.slide_normal_gain;  // Painlevé: sliding loses its consistency at 0
         break;
+      case Phase::kClamped: break;  // the tip is out of reach of the ground (checked at the start)
     }
     const auto& jh = m.config.joints[0];
     const auto& jk = m.config.joints[1];
@@ -295,8 +312,8 @@ struct LegSimulator::Impl {
     g[kRootHipMin] = Y[kQ + 1] - jh.position_min_rad;
     g[kRootKneeMax] = Y[kQ + 2] - jk.position_max_rad;
     g[kRootKneeMin] = Y[kQ + 2] - jk.position_min_rad;
-    g[kRootKnee] = e.knee_z;
-    g[kRootHip] = Y[kQ];
+    g[kRootKnee] = e.knee_z - cfg.ground_height_m;
+    g[kRootHip] = Y[kQ] - cfg.ground_height_m;
     g[kRootGuide] = Y[kQ] - cfg.guide_lower_end_hip_height_m;
     g[kRootCurrentHip] = std::abs(e.iq_demand[0]) - model::current_limit_a(m, 0);
     g[kRootCurrentKnee] = std::abs(e.iq_demand[1]) - model::current_limit_a(m, 1);
@@ -316,8 +333,12 @@ struct LegSimulator::Impl {
       case Phase::kStick: dir[kRootSecond] = -1; dir[kRootThird] = -1; break;
       // Sliding ends when the tangential velocity returns through zero: only that
       // direction, so the ~1e-17 m/s left at a slip's start cannot re-trigger.
-      case Phase::kSlide: dir[kRootSecond] = slide_sigma > 0 ? -1 : +1; break;
+      case Phase::kSlide:
+        dir[kRootSecond] = slide_sigma > 0 ? -1 : +1;
+        dir[kRootThird] = -1;
+        break;
       case Phase::kCompliant: dir[kRootPrimary] = +1; break;
+      case Phase::kClamped: break;
     }
     check(CVodeSetRootDirection(mem, dir), "CVodeSetRootDirection");
   }
@@ -370,7 +391,7 @@ struct LegSimulator::Impl {
         const Eigen::Matrix<double, 3, 2> BiJt = w.B.llt().solve(w.kin.J_tip.transpose());
         s.q -= BiJt * (w.kin.J_tip * BiJt).inverse() * err;
       } else {
-        const double err = w.kin.tip.y();
+        const double err = w.kin.tip.y() - cfg.ground_height_m;
         const Vec3 BiJt = w.B.llt().solve(w.kin.J_tip.row(1).transpose());
         s.q -= BiJt * (err / w.kin.J_tip.row(1).dot(BiJt));
       }
@@ -393,9 +414,18 @@ struct LegSimulator::Impl {
     model::forward_kinematics<double>(m, s.q, s.v, k);
     const Vec2 tv = k.J_tip * s.v;
     const double pt = cfg.contact.projection_position_tolerance_m, vt = cfg.contact.projection_velocity_tolerance_mps;
-    if (std::abs(k.tip.y()) > pt || std::abs(tv.y()) > vt) return true;
+    if (std::abs(k.tip.y() - cfg.ground_height_m) > pt || std::abs(tv.y()) > vt) return true;
     if (phase == Phase::kStick && (std::abs(k.tip.x() - anchor.x()) > pt || std::abs(tv.x()) > vt)) return true;
     return false;
+  }
+
+  /// The normal gain of sliding with direction `sigma` from state st: the tip's normal
+  /// acceleration per unit f_n with f = f_n (-sigma mu, 1). At or below zero sliding has
+  /// no consistent contact force (Painlevé's paradox).
+  double slide_normal_gain(const LegState& st, double sigma) const {
+    model::Data w;
+    model::forward_dynamics_flight<double>(m, st.q, st.v, Vec3::Zero(), w);
+    return w.tip_inverse_inertia.row(1).dot(Vec2(-sigma * m.config.friction_coefficient, 1.0));
   }
 
   model::ImpactResult impact(const LegState& s) const {
@@ -429,16 +459,27 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   if (options.record_log) r.log.reserve(static_cast<std::size_t>(duration_s * s.cfg.control_rate_hz) + 64);
 
   // Initial phase from the tip height.
-  {
+  if (options.base_clamped) {
+    // The tip must be out of the ground's reach for any joint angles: the hip higher
+    // than the straight leg (the clamped phase watches no contact).
+    if (!(initial.q[0] - s.cfg.ground_height_m > m.leg_length_m()))
+      throw std::invalid_argument("base_clamped run: the hip must be more than the leg length (" +
+                                  std::to_string(m.leg_length_m()) + " m) above the ground, got " +
+                                  std::to_string(initial.q[0] - s.cfg.ground_height_m) + " m");
+    s.phase = Phase::kClamped;
+    LegState st = initial;
+    st.v[0] = 0.0;
+    s.set_state(st);
+  } else {
     model::Kinematics k;
     model::forward_kinematics<double>(m, initial.q, initial.v, k);
-    if (k.tip.y() > 0) {
+    if (k.tip.y() > s.cfg.ground_height_m) {
       s.phase = Phase::kFlight;
     } else if (s.cfg.contact.model == ContactModel::kCompliant) {
       s.phase = Phase::kCompliant;
     } else {
       s.phase = Phase::kStick;
-      s.anchor = Vec2(k.tip.x(), 0.0);
+      s.anchor = Vec2(k.tip.x(), s.cfg.ground_height_m);
       LegState st = initial;
       discrete.projection_loss_j += s.project(st);
       s.set_state(st);
@@ -502,8 +543,41 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
     return r.events.back();
   };
 
+  // Painlevé jam: sliding in the direction the forces ask for has no consistent
+  // contact force (normal gain <= 0). As model::impact_coulomb does for an impact jam,
+  // the contact sticks: the sticking impulse stops the tip (zero when it is already
+  // still), the loss goes to the ledger, and the stick phase holds the tip.
+  auto jam = [&](double t, Phase before) {
+    const LegState st = s.state();
+    const model::ImpactResult ir = model::impact_sticking(m, st.q, st.v);
+    LegState post = st;
+    post.v = ir.v_plus;
+    s.set_state(post);
+    discrete.impact_loss_j += ir.energy_lost_j;
+    model::Kinematics k;
+    model::forward_kinematics<double>(m, post.q, post.v, k);
+    s.phase = Phase::kStick;
+    s.anchor = Vec2(k.tip.x(), s.cfg.ground_height_m);
+    Event& ev = add_event(t, EventKind::kJam, before, st);
+    ev.v_plus = ir.v_plus;
+    ev.impulse_ns = ir.impulse_ns;
+    ev.energy_lost_j = ir.energy_lost_j;
+  };
+  // Enters sliding with direction sigma, or jams (see above); true when sliding.
+  auto slide_or_jam = [&](double t, double sigma, Phase before, EventKind kind) {
+    if (s.slide_normal_gain(s.state(), sigma) > 0.0) {
+      s.slide_sigma = sigma;
+      s.phase = Phase::kSlide;
+      add_event(t, kind, before, s.state());
+      return true;
+    }
+    jam(t, before);
+    return false;
+  };
+
   // Makes a freshly entered contact phase consistent with its forces: stick with a
-  // force outside the cone slips, any contact with a pulling normal force lifts off.
+  // force outside the cone slips (or jams), any contact with a pulling normal force
+  // lifts off.
   auto resolve_contact = [&](double t) {
     for (int it = 0; it < 4; ++it) {
       if (s.phase != Phase::kStick && s.phase != Phase::kSlide) return;
@@ -516,9 +590,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
         return;
       }
       if (s.phase == Phase::kStick && std::abs(ev.f.x()) > mu * ev.f.y()) {
-        s.slide_sigma = ev.f.x() > 0 ? -1.0 : 1.0;
-        s.phase = Phase::kSlide;
-        add_event(t, EventKind::kSlip, before, s.state());
+        if (!slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlip)) return;  // jammed: stays stuck
         continue;
       }
       return;
@@ -579,18 +651,20 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
             model::Kinematics k;
             model::forward_kinematics<double>(m, post.q, post.v, k);
             const double vt = (k.J_tip * post.v).x();
+            const bool painleve = ir.sliding && vt != 0.0 && !(s.slide_normal_gain(post, vt > 0 ? 1.0 : -1.0) > 0.0);
             if (ir.sliding && vt != 0.0) {
               s.phase = Phase::kSlide;
               s.slide_sigma = vt > 0 ? 1.0 : -1.0;
             } else {
               s.phase = Phase::kStick;
-              s.anchor = Vec2(k.tip.x(), 0.0);
+              s.anchor = Vec2(k.tip.x(), s.cfg.ground_height_m);
             }
             Event& ev = add_event(t, EventKind::kTouchdown, before, st);
             ev.v_plus = ir.v_plus;
             ev.impulse_ns = ir.impulse_ns;
             ev.energy_lost_j = ir.energy_lost_j;
             ev.sliding = ir.sliding;
+            if (painleve) jam(t, Phase::kSlide);
             resolve_contact(t);
           }
           break;
@@ -603,13 +677,16 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
           s.phase = Phase::kFlight;
           add_event(t, EventKind::kLiftoff, before, st);
           break;
+        case Phase::kClamped: break;  // its primary root is constant (never found)
       }
     } else if (s.phase == Phase::kStick && (found[kRootSecond] != 0 || found[kRootThird] != 0)) {
       changed = true;
       // mu fn - ft = 0: the ground pushes +x at the cone's limit, the tip slides -x.
-      s.slide_sigma = found[kRootSecond] != 0 ? -1.0 : 1.0;
-      s.phase = Phase::kSlide;
-      add_event(t, EventKind::kSlip, before, st);
+      slide_or_jam(t, found[kRootSecond] != 0 ? -1.0 : 1.0, before, EventKind::kSlip);
+      resolve_contact(t);
+    } else if (s.phase == Phase::kSlide && found[kRootThird] != 0) {
+      changed = true;
+      jam(t, before);  // the slide's normal gain reached zero: Painlevé
       resolve_contact(t);
     } else if (s.phase == Phase::kSlide && found[kRootSecond] != 0) {
       changed = true;
@@ -617,16 +694,14 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       model::Kinematics k;
       model::forward_kinematics<double>(m, st.q, st.v, k);
       s.phase = Phase::kStick;
-      s.anchor = Vec2(k.tip.x(), 0.0);
+      s.anchor = Vec2(k.tip.x(), s.cfg.ground_height_m);
       LegState p = st;
       discrete.projection_loss_j += s.project(p);
       s.set_state(p);
       Impl::Eval ev;
       s.evaluate(N_VGetArrayPointer(s.y), ev);
       if (std::abs(ev.f.x()) > mu * ev.f.y()) {
-        s.phase = Phase::kSlide;
-        s.slide_sigma = ev.f.x() > 0 ? -1.0 : 1.0;
-        add_event(t, EventKind::kSlideReversal, before, p);
+        slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlideReversal);
       } else {
         add_event(t, EventKind::kStick, before, p);
       }
@@ -718,6 +793,10 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
     }
     if (r.settled && options.stop_when_settled) {
       r.termination = Termination::kSettled;
+      break;
+    }
+    if (controller.finished()) {
+      r.termination = Termination::kControllerFinished;
       break;
     }
     if (restart) {

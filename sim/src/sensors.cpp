@@ -22,7 +22,14 @@ double NormalRng::normal() {
   return u * f;
 }
 
-SensorModel::SensorModel(const SensorConfig& config, double tick_s) : c_(config), tick_s_(tick_s), rng_(config.seed) {
+namespace {
+// The missed-reply stream's seed: a fixed odd constant (the 64-bit golden ratio) mixed
+// into the sensor seed, so the two streams differ for every seed.
+std::uint64_t reply_seed(std::uint64_t seed) { return seed ^ 0x9E3779B97F4A7C15ULL; }
+}  // namespace
+
+SensorModel::SensorModel(const SensorConfig& config, double tick_s)
+    : c_(config), tick_s_(tick_s), rng_(config.seed), reply_rng_(reply_seed(config.seed)) {
   const double wc = 2.0 * M_PI * c_.velocity_filter_cutoff_hz;
   alpha_ = tick_s_ * wc / (1.0 + tick_s_ * wc);
 }
@@ -31,6 +38,8 @@ double SensorModel::quantise(double x, double res) { return res > 0 ? std::nearb
 
 void SensorModel::reset(const std::array<double, 2>& q0) {
   rng_ = NormalRng(c_.seed);
+  reply_rng_ = NormalRng(reply_seed(c_.seed));
+  last_ = SensorReadings{};
   for (int j = 0; j < 2; ++j) {
     prev_pos_[j] = quantise(q0[j], c_.encoder_resolution_rad);
     vel_[j] = 0;
@@ -56,8 +65,18 @@ SensorReadings SensorModel::read(double t, const std::array<double, 2>& q, const
     r.position_rad[j] = enc + c_.position_noise_std_rad * n_pos;
     r.velocity_rad_per_s[j] = vel_[j] + c_.velocity_noise_std_rad_per_s * n_vel;
     r.current_a[j] = quantise(iq[j] + c_.current_noise_std_a * n_cur, c_.current_resolution_a);
+    // A missed reply: the bus delivered nothing new for this joint (the drive's own
+    // filter runs on). Never on the first reading, which has nothing to hold.
+    const bool missed = reply_rng_.uniform() < c_.missed_reply_probability;
+    if (missed && !first_) {
+      r.position_rad[j] = last_.position_rad[j];
+      r.velocity_rad_per_s[j] = last_.velocity_rad_per_s[j];
+      r.current_a[j] = last_.current_a[j];
+      r.fresh[j] = false;
+    }
   }
   first_ = false;
+  last_ = r;
   return r;
 }
 

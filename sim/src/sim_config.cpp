@@ -43,7 +43,9 @@ SimConfig read_sim_config(const StrictNode& root) {
   c.sensors.velocity_noise_std_rad_per_s = s.number("velocity_noise_std_rad_per_s", Bound::kNonNegative);
   c.sensors.current_resolution_a = s.number("current_resolution_a", Bound::kNonNegative);
   c.sensors.current_noise_std_a = s.number("current_noise_std_a", Bound::kNonNegative);
+  c.sensors.missed_reply_probability = s.number_in("missed_reply_probability", 0.0, 1.0);
 
+  c.ground_height_m = root.child("ground").number_in("height_m", -0.5, 0.5);
   c.guide_lower_end_hip_height_m = root.child("guide").number("lower_end_hip_height_m");
   const StrictNode settle = root.child("settle");
   c.settle_velocity_threshold_si = settle.number("velocity_threshold_si", Bound::kPositive);

@@ -10,6 +10,7 @@
 #include "springbok/model/leg_config.hpp"
 #include "springbok/sim/sim_config.hpp"
 #include "springbok/trajectories/landing_table.hpp"
+#include "springbok/trajectories/thrust_table.hpp"
 
 namespace springbok::sim_tool {
 
@@ -18,6 +19,8 @@ using Command = std::function<int()>;  ///< returns -1 when its subcommand was n
 Command add_drop_command(CLI::App& app);
 Command add_drop_sweep_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
+Command add_excite_command(CLI::App& app);
+Command add_cyclic_command(CLI::App& app);
 
 std::string fmt(double x);
 /// A finite number in [lo, hi] (or (lo, hi] when lo_open); UsageError naming the flag otherwise.
@@ -44,5 +47,15 @@ Loaded load(const Common& c);
 /// landing table's entry (piecewise-linear between entries) or the fixed baseline.
 trajectories::LandingGains landing_gains(const std::string& which, const model::LegConfig& leg,
                                          double impact_velocity_mps);
+
+/// --executive-config and --table, on the subcommands that run the executive
+/// (executive_common.cpp).
+struct ExecutiveFlags {
+  std::string config = SPRINGBOK_DEFAULT_EXECUTIVE_CONFIG, table;
+};
+void add_executive_flags(CLI::App* app, ExecutiveFlags& f);
+/// The compiled thrust table --table names (the only one when not given), checked
+/// against `leg`; UsageError naming --table and the tables there are otherwise.
+const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, const model::LegConfig& leg);
 
 }  // namespace springbok::sim_tool

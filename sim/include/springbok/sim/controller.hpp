@@ -29,6 +29,8 @@ class Controller {
   virtual ~Controller() = default;
   /// Called once per tick, at the tick's time, with that tick's readings.
   virtual JointCommands step(const SensorReadings& readings) = 0;
+  /// Checked after every tick: true ends the run (Termination::kControllerFinished).
+  virtual bool finished() const { return false; }
   /// Ground truth for harnesses that play hardware around a controller (the bus
   /// server's fault injection at the first lift-off): every event of the run so far,
   /// before each step(). A controller under test must not look.

@@ -21,7 +21,8 @@ enum class Phase {
   kFlight = 0,    ///< tip above the ground
   kStick = 1,     ///< tip held (both tip velocity components zero)
   kSlide = 2,     ///< tip on the ground, sliding; friction on the cone's edge
-  kCompliant = 3, ///< compliant contact model, tip below z = 0
+  kCompliant = 3, ///< compliant contact model, tip below the ground
+  kClamped = 4,   ///< base held on the guide (RunOptions::base_clamped): joints move, a_z = 0
 };
 const char* to_string(Phase p);
 
@@ -37,10 +38,20 @@ enum class EventKind {
   kGuideEnd,       ///< the base reached the guide's lower end: run ends
   kContactStart,   ///< compliant model: tip entered the ground
   kContactEnd,     ///< compliant model: tip left the ground
+  kJam,            ///< sliding would need a pulling ground (Painlevé, normal gain <= 0): the tip sticks
 };
 const char* to_string(EventKind k);
 
-enum class Termination { kDuration, kSettled, kKneeGround, kHipGround, kGuideEnd, kTooManyEvents, kIntegratorFailure };
+enum class Termination {
+  kDuration,
+  kSettled,
+  kKneeGround,
+  kHipGround,
+  kGuideEnd,
+  kTooManyEvents,
+  kIntegratorFailure,
+  kControllerFinished,  ///< Controller::finished() said so after a tick
+};
 const char* to_string(Termination t);
 
 struct LegState {
@@ -92,6 +103,9 @@ struct LogRow {
 struct RunOptions {
   bool stop_when_settled = true;
   bool record_log = true;
+  /// Holds the base on the guide for the whole run (an excitation run with the leg in
+  /// the air): the hip must be more than the leg length above the ground.
+  bool base_clamped = false;
 };
 
 struct IntegratorStats {

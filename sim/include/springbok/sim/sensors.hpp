@@ -33,6 +33,9 @@ struct SensorReadings {
   std::array<double, 2> velocity_rad_per_s{};  ///< filtered finite difference of the encoder
   std::array<double, 2> current_a{};           ///< measured i_q
   double bus_voltage_v = 0;
+  /// false: this joint's reply was missed (SensorConfig::missed_reply_probability),
+  /// and its three values are the previous reading's.
+  std::array<bool, 2> fresh{true, true};
 };
 
 class SensorModel {
@@ -48,7 +51,9 @@ class SensorModel {
   double tick_s_;
   double alpha_;  ///< low-pass gain per tick
   NormalRng rng_;
+  NormalRng reply_rng_;  ///< missed replies: a stream of its own (the noise stream never changes)
   std::array<double, 2> prev_pos_{}, vel_{};
+  SensorReadings last_{};
   bool first_ = true;
 };
 

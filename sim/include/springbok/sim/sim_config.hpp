@@ -53,6 +53,11 @@ struct SensorConfig {
   double velocity_noise_std_rad_per_s = 0;
   double current_resolution_a = 0;
   double current_noise_std_a = 0;
+  /// Probability that a joint's drive reply is missed at a tick (the bus lost it):
+  /// the reading then holds that joint's previous values and is marked not fresh.
+  /// Drawn from its own stream (seeded from `seed`), so the noise stream is the same
+  /// whatever this is.
+  double missed_reply_probability = 0;
 };
 
 struct SimConfig {
@@ -61,6 +66,9 @@ struct SimConfig {
   double control_rate_hz = 1000;
   ContactConfig contact;
   SensorConfig sensors;
+  /// Height of the ground the tip lands on [m]. The controller assumes 0; a nonzero
+  /// value is a floor higher (> 0) or lower than assumed (the campaign's +-2 cm).
+  double ground_height_m = 0;
   /// The guide's lower end stop, as the height of the hip (base origin) [m].
   double guide_lower_end_hip_height_m = 0.05;
   /// Settled: every |v| below this (m/s and rad/s) for settle_duration_s in stance.

@@ -1,0 +1,96 @@
+#pragma once
+// The cyclic jump test (paper Sec. IV-D, Fig. 11; issue 7): the executive in the loop
+// jumps N times; each jump is scored against the simulator's truth. Definitions
+// (docs/cyclic.md):
+// - a jump starts when the executive enters Thrust; its flight is the longest airborne
+//   interval (a true lift-off to the next true touchdown) before the next jump, and its
+//   landing that interval's touchdown (shorter intervals are hops or bounces);
+// - detection delay: the tick at which the executive enters Touchdown minus the true
+//   touchdown time (>= 0 by causality; one tick quantises it);
+// - a detection (entering Touchdown, or Flight for a lift-off) is false when no true
+//   event of its kind happened in the kMatchWindowS before it;
+// - regenerated energy of a jump: the simulator's battery ledger (the positive part of
+//   the power into the battery, the paper's e_reg) from the true touchdown to the tick
+//   the executive leaves Braking; the whole cycle's (Thrust to the next Thrust) too;
+// - apex tip height: the true CoM apex over the flight, expressed as the tip height of
+//   the plan's apex pose (the landing ramp changes the pose, not the CoM's ballistic);
+// - a fall: the knee or hip on the ground or the base at the guide's end while the
+//   executive is not in its latched Fault (a damped collapse after a fault is counted
+//   apart); a limit violation: an end-stop hit or a joint above its speed limit.
+#include <string>
+#include <vector>
+
+#include "springbok/fsm/executive.hpp"
+#include "springbok/sim/executive_controller.hpp"
+#include "springbok/sim/leg_sim.hpp"
+
+namespace springbok::sim {
+
+/// A detection is matched to a true event at most this long before it: 10 ticks
+/// beyond the 5 ms the issue allows, so a late detection is reported as late (its
+/// delay) and not as false.
+inline constexpr double kMatchWindowS = 0.05;
+
+struct JumpRecord {
+  int index = 0;                      ///< 0-based
+  double thrust_start_s = 0;
+  double liftoff_true_s = -1, liftoff_detected_s = -1;
+  double touchdown_true_s = -1, touchdown_detected_s = -1;
+  double detection_delay_s = -1;      ///< -1: not detected
+  double impact_velocity_true_mps = 0;  ///< tip's downward speed at the true touchdown
+  double predicted_impact_velocity_mps = 0;  ///< the executive's, for the landing lookup
+  /// The true CoM apex above the real ground, as the tip height of the plan's apex
+  /// pose (apex_com_height_m minus the plan's CoM-over-tip there): comparable with the
+  /// table's planned apex tip height whatever pose the landing ramp has reached.
+  double apex_tip_height_m = 0;
+  double apex_com_height_m = 0;       ///< true CoM apex above the real ground
+  double max_tip_height_m = 0;        ///< highest true tip over the flight (the ramp folds the leg)
+  double planned_apex_tip_height_m = 0;
+  double braking_end_s = -1;          ///< the executive left Braking
+  double regen_energy_j = 0;          ///< ledger, true touchdown -> end of Braking
+  double cycle_regen_energy_j = 0;    ///< ledger, Thrust start -> next Thrust start (or run end)
+  double metered_landing_regen_j = 0; ///< the executive's own meter, same span as regen_energy_j
+  int bounces = 0;                    ///< true lift-offs during the landing (before Recover)
+  int hops = 0;                       ///< airborne intervals other than the flight and the bounces
+  bool completed = false;             ///< the executive counted it
+};
+
+struct CyclicResult {
+  std::string landing;                ///< optimized | baseline
+  std::vector<JumpRecord> jumps;
+  std::uint32_t jumps_completed = 0;  ///< the executive's count
+  std::vector<std::string> faults;    ///< "t = ... s: <fault code> in <phase>", empty when none
+  bool fault_latched_and_damped = true;  ///< after every fault: Fault to the end, kp = 0, no feed-forward
+  int false_touchdown_detections = 0, false_liftoff_detections = 0, missed_touchdowns = 0;
+  int end_stop_hits = 0;
+  int speed_limit_violations = 0;     ///< log rows with a joint above its speed limit
+  bool fell = false;                  ///< see the header comment
+  bool collapsed_after_fault = false;
+  std::string termination;
+  double total_regen_energy_j = 0;    ///< sum of the jumps' regen_energy_j
+  double run_regen_energy_j = 0;      ///< ledger over the whole run
+  double simulated_s = 0, wall_time_s = 0;
+  RunResult run;                      ///< the simulator's log (when kept)
+  std::vector<ExecutiveTick> ticks;   ///< the executive's (when kept)
+};
+
+struct CyclicSpec {
+  int jumps = 15;
+  fsm::LandingMode landing = fsm::LandingMode::kOptimized;
+  bool keep_logs = false;             ///< keep RunResult::log and the ticks in the result
+};
+
+/// Runs the executive (built on `nominal_leg`, the leg it believes in) against the
+/// simulated `plant_leg` (the same or perturbed). `executive_config`'s stance mode is
+/// set to cyclic here. The leg starts at rest standing on the real ground in the
+/// thrust table's start pose.
+CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_config, const model::LegConfig& nominal_leg,
+                        const fsm::ExecutiveConfig& executive_config, const trajectories::ThrustTable& thrust,
+                        const trajectories::LandingTable& landing, const CyclicSpec& spec);
+
+/// The per-jump table (one row per jump and run), for --csv and the Fig. 11 plot.
+void write_cyclic_csv(std::ostream& out, const std::vector<const CyclicResult*>& runs);
+/// The executive's tick log (phase, fault, contact belief, estimates, commands).
+void write_executive_csv(std::ostream& out, const std::vector<ExecutiveTick>& ticks);
+
+}  // namespace springbok::sim

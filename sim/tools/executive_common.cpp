@@ -1,0 +1,34 @@
+// Flags shared by the subcommands that run the jump executive (cyclic, campaign).
+#include "commands.hpp"
+#include "springbok/cli/cli.hpp"
+#include "springbok/model/config_hash.hpp"
+
+namespace springbok::sim_tool {
+
+using springbok::cli::UsageError;
+
+void add_executive_flags(CLI::App* app, ExecutiveFlags& f) {
+  app->add_option("--executive-config", f.config, "executive settings")->capture_default_str();
+  app->add_option("--table", f.table, "compiled thrust table by name (default: the only one compiled in)");
+}
+
+const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, const model::LegConfig& leg) {
+  const auto tables = trajectories::thrust_tables();
+  std::string names;
+  for (const trajectories::ThrustTable* t : tables) names += std::string(names.empty() ? "" : ", ") + t->name;
+  if (names.empty()) names = "none";
+  const trajectories::ThrustTable* t = nullptr;
+  if (f.table.empty()) {
+    if (tables.size() != 1)
+      throw UsageError("--table: give the thrust table by name (compiled in: " + names + ")");
+    t = tables[0];
+  } else {
+    t = trajectories::find_thrust_table(f.table);
+    if (!t) throw UsageError("--table: no thrust table named '" + f.table + "' (compiled in: " + names + ")");
+  }
+  const std::string wrong = trajectories::check_table_leg(*t, model::leg_config_hash(leg));
+  if (!wrong.empty()) throw UsageError("--table: " + wrong);
+  return *t;
+}
+
+}  // namespace springbok::sim_tool
