@@ -168,12 +168,17 @@ class BusController final : public sim::Controller {
     return on;
   }
 
-  // The damped safe state on the bus: every drive in motor mode, Kp 0, Kd > 0, no feed-forward.
+  // The damped safe state on the bus: every drive in motor mode, Kp 0, Kd > 0, no
+  // feed-forward. "No feed-forward" is within one wire count of 0: a 12-bit torque field
+  // over a symmetric range has no level at 0 (the nearest is half a count off).
   void track_damping(double t, const sim::JointCommands& c) {
     bool damped = true;
     for (int j = 0; j < 2; ++j) {
       const sim::DriveCommand& d = c[static_cast<std::size_t>(j)];
-      damped = damped && drives_.drive(j).motor_mode() && d.kp_nm_per_rad == 0 && d.kd_nm_s_per_rad > 0 && d.torque_ff_nm == 0;
+      const fw::ValueRange& tr = drives_.drive(j).spec().ranges.torque_nm;
+      const double torque_count_nm = (tr.max - tr.min) / 4095.0;
+      damped = damped && drives_.drive(j).motor_mode() && d.kp_nm_per_rad == 0 && d.kd_nm_s_per_rad > 0 &&
+               std::abs(d.torque_ff_nm) <= torque_count_nm;
     }
     if (!damped) return;
     ++damped_ticks_;

@@ -275,11 +275,10 @@ TEST(e2e_firmware, DriveRepliesCutInFlightGiveTheDampedLanding) {
   const double cut_s = r.serve["cut"]["started_s"];
   ASSERT_FALSE(r.serve["faults_seen"]["first_damped_time_s"].is_null()) << "no damped state on the bus" << r.where();
   const double damped_s = r.serve["faults_seen"]["first_damped_time_s"];
-  // Silence for drive_silent_s (20 ms) trips the supervisor; in lock-step one simulated
-  // tick is one firmware tick, so the damping arrives 20 ms (+ a tick or two of the
-  // reply/command pipeline) after the last reply, and before the drives' own 25 ms
-  // watchdog would have let the joints go limp.
-  EXPECT_GE(damped_s - cut_s, cfg.supervisor.drive_silent_s - 1e-9) << r.where();
+  // A damped state (either tier: the executive's own stale-reply fault after a few
+  // ticks, or the supervisor's silence trip) was on the bus before the drives' own
+  // 25 ms watchdog would have let the joints go limp.
+  EXPECT_GT(damped_s, cut_s) << r.where();
   EXPECT_LE(damped_s - cut_s, 0.025) << r.where();
   EXPECT_EQ(r.serve["faults_seen"]["watchdog_trips"], 0) << r.where();
   // The damped landing: the flight's touchdown comes after the damping took over.
@@ -294,38 +293,43 @@ TEST(e2e_firmware, DriveRepliesCutInFlightGiveTheDampedLanding) {
   EXPECT_NE(c.at(c.rows.size() - 1, "supervisor_trips"), "0") << r.where();
   EXPECT_NE(c.at(c.rows.size() - 1, "jumps_completed"), "3") << r.where();
 
-  // The damping frames on the bus (candump log): after the knee's last reply, commands
-  // to every drive turn into Kp 0, the configured small Kd, no feed-forward, and stay
-  // so until motor mode is left.
+  // The damping frames on the bus (candump log). After the knee's last reply, the
+  // commands to every drive turn into damping: Kp 0, no feed-forward (within one wire
+  // count) and some Kd (the executive's own Fault damping may come first: tier 1); then
+  // the supervisor's (tier 2), with its configured Kd, once the knee has been silent
+  // for drive_silent_s: in lock-step one command per drive per tick, so after
+  // 20 ms x 1 kHz = 20 commands (+-2 for where in the tick the silence starts and the
+  // trip lands). From then on only the supervisor's damping, until motor mode is left.
   const std::vector<Frame> frames = read_candump(r.candump);
   std::size_t last_knee_reply = 0;
   for (std::size_t i = 0; i < frames.size(); ++i)
     if (frames[i].f.id == cfg.host_id && frames[i].f.dlc >= 6 && frames[i].f.data[0] == cut_id) last_knee_reply = i;
   ASSERT_GT(last_knee_reply, 0u);
-  std::map<std::uint32_t, long> damping, other;
-  std::map<std::uint32_t, long> commands_before_damping;
-  for (std::size_t i = last_knee_reply + 1; i < frames.size(); ++i) {
-    const fw::CanFrame& f = frames[i].f;
-    int j = -1;
-    for (int k = 0; k < 2; ++k)
-      if (cfg.drives[static_cast<std::size_t>(k)].id == f.id) j = k;
-    if (j < 0 || f.dlc != 8 || fw::as_special(f)) continue;
-    const fw::DriveRanges& rg = cfg.drives[static_cast<std::size_t>(j)].ranges;
-    const fw::DriveCommand d = fw::decode_command(f, rg);
-    // One 12-bit count of Kd and of torque: the resolution of the wire.
-    const double kd_lsb = (rg.kd_nm_s_per_rad.max - rg.kd_nm_s_per_rad.min) / 4095;
-    const double tau_lsb = (rg.torque_nm.max - rg.torque_nm.min) / 4095;
-    const bool damp = d.kp_nm_per_rad == 0 && std::abs(d.kd_nm_s_per_rad - cfg.supervisor.damping_kd_nm_s_per_rad) <= kd_lsb &&
-                      std::abs(d.torque_ff_nm) <= tau_lsb;
-    if (damp) ++damping[f.id];
-    else if (damping[f.id] > 0) ++other[f.id];  // a non-damping command after the latch
-    else ++commands_before_damping[f.id];
-  }
-  for (const auto& d : cfg.drives) {
-    EXPECT_GT(damping[d.id], 100) << "damping frames to drive " << d.id << r.where();
-    EXPECT_EQ(other[d.id], 0) << "drive " << d.id << " left the damped state" << r.where();
-    // 20 ms of silence at 1 kHz: about 20 ordinary commands before the damping.
-    EXPECT_LE(commands_before_damping[d.id], 25) << "drive " << d.id << r.where();
+  const long silent_ticks = std::lround(cfg.supervisor.drive_silent_s * cfg.loop.rate_hz);
+  for (int j = 0; j < 2; ++j) {
+    const fw::DriveConfig& dc = cfg.drives[static_cast<std::size_t>(j)];
+    const fw::DriveRanges& rg = dc.ranges;
+    const double kd_count = (rg.kd_nm_s_per_rad.max - rg.kd_nm_s_per_rad.min) / 4095;
+    const double tau_count = (rg.torque_nm.max - rg.torque_nm.min) / 4095;
+    long n = 0, first_damped = -1, first_supervisor = -1, supervisor = 0, left_supervisor = 0;
+    for (std::size_t i = last_knee_reply + 1; i < frames.size(); ++i) {
+      const fw::CanFrame& f = frames[i].f;
+      if (f.id != dc.id || f.dlc != 8 || fw::as_special(f)) continue;
+      const fw::DriveCommand d = fw::decode_command(f, rg);
+      const bool damped = d.kp_nm_per_rad == 0 && d.kd_nm_s_per_rad > 0 && std::abs(d.torque_ff_nm) <= tau_count;
+      const bool by_supervisor =
+          damped && std::abs(d.kd_nm_s_per_rad - cfg.supervisor.damping_kd_nm_s_per_rad) <= kd_count;
+      if (damped && first_damped < 0) first_damped = n;
+      if (by_supervisor && first_supervisor < 0) first_supervisor = n;
+      if (first_supervisor >= 0) (by_supervisor ? supervisor : left_supervisor)++;
+      ++n;
+    }
+    EXPECT_GE(first_damped, 0) << "drive " << dc.id << ": no damping frame" << r.where();
+    EXPECT_LE(first_damped, 25) << "drive " << dc.id << ": not damped within the 25 ms watchdog" << r.where();
+    EXPECT_GE(first_supervisor, silent_ticks - 2) << "drive " << dc.id << r.where();
+    EXPECT_LE(first_supervisor, silent_ticks + 2) << "drive " << dc.id << r.where();
+    EXPECT_GT(supervisor, 100) << "drive " << dc.id << ": the supervisor's damping frames" << r.where();
+    EXPECT_EQ(left_supervisor, 0) << "drive " << dc.id << " left the damped state" << r.where();
   }
   if (!HasFailure()) std::system(("rm -rf " + r.dir.path).c_str());
 }
