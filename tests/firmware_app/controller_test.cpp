@@ -4,6 +4,8 @@
 // each asserted on the frames actually sent (decoded).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "fake_drives.hpp"
 #include "springbok/firmware_app/supervisor.hpp"
 
@@ -16,7 +18,25 @@ using testing::test_config;
 
 // From the latch on, until exit motor mode, every frame to either drive is damping;
 // then exactly one exit-motor-mode frame per drive, and nothing after it.
+// Prints the frames around the latch as the bus saw them (the test log shows them).
+void show(const Rig& rig, std::uint64_t from_tick) {
+  const char* names[] = {"hip", "knee"};
+  for (const testing::SentFrame& s : rig.drives.sent) {
+    if (s.tick + 1 < from_tick || s.tick > from_tick + 1) continue;
+    for (int j = 0; j < 2; ++j)
+      if (s.frame.id == test_config().drives[j].id) {
+        const DriveCommand d = decode_command(s.frame, test_config().drives[j].ranges);
+        std::printf("  tick %llu -> %-4s kp %7.2f kd %5.3f tau_ff %8.3f%s\n", static_cast<unsigned long long>(s.tick), names[j],
+                    d.kp_nm_per_rad, d.kd_nm_s_per_rad, d.torque_ff_nm, is_damping(s.frame, j) ? "  (damping)" : "");
+      }
+  }
+  const auto last = rig.drives.to(0);
+  std::printf("  ... %zu frames to the hip in all, the last: %s\n", last.size(),
+              as_special(last.back()) == SpecialCommand::kExitMotorMode ? "EXIT-MOTOR-MODE" : "a command");
+}
+
 void expect_damped_then_exit(const Rig& rig, std::uint64_t from_tick) {
+  show(rig, from_tick);
   for (int j = 0; j < 2; ++j) {
     const auto frames = rig.drives.to(j, from_tick);
     ASSERT_GE(frames.size(), 2u) << "joint " << j;
