@@ -29,6 +29,9 @@ foreach(edit "  transport: socketcand |  transport: socketcan  "
   string(REPLACE "${from}" "${to}" firmware_yaml "${firmware_yaml}")
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/etc/firmware.yaml "${firmware_yaml}")
+# Beside it the files it names (paths are relative to it), as on the board.
+configure_file(${SPRINGBOK_CONFIG_DIR}/awesome_leg.yaml ${CMAKE_CURRENT_BINARY_DIR}/etc/awesome_leg.yaml COPYONLY)
+configure_file(${SPRINGBOK_CONFIG_DIR}/executive.yaml ${CMAKE_CURRENT_BINARY_DIR}/etc/executive.yaml COPYONLY)
 
 # A native Debian package's docs: changelog, copyright and a manual page.
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/doc)
@@ -39,8 +42,8 @@ endforeach()
 
 set(doc share/doc/springbok-firmware)
 install(TARGETS firmware_app RUNTIME DESTINATION bin)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/etc/firmware.yaml ${SPRINGBOK_CONFIG_DIR}/awesome_leg.yaml
-              ${SPRINGBOK_CONFIG_DIR}/executive.yaml
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/etc/firmware.yaml ${CMAKE_CURRENT_BINARY_DIR}/etc/awesome_leg.yaml
+              ${CMAKE_CURRENT_BINARY_DIR}/etc/executive.yaml
         DESTINATION /etc/springbok PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ)
 install(FILES default DESTINATION /etc/default RENAME springbok-firmware
         PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ)
@@ -57,6 +60,17 @@ install(FILES lintian-overrides DESTINATION share/lintian/overrides RENAME sprin
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/control/conffiles
      "/etc/springbok/firmware.yaml\n/etc/springbok/awesome_leg.yaml\n/etc/springbok/executive.yaml\n"
      "/etc/default/springbok-firmware\n")
+
+# The package's configs pass the firmware's own dry run (under qemu in the arm64 tree):
+# a config key renamed in the repository fails here, not on the board.
+if(SPRINGBOK_BUILD_TESTS)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dry_run_logs)  # the service's LogsDirectory exists too
+  add_test(NAME deploy_board_config_dry_run
+           COMMAND firmware_app --config ${CMAKE_CURRENT_BINARY_DIR}/etc/firmware.yaml --dry-run
+                   --log-dir ${CMAKE_CURRENT_BINARY_DIR}/dry_run_logs)
+  set_tests_properties(deploy_board_config_dry_run PROPERTIES LABELS deploy
+    PASS_REGULAR_EXPRESSION "bus +socketcan can0.*dry run: configs, tables and transport settings valid")
+endif()
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME springbok-firmware)

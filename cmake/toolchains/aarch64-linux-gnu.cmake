@@ -12,11 +12,16 @@ set(CMAKE_CXX_COMPILER ${SPRINGBOK_TRIPLET}-g++)
 # Debian's multiarch directory: find_library/find_package look in /usr/lib/<triplet>.
 set(CMAKE_LIBRARY_ARCHITECTURE ${SPRINGBOK_TRIPLET})
 
-# Test executables (and gtest discovery) run through qemu's user-mode emulator; -L
-# points it at the arm64 loader and libc of libc6-arm64-cross. Other arm64 libraries
-# (yaml-cpp, libsocketcan) are found in /usr/lib/aarch64-linux-gnu by that loader.
+# Test executables (and gtest discovery) run through qemu's user-mode emulator, with
+# the multiarch loader /lib/ld-linux-aarch64.so.1 of libc6:arm64 (installed with the
+# arm64 libraries). Not `-L /usr/aarch64-linux-gnu`: that loader is libc6-arm64-cross's
+# (2.36-8cross1) while the host's ld.so.cache hands it libc6:arm64's libc.so.6
+# (2.36-9+deb12u*); the mixed pair hangs in the first pthread_create. Without libc6:arm64
+# (no multiarch libraries) -L is the only loader there is, and consistent.
 find_program(SPRINGBOK_QEMU_AARCH64 qemu-aarch64-static)
-if(SPRINGBOK_QEMU_AARCH64)
+if(SPRINGBOK_QEMU_AARCH64 AND EXISTS /lib/ld-linux-aarch64.so.1)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${SPRINGBOK_QEMU_AARCH64})
+elseif(SPRINGBOK_QEMU_AARCH64)
   set(CMAKE_CROSSCOMPILING_EMULATOR ${SPRINGBOK_QEMU_AARCH64} -L /usr/${SPRINGBOK_TRIPLET})
 endif()
 
