@@ -214,8 +214,12 @@ sim::LegState standing(const model::Model& m, const std::array<double, 2>& q, do
   return s;
 }
 
+// A flight shorter than this is a bounce or contact chatter, not a jump: 0.2 s of
+// ballistic flight rises g t^2 / 8 = 5 cm (a jump of the leg flies ~0.5-0.7 s).
+constexpr double kMinJumpFlightS = 0.2;
+
 nlohmann::json flights_json(const sim::RunResult& r) {
-  // A jump: a lift-off and the touchdown that ends its flight; its apex from the log.
+  // A flight: a lift-off and the touchdown that ends it; its apex from the log.
   nlohmann::json flights = nlohmann::json::array();
   bool in_flight = false;
   double up_s = 0;
@@ -319,8 +323,12 @@ int run_serve(const ServeOptions& o) {
               r.termination == sim::Termination::kGuideEnd;
   j["simulated_time_s"] = r.end_time_s;
   const nlohmann::json flights = flights_json(r);
-  j["jumps"] = flights.size();
-  j["flights"] = flights;
+  nlohmann::json jumps = nlohmann::json::array();
+  for (const auto& f : flights)
+    if (f["flight_s"].get<double>() >= kMinJumpFlightS) jumps.push_back(f);
+  j["jumps"] = jumps.size();
+  j["jump_flights"] = jumps;
+  j["bounces"] = flights.size() - jumps.size();  // shorter flights (contact chatter included)
   int touchdowns = 0, liftoffs = 0;
   for (const sim::Event& e : r.events) {
     touchdowns += e.kind == sim::EventKind::kTouchdown;

@@ -44,6 +44,12 @@ namespace fw = springbok::firmware_app;
 using Clock = std::chrono::steady_clock;
 
 const std::string kConfigDir = SPRINGBOK_CONFIG_DIR;
+/// The firmware config both ends read; SPRINGBOK_E2E_FIRMWARE_CONFIG runs the tests
+/// against another one (a candidate config, say), config/firmware.yaml otherwise.
+std::string firmware_config() {
+  const char* e = std::getenv("SPRINGBOK_E2E_FIRMWARE_CONFIG");
+  return e && *e ? e : kConfigDir + "/firmware.yaml";
+}
 const std::string kLegSim = LEG_SIM_EXE;
 const std::string kFirmwareApp = FIRMWARE_APP_EXE;
 
@@ -151,7 +157,7 @@ struct E2eRun {
 
   void run(const std::vector<std::string>& serve_extra, int jumps) {
     std::vector<std::string> sargs = {kLegSim, "serve", "--config", kConfigDir + "/awesome_leg.yaml", "--socketcand", "0",
-                                      "--firmware-config", kConfigDir + "/firmware.yaml", "--json", dir.path + "/serve.json"};
+                                      "--firmware-config", firmware_config(), "--json", dir.path + "/serve.json"};
     sargs.insert(sargs.end(), serve_extra.begin(), serve_extra.end());
     Child server(sargs, dir.path + "/serve.out", dir.path + "/serve.err");
     ASSERT_GT(server.pid, 0);
@@ -165,7 +171,7 @@ struct E2eRun {
       else std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     ASSERT_GT(port, 0) << "leg_sim serve printed no port: " << server.stderr_text();
-    Child firmware({kFirmwareApp, "--config", kConfigDir + "/firmware.yaml", "--transport",
+    Child firmware({kFirmwareApp, "--config", firmware_config(), "--transport",
                     "socketcand:127.0.0.1:" + std::to_string(port) + ":can0", "--jumps", std::to_string(jumps),
                     "--lockstep", "--log-dir", dir.path},
                    dir.path + "/firmware.out", dir.path + "/firmware.err");
@@ -264,7 +270,7 @@ TEST(e2e_firmware, ThreeJumpsOverSocketcand) {
 }
 
 TEST(e2e_firmware, DriveRepliesCutInFlightGiveTheDampedLanding) {
-  const fw::FirmwareConfig cfg = fw::load_firmware_config(kConfigDir + "/firmware.yaml");
+  const fw::FirmwareConfig cfg = fw::load_firmware_config(firmware_config());
   const std::uint32_t cut_id = cfg.drives[1].id;  // the knee
   E2eRun r;
   r.run({"--cut-drive-replies", std::to_string(cut_id), "--cut-at", "flight"}, 3);
@@ -282,8 +288,8 @@ TEST(e2e_firmware, DriveRepliesCutInFlightGiveTheDampedLanding) {
   EXPECT_LE(damped_s - cut_s, 0.025) << r.where();
   EXPECT_EQ(r.serve["faults_seen"]["watchdog_trips"], 0) << r.where();
   // The damped landing: the flight's touchdown comes after the damping took over.
-  ASSERT_GE(r.serve["flights"].size(), 1u) << r.where();
-  const double touchdown_s = r.serve["flights"][0]["touchdown_s"];
+  ASSERT_GE(r.serve["jump_flights"].size(), 1u) << r.where();
+  const double touchdown_s = r.serve["jump_flights"][0]["touchdown_s"];
   EXPECT_GT(touchdown_s, damped_s) << "the leg landed before the damping" << r.where();
   EXPECT_EQ(r.serve["jumps"], 1) << "no jump after the latch" << r.where();
 
