@@ -19,7 +19,8 @@ target_link_libraries(springbok_sim
 add_executable(leg_sim tools/leg_sim_main.cpp tools/tool_common.cpp tools/drop_command.cpp tools/replay_command.cpp
   tools/excite_command.cpp
   tools/executive_common.cpp
-  tools/cyclic_command.cpp)
+  tools/cyclic_command.cpp
+  tools/campaign_command.cpp)
 target_link_libraries(leg_sim PRIVATE springbok::sim springbok::trajectories springbok::cli nlohmann_json::nlohmann_json)
 target_compile_definitions(leg_sim PRIVATE SPRINGBOK_DEFAULT_SIM_CONFIG="${SPRINGBOK_CONFIG_DIR}/sim.yaml"
   SPRINGBOK_DEFAULT_EXECUTIVE_CONFIG="${SPRINGBOK_CONFIG_DIR}/executive.yaml")

@@ -1,0 +1,230 @@
+// leg_sim campaign: seeded cyclic runs against what a real leg brings (issue 7,
+// docs/cyclic.md): the ground 2 cm higher or lower than assumed, masses off by
+// +-10 %, friction off by +-30 %, sensor noise doubled, one missed drive reply in 100.
+// The executive keeps the nominal leg; only the simulated plant is perturbed.
+//   leg_sim campaign --config config/awesome_leg.yaml --runs 200 [--jumps 5] [--seed S] [--json F]
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "springbok/cli/cli.hpp"
+#include "springbok/fsm/executive_config.hpp"
+#include "springbok/sim/cyclic.hpp"
+
+namespace springbok::sim_tool {
+namespace {
+
+using springbok::cli::UsageError;
+
+struct CampaignOptions {
+  Common common;
+  ExecutiveFlags executive;
+  std::string runs = "200", jumps = "5", landing = "optimized", json_path;
+};
+
+/// One run's perturbation, drawn from its own seeded stream.
+struct Perturbation {
+  double ground_m = 0;
+  std::array<double, 3> mass_factor{1, 1, 1};          ///< base, femur, shin
+  std::array<double, 2> static_factor{1, 1}, viscous_factor{1, 1};  ///< hip, knee
+  std::uint64_t sensor_seed = 0;
+};
+
+Perturbation draw(std::uint64_t campaign_seed, int run) {
+  // std::mt19937_64 is fully specified; the uniforms are formed by hand (as the sensor
+  // model does) because std::uniform_real_distribution is implementation-defined.
+  std::mt19937_64 g(campaign_seed * 1000003ULL + static_cast<std::uint64_t>(run));
+  auto u = [&]() { return (static_cast<double>(g() >> 11) + 0.5) * 0x1.0p-53; };  // (0, 1)
+  auto sym = [&](double half) { return 1.0 + half * (2.0 * u() - 1.0); };
+  Perturbation p;
+  p.ground_m = u() < 0.5 ? -0.02 : 0.02;  // the issue's +-2 cm, both signs
+  for (double& f : p.mass_factor) f = sym(0.10);
+  for (int j = 0; j < 2; ++j) {
+    p.static_factor[j] = sym(0.30);
+    p.viscous_factor[j] = sym(0.30);
+  }
+  p.sensor_seed = g() >> 33;  // within the sim config's [0, 2^31) seed range
+  return p;
+}
+
+model::LegConfig perturbed_leg(model::LegConfig leg, const Perturbation& p) {
+  model::BodyConfig* bodies[3] = {&leg.base, &leg.femur, &leg.shin};
+  for (int b = 0; b < 3; ++b) {
+    // Same shape, different density: mass and inertias scale together.
+    bodies[b]->mass_kg *= p.mass_factor[b];
+    bodies[b]->iyy_kgm2 *= p.mass_factor[b];
+    bodies[b]->ixx_kgm2 *= p.mass_factor[b];
+    bodies[b]->izz_kgm2 *= p.mass_factor[b];
+  }
+  for (int j = 0; j < 2; ++j) {
+    leg.actuators[j].static_friction_nm *= p.static_factor[j];
+    leg.actuators[j].viscous_friction_nm_s_per_rad *= p.viscous_factor[j];
+  }
+  return leg;
+}
+
+struct Tally {
+  int runs = 0, falls = 0, limit_violations = 0, faults = 0, faults_latched_damped = 0, jumps = 0, jumps_target = 0;
+  int false_detections = 0, missed_touchdowns = 0, runs_all_jumps = 0;
+  double regen_sum = 0, regen_min = 1e300, regen_max = 0, max_delay_ms = 0, max_apex_error = 0;
+  void add(const sim::CyclicResult& r, int target) {
+    ++runs;
+    falls += r.fell ? 1 : 0;
+    limit_violations += r.end_stop_hits + r.speed_limit_violations;
+    faults += static_cast<int>(r.faults.size());
+    if (!r.faults.empty() && r.fault_latched_and_damped) faults_latched_damped += static_cast<int>(r.faults.size());
+    jumps += static_cast<int>(r.jumps_completed);
+    jumps_target += target;
+    runs_all_jumps += static_cast<int>(r.jumps_completed) >= target ? 1 : 0;
+    false_detections += r.false_touchdown_detections + r.false_liftoff_detections;
+    missed_touchdowns += r.missed_touchdowns;
+    regen_sum += r.total_regen_energy_j;
+    regen_min = std::min(regen_min, r.total_regen_energy_j);
+    regen_max = std::max(regen_max, r.total_regen_energy_j);
+    for (const sim::JumpRecord& j : r.jumps) {
+      max_delay_ms = std::max(max_delay_ms, 1e3 * j.detection_delay_s);
+      if (j.planned_apex_tip_height_m > 0 && j.touchdown_true_s >= 0)
+        max_apex_error = std::max(max_apex_error, std::abs(j.apex_tip_height_m / j.planned_apex_tip_height_m - 1.0));
+    }
+  }
+  nlohmann::ordered_json json() const {
+    return {{"runs", runs},
+            {"falls", falls},
+            {"limit_violations", limit_violations},
+            {"faults", faults},
+            {"faults_latched_and_damped", faults_latched_damped},
+            {"jumps_completed", jumps},
+            {"jumps_target", jumps_target},
+            {"runs_with_all_jumps", runs_all_jumps},
+            {"false_detections", false_detections},
+            {"missed_touchdowns", missed_touchdowns},
+            {"regen_per_run_mean_j", runs ? regen_sum / runs : 0.0},
+            {"regen_per_run_min_j", runs ? regen_min : 0.0},
+            {"regen_per_run_max_j", regen_max},
+            {"max_touchdown_delay_ms", max_delay_ms},
+            {"max_apex_error_relative", max_apex_error}};
+  }
+};
+
+void print_row(const char* name, const Tally& t) {
+  std::printf("%-14s %5d %6d %7d %7d/%-7d %6d/%-6d %8d %8.2f %8.2f %8.2f %7.2f %6.1f\n", name, t.runs, t.falls,
+              t.limit_violations, t.faults_latched_damped, t.faults, t.jumps, t.jumps_target, t.false_detections,
+              t.runs ? t.regen_sum / t.runs : 0.0, t.runs ? t.regen_min : 0.0, t.regen_max, t.max_delay_ms,
+              100 * t.max_apex_error);
+}
+
+int run_campaign(const CampaignOptions& o) {
+  if (!o.json_path.empty()) springbok::cli::require_writable_output("--json", o.json_path);
+  const int runs = static_cast<int>(number_flag("--runs", o.runs, 1, 100000, false, "runs"));
+  if (std::to_string(runs) != o.runs) throw UsageError("--runs: expected a whole number in [1, 100000], got " + o.runs);
+  const int jumps = static_cast<int>(number_flag("--jumps", o.jumps, 1, 100, false, "jumps per run"));
+  if (std::to_string(jumps) != o.jumps) throw UsageError("--jumps: expected a whole number in [1, 100], got " + o.jumps);
+  const Loaded l = load(o.common);  // --seed, when given, seeds the campaign's draws
+  springbok::cli::require_input_file("--executive-config", o.executive.config);
+  const fsm::ExecutiveConfig ecfg = fsm::load_executive_config(o.executive.config);
+  const trajectories::ThrustTable& table = thrust_table_flag(o.executive, l.leg);
+  const std::uint64_t seed = l.sim.sensors.seed;
+  std::unique_ptr<springbok::cli::OutputFile> json_out;
+  if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
+
+  sim::SimConfig sim_cfg = l.sim;
+  sim_cfg.sensors.position_noise_std_rad *= 2.0;
+  sim_cfg.sensors.velocity_noise_std_rad_per_s *= 2.0;
+  sim_cfg.sensors.current_noise_std_a *= 2.0;
+  sim_cfg.sensors.missed_reply_probability = 0.01;
+
+  Tally all, higher, lower;
+  nlohmann::ordered_json run_list = nlohmann::ordered_json::array();
+  double wall = 0;
+  std::printf("leg_sim campaign: %d runs x %d jumps, table '%s', landing %s, campaign seed %llu\n", runs, jumps,
+              table.name, o.landing.c_str(), static_cast<unsigned long long>(seed));
+  for (int i = 0; i < runs; ++i) {
+    const Perturbation p = draw(seed, i);
+    sim::SimConfig c = sim_cfg;
+    c.ground_height_m = p.ground_m;
+    c.sensors.seed = p.sensor_seed;
+    sim::CyclicSpec spec;
+    spec.jumps = jumps;
+    spec.landing = o.landing == "optimized" ? fsm::LandingMode::kOptimized : fsm::LandingMode::kBaseline;
+    const sim::CyclicResult r = sim::run_cyclic(perturbed_leg(l.leg, p), c, l.leg, ecfg, table, trajectories::landing_table(), spec);
+    wall += r.wall_time_s;
+    all.add(r, jumps);
+    (p.ground_m > 0 ? higher : lower).add(r, jumps);
+    nlohmann::ordered_json j;
+    j["run"] = i;
+    j["ground_height_m"] = p.ground_m;
+    j["mass_factors"] = p.mass_factor;
+    j["static_friction_factors"] = p.static_factor;
+    j["viscous_friction_factors"] = p.viscous_factor;
+    j["sensor_seed"] = p.sensor_seed;
+    j["jumps_completed"] = r.jumps_completed;
+    j["faults"] = r.faults;
+    j["fault_latched_and_damped"] = r.fault_latched_and_damped;
+    j["fell"] = r.fell;
+    j["collapsed_after_fault"] = r.collapsed_after_fault;
+    j["end_stop_hits"] = r.end_stop_hits;
+    j["speed_limit_violations"] = r.speed_limit_violations;
+    j["false_detections"] = r.false_touchdown_detections + r.false_liftoff_detections;
+    j["total_regen_energy_j"] = r.total_regen_energy_j;
+    j["termination"] = r.termination;
+    j["wall_time_s"] = r.wall_time_s;
+    run_list.push_back(j);
+    if (!r.faults.empty() || r.fell)
+      std::printf("  run %d: %u/%d jumps, %s%s\n", i, r.jumps_completed, jumps, r.fell ? "FELL " : "",
+                  r.faults.empty() ? "" : r.faults[0].c_str());
+  }
+  std::printf("\n%-14s %5s %6s %7s %15s %13s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
+              "faults damped", "jumps", "false_det", "regen_J", "min_J", "max_J", "td_ms", "apex%");
+  print_row("2 cm higher", higher);
+  print_row("2 cm lower", lower);
+  print_row("all", all);
+  std::printf("(limits: end-stop hits + log rows above a joint's speed limit; faults damped: latched to the end with "
+              "kp = 0, no feed-forward; td_ms: worst touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
+              wall, wall / runs);
+
+  nlohmann::ordered_json j;
+  j["config"] = o.common.config;
+  j["executive_config"] = o.executive.config;
+  j["thrust_table"] = table.name;
+  j["landing"] = o.landing;
+  j["campaign_seed"] = seed;
+  j["jumps_per_run"] = jumps;
+  j["perturbations"] = {{"ground_height_m", "+-0.02 (sign drawn)"},
+                        {"mass_factor_per_body", "uniform [0.9, 1.1], inertias with it"},
+                        {"friction_factor_per_coefficient", "uniform [0.7, 1.3]"},
+                        {"sensor_noise", "x2"},
+                        {"missed_reply_probability", 0.01}};
+  j["all"] = all.json();
+  j["ground_higher"] = higher.json();
+  j["ground_lower"] = lower.json();
+  j["wall_time_s"] = wall;
+  j["runs"] = run_list;
+  if (json_out) {
+    json_out->stream() << j.dump(2) << "\n";
+    json_out->commit();
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_campaign_command(CLI::App& app) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* c = app.add_subcommand("campaign", "seeded cyclic runs on perturbed legs (ground, masses, friction, noise, "
+                                               "missed replies): falls, limits, faults, jumps, regen");
+  add_common(c, o->common);
+  add_executive_flags(c, o->executive);
+  c->add_option("--runs", o->runs, "runs, in [1, 100000]")->capture_default_str();
+  c->add_option("--jumps", o->jumps, "jumps per run, in [1, 100]")->capture_default_str();
+  c->add_option("--landing", o->landing, "optimized or baseline")
+      ->check(CLI::IsMember({"optimized", "baseline"}))
+      ->capture_default_str();
+  c->add_option("--json", o->json_path, "summary and per-run JSON");
+  return [o, c]() -> int { return c->parsed() ? run_campaign(*o) : -1; };
+}
+
+}  // namespace springbok::sim_tool

@@ -1,0 +1,176 @@
+// leg_sim cyclic, campaign, excite and offline_opt calibrate-friction on the command
+// line: the must-show numbers and the refusals of bad input.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run_tool.hpp"
+
+namespace springbok {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CyclicCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/leg_sim_cyclic_XXXXXX";
+    ASSERT_TRUE(mkdtemp(tmpl));
+    dir_ = tmpl;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::string leg() { return std::string(" --config ") + SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"; }
+  testing::ToolResult leg_sim(const std::string& args) const { return testing::run_tool(std::string(LEG_SIM_EXE) + " " + args); }
+  nlohmann::json read_json(const std::string& name) const {
+    std::ifstream f(dir_ + "/" + name);
+    return nlohmann::json::parse(f);
+  }
+  std::size_t files() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
+  std::string dir_;
+};
+
+// The must-show: 15 jumps with each landing, no fault, no end-stop hit,
+// every touchdown seen within 5 ms (the bound; one 1 kHz tick is 1 ms), every
+// apex within 5 % of the table's plan, and the optimised landing regenerating >= 4x
+// the baseline's energy.
+TEST_F(CyclicCli, FifteenJumpsOptimisedAgainstBaseline) {
+  const auto r = leg_sim("cyclic" + leg() + " --jumps 15 --compare --json " + dir_ + "/c.json --csv " + dir_ +
+                         "/c.csv --plot " + dir_ + "/c.png");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json("c.json");
+  for (const char* run : {"optimized", "baseline"}) {
+    SCOPED_TRACE(run);
+    const auto& o = j[run];
+    for (const char* key : {"jumps_completed", "faults", "touchdown_detection_delay_ms", "regen_energy_j",
+                            "total_regen_energy_j", "apex_tip_height_m"})
+      ASSERT_TRUE(o.contains(key)) << key;
+    EXPECT_EQ(o["jumps_completed"].get<int>(), 15);
+    EXPECT_TRUE(o["faults"].empty()) << o["faults"].dump();
+    EXPECT_EQ(o["end_stop_hits"].get<int>(), 0);
+    EXPECT_EQ(o["false_touchdown_detections"].get<int>(), 0);
+    EXPECT_EQ(o["false_liftoff_detections"].get<int>(), 0);
+    ASSERT_EQ(o["touchdown_detection_delay_ms"].size(), 15u);
+    for (double d : o["touchdown_detection_delay_ms"]) {
+      EXPECT_GE(d, 0.0);
+      EXPECT_LE(d, 5.0);
+    }
+    const double plan = o["planned_apex_tip_height_m"].get<double>();
+    for (double a : o["apex_tip_height_m"]) EXPECT_NEAR(a, plan, 0.05 * plan);
+    double sum = 0;
+    for (double e : o["regen_energy_j"]) sum += e;
+    EXPECT_NEAR(sum, o["total_regen_energy_j"].get<double>(), 1e-9 * std::max(1.0, sum));
+  }
+  EXPECT_GE(j["regen_ratio_optimized_over_baseline"].get<double>(), 4.0);
+  EXPECT_GT(fs::file_size(dir_ + "/c.png"), 10000u);
+  EXPECT_EQ(files(), 3u) << "json, csv, png and no temporary files";
+}
+
+// A small seeded campaign (the 200-run one is in docs/cyclic.md): no fall, no limit
+// violation, every fault latched and damped; the same seed gives the same outcomes.
+TEST_F(CyclicCli, SmallCampaignIsSafeAndReproducible) {
+  const std::string args = "campaign" + leg() + " --runs 3 --jumps 2 --seed 11 --json ";
+  auto r = leg_sim(args + dir_ + "/a.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(leg_sim(args + dir_ + "/b.json").exit_code, 0);
+  const auto a = read_json("a.json"), b = read_json("b.json");
+  const auto& all = a["all"];
+  EXPECT_EQ(all["runs"].get<int>(), 3);
+  EXPECT_EQ(all["falls"].get<int>(), 0);
+  EXPECT_EQ(all["limit_violations"].get<int>(), 0);
+  EXPECT_EQ(all["faults"].get<int>(), all["faults_latched_and_damped"].get<int>());
+  for (std::size_t i = 0; i < a["runs"].size(); ++i) {
+    EXPECT_EQ(a["runs"][i]["total_regen_energy_j"], b["runs"][i]["total_regen_energy_j"]);
+    EXPECT_EQ(a["runs"][i]["faults"], b["runs"][i]["faults"]);
+    EXPECT_NEAR(std::abs(a["runs"][i]["ground_height_m"].get<double>()), 0.02, 1e-15);
+  }
+}
+
+// The friction calibration: an excitation log from a leg whose friction is not the
+// config's (x1.2 / x0.8), fitted with the config as the model: the fit must find the
+// simulator's true values within 5 % (the bound) with the sensor noise on.
+TEST_F(CyclicCli, CalibrationRecoversTheSimulatorsFriction) {
+  std::ifstream in(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string yaml = ss.str();
+  const std::pair<const char*, const char*> swaps[] = {{"static_friction_nm: 3.24", "static_friction_nm: 3.888"},
+                                                       {"viscous_friction_nm_s_per_rad: 1.45", "viscous_friction_nm_s_per_rad: 1.16"},
+                                                       {"static_friction_nm: 10.72", "static_friction_nm: 8.576"},
+                                                       {"viscous_friction_nm_s_per_rad: 1.77", "viscous_friction_nm_s_per_rad: 2.124"}};
+  for (const auto& [from, to] : swaps) {
+    const auto at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, std::string(from).size(), to);
+  }
+  std::ofstream(dir_ + "/true_leg.yaml") << yaml;
+  auto r = leg_sim("excite --config " + dir_ + "/true_leg.yaml --out " + dir_ + "/ex.csv --duration 20");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = testing::run_tool(std::string(OFFLINE_OPT_EXE) + " calibrate-friction" + leg() + " --log " + dir_ +
+                        "/ex.csv --json " + dir_ + "/fit.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json("fit.json");
+  const double truth[2][2] = {{3.888, 1.16}, {8.576, 2.124}};
+  const char* names[2] = {"hip", "knee"};
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(names[k]);
+    EXPECT_NEAR(j[names[k]]["static_friction_nm"].get<double>(), truth[k][0], 0.05 * truth[k][0]);
+    EXPECT_NEAR(j[names[k]]["viscous_friction_nm_s_per_rad"].get<double>(), truth[k][1], 0.05 * truth[k][1]);
+  }
+}
+
+struct Bad {
+  std::string args;
+  const char* expect;  ///< part of the message: the flag and what is allowed
+};
+
+TEST_F(CyclicCli, BadInputIsRefusedWithExit2AndNoOutput) {
+  const std::string out = " --json " + dir_ + "/o.json";
+  const Bad cases[] = {
+      {"cyclic" + leg() + " --jumps 0" + out, "--jumps"},
+      {"cyclic" + leg() + " --jumps 2.5" + out, "whole number"},
+      {"cyclic" + leg() + " --jumps many" + out, "--jumps"},
+      {"cyclic" + leg() + " --landing hard" + out, "--landing"},
+      {"cyclic" + leg() + " --compare --landing baseline" + out, "--compare"},
+      {"cyclic" + leg() + " --table no_such_table" + out, "no thrust table named 'no_such_table'"},
+      {"cyclic" + leg() + " --log-dir /nonexistent/dir" + out, "--log-dir"},
+      {"cyclic" + leg() + " --executive-config /nonexistent/e.yaml" + out, "--executive-config"},
+      {"cyclic --config /nonexistent/leg.yaml" + out, "--config"},
+      {"campaign" + leg() + " --runs 0" + out, "--runs"},
+      {"campaign" + leg() + " --runs 1 --jumps 0" + out, "--jumps"},
+      {"excite" + leg() + " --duration 1 --out " + dir_ + "/ex.csv", "[5, 600]"},
+      {"excite" + leg() + " --out /nonexistent/dir/ex.csv", "--out"},
+  };
+  for (const Bad& c : cases) {
+    const auto r = leg_sim(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(files(), 0u) << c.args << ": partial output";
+  }
+  // calibrate-friction: a missing log, a log with a bad number (named by line and
+  // column), a log too short to fit.
+  const std::string cal = std::string(OFFLINE_OPT_EXE) + " calibrate-friction" + leg();
+  auto r = testing::run_tool(cal + " --log /nonexistent/ex.csv");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--log"), std::string::npos) << r.output;
+  std::ofstream(dir_ + "/bad.csv") << "time_s,q_hip_rad,q_knee_rad,iq_hip_a,iq_knee_a\n0,0,0,0,0\n0.001,0,zero,0,0\n";
+  r = testing::run_tool(cal + " --log " + dir_ + "/bad.csv");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:3:3"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("q_knee_rad"), std::string::npos) << r.output;
+  std::ofstream(dir_ + "/short.csv") << "time_s,q_hip_rad,q_knee_rad,iq_hip_a,iq_knee_a\n0,0,0,0,0\n0.001,0,0,0,0\n";
+  r = testing::run_tool(cal + " --log " + dir_ + "/short.csv");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("samples"), std::string::npos) << r.output;
+  std::ofstream(dir_ + "/nohead.csv") << "t,q1,q2\n0,0,0\n";
+  r = testing::run_tool(cal + " --log " + dir_ + "/nohead.csv");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("time_s"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace springbok
