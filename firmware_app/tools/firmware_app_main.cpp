@@ -301,6 +301,10 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
   } else {
     const fw::RealtimeSetup rt = fw::prepare_realtime(config.loop);
     for (const std::string& w : rt.warnings) std::fprintf(stderr, "firmware_app: warning: %s\n", w.c_str());
+    std::printf("real-time: memory %s, SCHED_FIFO %s, CPU affinity %s\n", rt.memory_locked ? "locked" : "NOT locked",
+                rt.fifo ? ("granted (priority " + std::to_string(config.loop.priority) + ")").c_str() : "refused",
+                rt.pinned ? ("CPU " + std::to_string(config.loop.cpu)).c_str() : "none");
+    std::fflush(stdout);
     fw::run_realtime(ctrl, config.loop.rate_hz, g_stop, origin_ns);
   }
   log.close();
