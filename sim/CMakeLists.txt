@@ -17,6 +17,7 @@ target_link_libraries(springbok_sim
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 add_executable(leg_sim tools/leg_sim_main.cpp tools/tool_common.cpp tools/drop_command.cpp tools/replay_command.cpp
+  tools/serve_command.cpp
   tools/excite_command.cpp
   tools/executive_common.cpp
   tools/cyclic_command.cpp

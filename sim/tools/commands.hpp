@@ -18,6 +18,7 @@ using Command = std::function<int()>;  ///< returns -1 when its subcommand was n
 
 Command add_drop_command(CLI::App& app);
 Command add_drop_sweep_command(CLI::App& app);
+Command add_serve_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
 Command add_excite_command(CLI::App& app);
 Command add_cyclic_command(CLI::App& app);

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   const sim_tool::Command commands[] = {
       sim_tool::add_drop_command(app),
       sim_tool::add_drop_sweep_command(app),
+      sim_tool::add_serve_command(app),
       sim_tool::add_replay_command(app),
       sim_tool::add_excite_command(app),
       sim_tool::add_cyclic_command(app),
