@@ -45,7 +45,8 @@ struct Analysis {
 };
 
 Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMode mode, double duration_s,
-                         const model::LegConfig& sim_leg = leg(), const sim::SimConfig& sc = sim_config()) {
+                         bool start_at_table_pose, const model::LegConfig& sim_leg = leg(),
+                         const sim::SimConfig& sc = sim_config()) {
   // The executive knows the nominal leg; the simulated one may differ.
   sim::LegSimulator simulator(sim_leg, sc);
   const model::Model& m = simulator.model();
@@ -59,7 +60,9 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
   };
   sim::RunOptions opt;
   opt.stop_when_settled = false;
-  const sim::RunResult r = simulator.run(testing::standing_state(m, {-0.6, -1.2}), ctl, duration_s, opt);
+  const sim::RunResult r = simulator.run(start_at_table_pose ? testing::table_start_state(m, table)
+                                                           : testing::standing_state(m, {-0.6, -1.2}),
+                                        ctl, duration_s, opt);
 
   if (std::getenv("SPRINGBOK_DEBUG")) {
     for (const sim::Event& e : r.events) std::printf("event %s %.4f\n", sim::to_string(e.kind), e.time_s);
@@ -98,6 +101,15 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
         lo = -1;
       }
     }
+    // The simulator can keep a sliding tip in contact with a pulling normal force for
+    // a few ms before it reports the lift-off (a force that jumps negative at a tick is
+    // not a root it sees): physically the tip leaves where the force first reaches 0.
+    for (Interval& f : flights) {
+      std::size_t i = 0;
+      while (i < ticks.size() && ticks[i]->time_s < f.liftoff_s) ++i;
+      while (i > 0 && ticks[i - 1]->time_s > f.liftoff_s - 0.05 && ticks[i - 1]->contact_force_n.y() <= 0) --i;
+      if (i < ticks.size() && ticks[i]->time_s < f.liftoff_s) f.liftoff_s = ticks[i]->time_s;
+    }
   }
   Analysis a;
   a.fault = ctl.outputs.back().fault;
@@ -129,17 +141,19 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
     const fsm::Outputs& o = ctl.outputs[i];
     const Phase before = ctl.outputs[i - 1].phase;
     const bool air = airborne(t);
-    // Gated edges against the truth. A lift-off may be seen up to a few ticks early:
-    // the release threshold (50 N) is crossed before the force reaches zero. It is
-    // false if no jump's flight starts within 5 ms of it; a touchdown cannot be seen
+    // Gated edges against the truth. A lift-off is the detector's claim that the
+    // ground force fell below the release threshold (50 N): it is false if the true
+    // force is above that, or if no jump's flight starts within 20 ms (an extended leg
+    // may slide on a few N for ~7 ms before it leaves). A touchdown cannot be seen
     // before the impact, and is false unless a flight ended 0-5 ms before it.
     const Interval* f = nullptr;
     const bool flying = in_flight(t, &f);
     if (o.phase == Phase::kFlight && before == Phase::kThrust) {
       const Interval* near = nullptr;
       for (const Interval& fl : flights)
-        if (std::abs(t - fl.liftoff_s) <= 0.005) near = &fl;
-      if (!near) {
+        if (t - fl.liftoff_s >= -0.02 && t - fl.liftoff_s <= 0.005) near = &fl;
+      const double f_true = air ? 0.0 : ticks[i]->contact_force_n.y();
+      if (!near || f_true > cfg.estimation.contact.release_n) {
         ++a.false_liftoffs;
       } else {
         a.jumps.push_back(JumpStats{});
@@ -207,11 +221,12 @@ void check(const Analysis& a, int expected_jumps, const std::string& what, bool 
   for (const JumpStats& j : a.jumps) {
     EXPECT_GE(j.touchdown_delay_ms, 0.0);
     EXPECT_LE(j.touchdown_delay_ms, 5.0);
-    EXPECT_LE(std::abs(j.liftoff_delay_ms), 5.0);
-    // The ballistic apex from the lift-off state: within a tick and a millimetre or
-    // two (the lift-off velocity is good to ~0.01 m/s: 1 ms, 3 mm at 3 m/s).
-    EXPECT_LE(std::abs(j.apex_time_error_ms), 2.0);
-    EXPECT_LE(std::abs(j.apex_height_error_m), 0.005);
+    EXPECT_LE(j.liftoff_delay_ms, 5.0);  // and no earlier than 20 ms (else counted false)
+    // The ballistic apex from the lift-off state. Its velocity misses what the ground
+    // still gives after an early release: up to 50 N for up to 5 ms on ~11 kg, 0.023 m/s,
+    // i.e. 2.3 ms of apex time and v dv / g = 7.7 mm of apex height at 3.3 m/s.
+    EXPECT_LE(std::abs(j.apex_time_error_ms), 2.5);
+    EXPECT_LE(std::abs(j.apex_height_error_m), 0.008);
     if (j.landing_regen_truth_j > 1.0) {
       EXPECT_NEAR(j.landing_regen_j, j.landing_regen_truth_j, 0.05 * j.landing_regen_truth_j);
     }
@@ -223,8 +238,8 @@ void check(const Analysis& a, int expected_jumps, const std::string& what, bool 
   EXPECT_EQ(a.false_liftoffs, 0);
   // Stance kinematics: encoder quantisation 7.7e-6 rad on a 0.75 m leg: ~10 um.
   EXPECT_LT(a.max_stance_base_error_m, 1e-4);
-  // Flight: the lift-off velocity error over ~0.5 s of flight.
-  EXPECT_LT(a.max_flight_base_error_m, 0.01);
+  // Flight: that 0.023 m/s over a flight of up to 0.7 s.
+  EXPECT_LT(a.max_flight_base_error_m, 0.016);
   // The issue's bound on the energy meter.
   EXPECT_NEAR(a.regen_j, a.regen_truth_j, 0.05 * a.regen_truth_j);
   std::printf("[ %s ] false detections: %d touchdown, %d lift-off (raw trigger: %d, %d); base error stance %.1f um, "
@@ -237,9 +252,11 @@ void check(const Analysis& a, int expected_jumps, const std::string& what, bool 
 TEST(EstimationSim, RecordedPushJumpsWithNoise) {
   const auto table = testing::record_push_table(leg(), sim_config());
   ASSERT_GT(table->table.num_samples, 0);
+  // A table within what a plan may use (0.95 of the 20 rad/s limit).
+  ASSERT_LT(table->max_speed_rad_per_s, 0.95 * leg().joints[1].velocity_limit_rad_per_s);
   // Settle 1.8 s, then a cycle of ~2.7 s: three jumps in 10 s.
-  check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 10.0), 3, "push table, optimized landing");
-  check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 10.0), 3, "push table, baseline landing");
+  check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 10.0, false), 3, "push table, optimized landing");
+  check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 10.0, false), 3, "push table, baseline landing");
 }
 
 // The campaign's worst corners (issue 7): masses +-10 %, joint friction +-30 %, sensor
@@ -263,15 +280,15 @@ TEST(EstimationSim, RobustToTheCampaignsModelErrors) {
       }
       char what[96];
       std::snprintf(what, sizeof what, "push table, masses x%.1f, friction x%.1f, noise x2", mass, friction);
-      check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 7.3, off, noisy), 2, what);
+      check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 7.3, false, off, noisy), 2, what);
     }
 }
 
 TEST(EstimationSim, CompiledThrustTablesWithNoise) {
   if (trajectories::thrust_tables().empty()) GTEST_SKIP() << "no compiled thrust table yet";
   for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
-    check(run_and_compare(*t, fsm::LandingMode::kOptimized, 7.5), 2, std::string(t->name) + ", optimized landing", false);
-    check(run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5), 2, std::string(t->name) + ", baseline landing", false);
+    check(run_and_compare(*t, fsm::LandingMode::kOptimized, 7.5, true), 2, std::string(t->name) + ", optimized landing", false);
+    check(run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5, true), 2, std::string(t->name) + ", baseline landing", false);
   }
 }
 

@@ -28,7 +28,7 @@ std::unique_ptr<RecordedTable> record_push_table(const model::LegConfig& leg, co
   opt.stop_when_settled = false;
   // First run: where the push lifts off. Second run: the same push, and from lift-off
   // a soft hold of the extended pose, so that the flight part of the table is smooth.
-  sim::ImpedanceController push({extended[0], extended[1]}, {1500.0, 1500.0}, {10.0, 10.0});
+  sim::ImpedanceController push({extended[0], extended[1]}, {800.0, 800.0}, {10.0, 10.0});
   const sim::RunResult probe = simulator.run(standing_state(m, crouch), push, 0.4, opt);
   const sim::Event* probe_lo = probe.first(sim::EventKind::kLiftoff);
   auto out = std::make_unique<RecordedTable>();
@@ -40,7 +40,7 @@ std::unique_ptr<RecordedTable> record_push_table(const model::LegConfig& leg, co
     sim::JointCommands step(const sim::SensorReadings& r) override { return r.time_s < t_switch ? push : hold; }
   } ctl;
   for (int j = 0; j < 2; ++j) {
-    ctl.push[j] = sim::DriveCommand{extended[j], 0, 1500.0, 10.0, 0};
+    ctl.push[j] = sim::DriveCommand{extended[j], 0, 800.0, 10.0, 0};
     ctl.hold[j] = sim::DriveCommand{extended[j], 0, 150.0, 6.0, 0};
   }
   ctl.t_switch = t_switch;
@@ -62,6 +62,7 @@ std::unique_ptr<RecordedTable> record_push_table(const model::LegConfig& leg, co
     if (row.time_s <= lo->time_s) stance_samples = static_cast<int>(out->samples.size()) + 1;
     out->samples.push_back(s);
     out->true_apex_tip_height_m = std::max(out->true_apex_tip_height_m, row.tip_m.y());
+    for (int j = 0; j < 2; ++j) out->max_speed_rad_per_s = std::max(out->max_speed_rad_per_s, std::abs(row.v[j + 1]));
     // Up to the apex: the CoM's vertical velocity changes sign after lift-off.
     model::Kinematics k;
     model::forward_kinematics<double>(m, row.q, row.v, k);

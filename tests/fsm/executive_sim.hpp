@@ -16,6 +16,11 @@ namespace springbok::testing {
 
 /// The leg at rest with joints at q and the tip on the ground.
 sim::LegState standing_state(const model::Model& m, const model::Vec2& q);
+/// Standing at the table's start pose: the foot where the plan puts it (on the guide
+/// the tip cannot be re-placed in stance without sliding, docs/executive.md).
+inline sim::LegState table_start_state(const model::Model& m, const trajectories::ThrustTable& t) {
+  return standing_state(m, model::Vec2(t.samples[0].q_rad[0], t.samples[0].q_rad[1]));
+}
 
 /// A thrust table recorded from a fixed-impedance push of the simulated leg from a
 /// crouch: the simulator's 1 kHz states and drive currents up to the apex. The
@@ -25,6 +30,7 @@ struct RecordedTable {
   trajectories::ThrustTable table{};
   double true_liftoff_time_s = 0;
   double true_apex_tip_height_m = 0;
+  double max_speed_rad_per_s = 0;  ///< of either joint (a table must stay below the limit)
 };
 std::unique_ptr<RecordedTable> record_push_table(const model::LegConfig& leg, const sim::SimConfig& sim_config);
 

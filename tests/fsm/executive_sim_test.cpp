@@ -64,9 +64,16 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
     EXPECT_EQ(run.last.fault, FaultCode::kNone) << to_string(run.last.fault);
     EXPECT_EQ(run.last.jumps_completed, 2u);
     EXPECT_EQ(run.result.end_stop_hits, 0);
-    int touchdowns = 0;
-    for (const sim::Event& e : run.result.events) touchdowns += e.kind == sim::EventKind::kTouchdown;
-    EXPECT_EQ(touchdowns, 2);  // no bounce: the landing impedance holds the leg down
+    // Landings: touchdowns after more than 50 ms in the air (the simulator also reports
+    // sub-millisecond lift-off/touchdown chatter as the extended leg leaves). Two, so
+    // no bounce: the landing impedance holds the leg down.
+    int landings = 0;
+    double last_liftoff = -1;
+    for (const sim::Event& e : run.result.events) {
+      if (e.kind == sim::EventKind::kLiftoff) last_liftoff = e.time_s;
+      if (e.kind == sim::EventKind::kTouchdown && last_liftoff >= 0 && e.time_s - last_liftoff > 0.05) ++landings;
+    }
+    EXPECT_EQ(landings, 2);
   }
 }
 
