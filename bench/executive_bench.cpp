@@ -64,7 +64,7 @@ struct Recording {
     sim::RunOptions opt;
     opt.stop_when_settled = false;
     opt.record_log = false;
-    simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 4.5, opt);  // one jump
+    simulator.run(testing::table_start_state(simulator.model(), *table), ctl, 4.5, opt);  // one jump
     inputs = ctl.inputs;
   }
 };
