@@ -39,6 +39,12 @@ demo: build
 	@python3 scripts/landing_summary.py $(OUT_DIR)/drop_optimized.json $(OUT_DIR)/drop_baseline.json
 	@echo "demo: wrote $(OUT_DIR)/impact_map.{csv,png} (paper Fig. 5), $(OUT_DIR)/drop_sweep/ (paper Figs. 6-7),"
 	@echo "      $(OUT_DIR)/drop_{optimized,baseline}.{json,png} (landing at 2.7 m/s: optimised vs baseline)"
+	@mkdir -p $(OUT_DIR)/cyclic
+	$(BUILD_DIR)/sim/leg_sim cyclic --config config/awesome_leg.yaml --jumps 15 --compare \
+	  --json $(OUT_DIR)/cyclic/cyclic.json --csv $(OUT_DIR)/cyclic/jumps.csv --plot $(OUT_DIR)/cyclic/fig11_regen.png \
+	  --log-dir $(OUT_DIR)/cyclic
+	@echo "demo: wrote $(OUT_DIR)/cyclic/ (15 cyclic jumps, executive in the loop: cyclic.json, jumps.csv, paper Fig. 11"
+	@echo "      as fig11_regen.png, and each run's simulator and executive logs cyclic_*_{sim,executive}.csv)"
 
 bench: build
 	@mkdir -p $(OUT_DIR)/bench
