@@ -14,19 +14,21 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "springbok/model/leg_model.hpp"
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/offline_opt/takeoff.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
 namespace suite = springbok::offline_opt::sqp::suite;
 
 namespace {
 
-// Minimum wall time of f over repetitions (at least 3, until ~budget_s spent).
-double min_time_s(const std::function<void()>& f, double budget_s) {
+// Minimum wall time of f over repetitions (at least min_reps, until ~budget_s spent).
+double min_time_s(const std::function<void()>& f, double budget_s, int min_reps = 3) {
   double best = 1e300, total = 0.0;
-  for (int rep = 0; rep < 200 && (rep < 3 || total < budget_s); ++rep) {
+  for (int rep = 0; rep < 200 && (rep < min_reps || total < budget_s); ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -46,7 +48,9 @@ struct Row {
 
 using SqpSolve = std::function<sqp::SqpResult(const sqp::SqpOptions&)>;
 
-Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& solve_sqp, double budget_s, bool log) {
+// Solves taking seconds (the take-off problem) are timed once: budget_s = 0, min_reps = 1.
+Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& solve_sqp, double budget_s, bool log,
+          int min_reps = 3) {
   Row row;
   row.name = name;
   row.stages = stages;
@@ -59,12 +63,14 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
     std::cout << "== " << name << "\n";
     solve_sqp(logged);
   }
-  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(sqp::SqpOptions{}); }, budget_s);
+  sqp::SqpOptions options;
+  options.max_iterations = 300;  // the take-off problem needs ~200 (Ipopt: 192)
+  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(options); }, budget_s, min_reps);
   sqp::IpoptResult ipopt, reference;
-  row.ipopt_time_s = min_time_s([&] { ipopt = sqp::solve_with_ipopt(nlp); }, budget_s);
+  row.ipopt_time_s = min_time_s([&] { ipopt = sqp::solve_with_ipopt(nlp); }, budget_s, min_reps);
   sqp::IpoptOptions tight;
   tight.tolerance = 1e-8;
-  row.ipopt_time_reference_s = min_time_s([&] { reference = sqp::solve_with_ipopt(nlp, tight); }, budget_s);
+  row.ipopt_time_reference_s = min_time_s([&] { reference = sqp::solve_with_ipopt(nlp, tight); }, budget_s, min_reps);
   row.sqp_iterations = ours.iterations;
   row.ipopt_iterations = ipopt.iterations;
   row.ipopt_iterations_reference = reference.iterations;
@@ -83,14 +89,22 @@ int main(int argc, char** argv) {
   CLI::App app{"Our SQP against Ipopt on the HS and optimal-control suite"};
   std::string json_path;
   double budget_s = 0.3;
-  bool log = false;
+  bool log = false, takeoff = true;
+  std::string leg_config = SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml", takeoff_config = SPRINGBOK_CONFIG_DIR "/takeoff.yaml";
   app.add_option("--json", json_path, "write the results as JSON to this file");
+  app.add_option("--leg-config", leg_config, "leg config (YAML) of the take-off problem");
+  app.add_option("--takeoff-config", takeoff_config, "take-off problem config (YAML)");
+  std::string only;
+  app.add_option("--only", only, "run only the problems whose name contains this string");
+  app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse problem (~1 min with both solvers)");
   app.add_option("--budget", budget_s, "seconds of repeated solves per problem and solver (at least 3 solves)");
   app.add_flag("--log", log, "print our SQP's iteration log for each problem (one extra, untimed solve)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Row> rows;
+  auto selected = [&](const std::string& name) { return only.empty() || name.find(only) != std::string::npos; };
   for (const auto& c : suite::hock_schittkowski()) {
+    if (!selected(c.name)) continue;
     auto nlp = c.make();
     rows.push_back(bench(c.name, 0, *nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*nlp, o); }, budget_s, log));
   }
@@ -107,10 +121,23 @@ int main(int argc, char** argv) {
       {"min_time_double_integrator_energy", [] { return suite::make_min_time_double_integrator(500, 0.8, 0.1); }},
   };
   for (const auto& c : ocps) {
+    if (!selected(c.name)) continue;
     auto ocp = c.make();
     sqp::OcpAsNlp nlp(*ocp);
     rows.push_back(bench(c.name + "_N" + std::to_string(ocp->num_stages()), ocp->num_stages(), nlp,
                          [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log));
+  }
+
+  if (takeoff && selected("takeoff_coarse")) {
+    // The take-off coarse problem (docs/takeoff.md) on both SQP backends, timed once.
+    const springbok::model::Model leg = springbok::model::Model::from_config(springbok::model::load_leg_config(leg_config));
+    const springbok::offline_opt::TakeoffSettings settings = springbok::offline_opt::load_takeoff_settings(takeoff_config);
+    springbok::offline_opt::TakeoffOcp ocp(leg, settings, settings.stance_intervals, settings.flight_intervals);
+    sqp::OcpAsNlp nlp(ocp);
+    rows.push_back(bench("takeoff_coarse_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
+                         0.0, log, 1));
+    rows.push_back(bench("takeoff_coarse_sparse", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(nlp, o); },
+                         0.0, log, 1));
   }
 
   std::printf("%-38s %6s %6s %6s | %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",

@@ -307,3 +307,207 @@ TEST(RiccatiKkt, ReportsInfeasiblePathConstraint) {
 }
 
 }  // namespace
+
+namespace {
+
+// An OCP-structured QP with exact path equalities of every kind the Riccati backend
+// eliminates: N = 6, nx = 3, nu = 2, np = 1. Every stage k < N has one path
+// inequality and one mixed equality (x, u, p); stage 0 and 2 a state-only equality;
+// stage 4 a state equality c'x_4 = . with c orthogonal to the range of B_3, so that it
+// cannot be met by u_3 and travels two stages back; stage N a terminal equality on
+// (x_N, p). The right-hand sides come from a point inside the bounds, so the QP is
+// feasible.
+struct EqualityOcpQp {
+  static constexpr int kN = 6, kNx = 3, kNu = 2;
+  sqp::OcpLayout layout;
+  std::vector<MatrixXd> H, F, G;
+  std::vector<std::vector<int>> equality;  // per stage: which local rows are equalities
+  DenseQp q;
+
+  class Shape final : public sqp::OcpProblem {
+   public:
+    int num_stages() const override { return kN; }
+    int num_parameters() const override { return 1; }
+    sqp::StageDimensions dimensions(int k) const override {
+      if (k == kN) return {kNx, 0, 1};
+      return {kNx, kNu, (k == 0 || k == 2 || k == 4) ? 3 : 2};
+    }
+    void stage_bounds(int, sqp::Vec xl, sqp::Vec xu, sqp::Vec ul, sqp::Vec uu, sqp::Vec gl, sqp::Vec gu) const override {
+      xl.setConstant(-inf), xu.setConstant(inf), ul.setConstant(-0.3), uu.setConstant(0.3);
+      gl.setConstant(-0.2), gu.setConstant(0.2);
+    }
+    void initial_guess(int, sqp::Vec x, sqp::Vec u) const override { x.setZero(), u.setZero(); }
+    bool evaluate(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double&, sqp::Vec, sqp::Vec) override { return true; }
+    bool evaluate_derivatives(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, sqp::Vec, sqp::Mat, sqp::Mat) override { return true; }
+    bool evaluate_hessian(int, sqp::ConstVec, sqp::ConstVec, sqp::ConstVec, double, sqp::ConstVec, sqp::ConstVec, sqp::Mat) override {
+      return true;
+    }
+  };
+
+  explicit EqualityOcpQp(unsigned seed, double hessian_shift = 0.5) {
+    Shape shape;
+    layout = sqp::OcpLayout(shape);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    auto rnd = [&](int r, int c) { return MatrixXd(MatrixXd::NullaryExpr(r, c, [&] { return U(rng); })); };
+    for (int k = 0; k <= kN; ++k) {
+      const auto& s = layout.stages[k];
+      const int nw = s.nx + s.nu + 1;
+      const MatrixXd M = rnd(nw, nw);
+      H.push_back(M.transpose() * M + hessian_shift * MatrixXd::Identity(nw, nw));
+      F.push_back(0.5 * rnd(s.nx_next, nw));
+      MatrixXd g = rnd(s.ng, nw);
+      std::vector<int> eq;
+      if (k < kN) eq.push_back(1);                         // mixed
+      if (k == 0 || k == 2) g.row(2).segment(kNx, kNu + 1).setZero(), eq.push_back(2);  // state only
+      if (k == kN) eq.push_back(0);  // (x_N, p)
+      G.push_back(g);
+      equality.push_back(eq);
+    }
+    // Stage 4's state row c' x_4 with c' B_3 = 0: the control u_3 cannot meet it.
+    const MatrixXd B3 = F[3].middleCols(kNx, kNu);
+    const Eigen::Vector3d b0 = B3.col(0), b1 = B3.col(1), c = b0.cross(b1).normalized();
+    G[4].row(2).setZero();
+    G[4].row(2).head(kNx) = c.transpose();
+    equality[4].push_back(2);
+
+    const int n = layout.num_variables, m = layout.num_constraints;
+    q.H = MatrixXd::Zero(n, n);
+    q.A = MatrixXd::Zero(m, n);
+    for (int k = 0; k <= kN; ++k) {
+      const auto& s = layout.stages[k];
+      std::vector<int> cols;
+      for (int j = 0; j < s.nx + s.nu; ++j) cols.push_back(s.x_offset + j);
+      cols.push_back(layout.p_offset);
+      for (std::size_t a = 0; a < cols.size(); ++a) {
+        for (std::size_t b = 0; b < cols.size(); ++b) q.H(cols[a], cols[b]) += H[k](a, b);
+        for (int i = 0; i < s.ng; ++i) q.A(s.g_offset + i, cols[a]) = G[k](i, a);
+        for (int i = 0; i < s.nx_next; ++i) q.A(s.d_offset + i, cols[a]) = -F[k](i, a);
+      }
+      for (int i = 0; i < s.nx_next; ++i) q.A(s.d_offset + i, layout.stages[k + 1].x_offset + i) = 1.0;
+    }
+    q.g = rnd(n, 1);
+    q.d_lo.resize(n), q.d_hi.resize(n), q.r_lo.resize(m), q.r_hi.resize(m);
+    sqp::ocp_bounds(shape, layout, q.d_lo, q.d_hi, q.r_lo, q.r_hi);
+    // A point well inside the bounds and inequality rows fixes the equality right-hand sides.
+    const VectorXd interior = 0.02 * rnd(n, 1);
+    const VectorXd a = q.A * interior;
+    for (int k = 0; k <= kN; ++k) {
+      const auto& s = layout.stages[k];
+      for (int i = 0; i < s.nx_next; ++i) q.r_lo[s.d_offset + i] = q.r_hi[s.d_offset + i] = a[s.d_offset + i];
+      for (int i : equality[k]) q.r_lo[s.g_offset + i] = q.r_hi[s.g_offset + i] = a[s.g_offset + i];
+    }
+  }
+
+  std::vector<char> equality_mask() const {
+    std::vector<char> mask(layout.num_constraints, 0);
+    for (int i = 0; i < layout.num_constraints; ++i) mask[i] = q.r_lo[i] == q.r_hi[i];
+    return mask;
+  }
+  void fill(sqp::RiccatiKkt& kkt) const {
+    for (int k = 0; k <= kN; ++k) {
+      kkt.stage(k).hessian = H[k];
+      kkt.stage(k).dynamics_jacobian = F[k];
+      kkt.stage(k).path_jacobian = G[k];
+    }
+  }
+};
+
+TEST(RiccatiKkt, ExactPathEqualitiesMatchSparseBackend) {
+  for (unsigned seed = 11; seed < 19; ++seed) {
+    const EqualityOcpQp e(seed);
+    const DenseQp& q = e.q;
+    const int n = e.layout.num_variables, m = e.layout.num_constraints;
+    sqp::RiccatiKkt riccati(e.layout, e.equality_mask());
+    e.fill(riccati);
+    for (int i = 0; i < m; ++i) ASSERT_EQ(riccati.row_is_equality(i), q.r_lo[i] == q.r_hi[i]) << i;
+    sqp::SparseKkt sparse = sparse_kkt(q);
+    // One Newton system with random barrier weights on the inequality rows and bounds,
+    // solved by both backends: the same step and multipliers to rounding.
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    VectorXd sigma_d = VectorXd::NullaryExpr(n, [&] { return U(rng); });
+    VectorXd sigma_r = VectorXd::Zero(m);
+    for (int i = 0; i < m; ++i)
+      if (!riccati.row_is_equality(i)) sigma_r[i] = 10.0 * U(rng);
+    const VectorXd r_d = VectorXd::NullaryExpr(n, [&] { return U(rng) - 0.5; });
+    const VectorXd r_rows = VectorXd::NullaryExpr(m, [&] { return U(rng) - 0.5; });
+    VectorXd dd_s(n), dy_s(m), dd_r(n), dy_r(m);
+    ASSERT_TRUE(sparse.factor(sigma_d, sigma_r));
+    ASSERT_TRUE(riccati.factor(sigma_d, sigma_r));
+    sparse.solve(r_d, r_rows, dd_s, dy_s);
+    riccati.solve(r_d, r_rows, dd_r, dy_r);
+    // Both are direct solves, with refinement, of systems with condition 6e3..2e5 and
+    // multipliers up to ~2e3: agreement to 1e-9 relative to the solution's size.
+    EXPECT_LE((dd_s - dd_r).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + dd_s.lpNorm<Eigen::Infinity>())) << seed;
+    EXPECT_LE((dy_s - dy_r).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + dy_s.lpNorm<Eigen::Infinity>())) << seed;
+    // The Riccati step against the dense Newton system itself.
+    MatrixXd K = q.H;
+    K.diagonal() += sigma_d;
+    VectorXd res_d = -r_d, res_e = VectorXd::Zero(m);
+    for (int i = 0; i < m; ++i) {
+      if (riccati.row_is_equality(i)) {
+        res_e[i] = q.A.row(i).dot(dd_r) - r_rows[i];
+      } else {
+        K += sigma_r[i] * q.A.row(i).transpose() * q.A.row(i);
+        EXPECT_EQ(dy_r[i], 0.0);
+      }
+    }
+    res_d += K * dd_r + q.A.transpose() * dy_r;
+    // Backward error: rounding (1e-16) times |K| |d| + |A| |dy| ~ 1e2..1e4.
+    EXPECT_LE(res_d.lpNorm<Eigen::Infinity>(), 1e-11 * (1.0 + dy_r.lpNorm<Eigen::Infinity>())) << seed;
+    EXPECT_LE(res_e.lpNorm<Eigen::Infinity>(), 1e-11) << seed;
+
+    // The whole interior-point QP on both backends.
+    sqp::InteriorPointQp ip_sparse(n, m), ip_riccati(n, m);
+    sqp::QpOptions o;
+    o.tolerance = 1e-11;
+    ASSERT_EQ(ip_sparse.solve(sparse, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi, o), sqp::QpStatus::solved) << seed;
+    ASSERT_EQ(ip_riccati.solve(riccati, q.g, q.d_lo, q.d_hi, q.r_lo, q.r_hi, o), sqp::QpStatus::solved) << seed;
+    // Both QPs solved to 1e-11 (scaled residuals); multipliers are up to ~2e3 in size.
+    EXPECT_LE((ip_sparse.primal() - ip_riccati.primal()).lpNorm<Eigen::Infinity>(), 1e-9) << seed;
+    EXPECT_LE((ip_sparse.row_multipliers() - ip_riccati.row_multipliers()).lpNorm<Eigen::Infinity>(), 1e-8) << seed;
+    const VectorXd Ad = q.A * ip_riccati.primal();
+    for (int i = 0; i < m; ++i) {
+      if (riccati.row_is_equality(i)) {
+        EXPECT_NEAR(Ad[i], q.r_lo[i], 1e-11) << seed << " row " << i;  // exact, not relaxed by 1e-8
+      }
+    }
+  }
+}
+
+TEST(RiccatiKkt, ConvexityTestOnTheNullSpaceOfPathEqualities) {
+  // Indefinite stage Hessians: the reduced Hessian on the null space of all equality
+  // rows decides, as the dense eigenvalue computation does; the sparse inertia test agrees.
+  int convex = 0, not_convex = 0;
+  for (unsigned seed = 30; seed < 40; ++seed) {
+    for (double shift : {-2.0, -1.0, -0.5, -0.2, 0.0, 0.3}) {
+      const EqualityOcpQp e(seed, shift);
+      const DenseQp& q = e.q;
+      const int n = e.layout.num_variables;
+      std::vector<int> eq_rows;
+      for (int i = 0; i < e.layout.num_constraints; ++i)
+        if (q.r_lo[i] == q.r_hi[i]) eq_rows.push_back(i);
+      MatrixXd AE(eq_rows.size(), n);
+      for (std::size_t i = 0; i < eq_rows.size(); ++i) AE.row(static_cast<Eigen::Index>(i)) = q.A.row(eq_rows[i]);
+      Eigen::FullPivLU<MatrixXd> lu(AE);
+      const MatrixXd Z = lu.kernel();
+      // Z'HZ positive definite for any basis Z of the null space (Sylvester's law).
+      const VectorXd eig = Eigen::SelfAdjointEigenSolver<MatrixXd>(Z.transpose() * q.H * Z).eigenvalues();
+      const double lowest = eig.minCoeff(), margin = eig.cwiseAbs().minCoeff();
+      if (margin < 1e-3) continue;  // too close to singular to call
+      sqp::RiccatiKkt riccati(e.layout, e.equality_mask());
+      e.fill(riccati);
+      sqp::SparseKkt sparse = sparse_kkt(q);
+      const std::vector<char> none(n, 0), no_rows(e.layout.num_constraints, 0);
+      const bool expected = lowest > 0.0;
+      EXPECT_EQ(riccati.is_convex(none, no_rows), expected) << seed << " shift " << shift;
+      EXPECT_EQ(sparse.is_convex(none, no_rows), expected) << seed << " shift " << shift;
+      (expected ? convex : not_convex)++;
+    }
+  }
+  EXPECT_GT(convex, 3);
+  EXPECT_GT(not_convex, 3);
+}
+
+}  // namespace

@@ -29,7 +29,12 @@ bool GeneralModel::evaluate_derivatives(ConstVec x, ConstVec lambda, Vec gradien
 OcpModel::OcpModel(OcpProblem& ocp) : ocp_(ocp), error_(validate_ocp(ocp)), nlp_(ocp) {
   if (!error_.empty()) return;
   layout_ = OcpLayout(ocp);
-  kkt_ = std::make_unique<RiccatiKkt>(layout_);
+  // Path rows with equal bounds are kept exact by the Riccati backend.
+  Eigen::VectorXd xl(layout_.num_variables), xu(layout_.num_variables), gl(layout_.num_constraints), gu(layout_.num_constraints);
+  ocp_bounds(ocp, layout_, xl, xu, gl, gu);
+  std::vector<char> equality(layout_.num_constraints);
+  for (int i = 0; i < layout_.num_constraints; ++i) equality[i] = gl[i] == gu[i];
+  kkt_ = std::make_unique<RiccatiKkt>(layout_, equality);
   int max_nw = 0, max_nx = 0;
   for (const auto& s : layout_.stages) {
     max_nw = std::max(max_nw, s.nx + s.nu + layout_.num_parameters);

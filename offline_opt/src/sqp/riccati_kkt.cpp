@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <cmath>
+
 #include "springbok/offline_opt/sqp/qp.hpp"
 
 namespace springbok::offline_opt::sqp {
@@ -5,9 +8,134 @@ namespace springbok::offline_opt::sqp {
 namespace {
 constexpr double kFixedPenalty = 1e5;      // removes fixed variables from the convexity test
 constexpr double kConvexityMargin = 1e-8;  // curvature below this counts as singular
+// Pivots below this fraction of the largest constraint coefficient count as zero: rows
+// that are combinations of others to ~1e6 times the rounding of the elimination are
+// redundant (the IP's primal residual then tells whether they were consistent).
+constexpr double kRankTolerance = 1e-10;
+
+// In-place Cholesky (lower triangle) of a small block; false unless positive definite.
+// Own loops instead of Eigen's LLT: the reduced sizes change with the ranks found at
+// run time, and a block factorisation allocates nothing.
+bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> A) {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = A(j, j);
+    for (Eigen::Index p = 0; p < j; ++p) d -= A(j, p) * A(j, p);
+    if (!(d > 0.0)) return false;  // also NaN
+    d = std::sqrt(d);
+    A(j, j) = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = A(i, j);
+      for (Eigen::Index p = 0; p < j; ++p) v -= A(i, p) * A(j, p);
+      A(i, j) = v / d;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+void StageElimination::resize(int m_max, int num_u, int num_z) {
+  nu = num_u;
+  nz = num_z;
+  G.setZero(m_max, nu + nz);
+  E.setZero(m_max, m_max);
+  T.setZero(nu, nz);
+  N.setZero(nu, nu);
+  Tg.setZero(nu, m_max);
+  Y.setZero(nu, nu + nz + m_max);
+  perm.assign(nu, 0);
+  used_z.assign(nz, 0);
+  scale.setOnes(nu);
+  m = rank_u = rank_z = 0;
 }
 
-RiccatiKkt::RiccatiKkt(OcpLayout layout) : layout_(std::move(layout)) {
+void StageElimination::run(ConstVec u_scale) {
+  const int cols = nu + nz;
+  E.topLeftCorner(m, m).setIdentity();
+  for (int j = 0; j < nu; ++j) perm[j] = j;
+  scale = u_scale;
+  std::fill(used_z.begin(), used_z.end(), 0);
+  const double tol = m > 0 && cols > 0 ? kRankTolerance * G.topRows(m).cwiseAbs().maxCoeff() : 0.0;
+  auto swap_rows = [&](int i, int j) {
+    if (i == j) return;
+    G.row(i).swap(G.row(j));
+    E.row(i).head(m).swap(E.row(j).head(m));
+  };
+  auto eliminate_below = [&](int row, int col) {
+    for (int i = row + 1; i < m; ++i) {
+      const double f = G(i, col) / G(row, col);
+      if (f == 0.0) continue;
+      G.row(i).head(cols) -= f * G.row(row).head(cols);
+      E.row(i).head(m) -= f * E.row(row).head(m);
+      G(i, col) = 0.0;
+    }
+  };
+  // Controls first (complete pivoting): these rows fix u given z.
+  rank_u = 0;
+  for (; rank_u < std::min(m, nu); ++rank_u) {
+    const int j = rank_u;
+    int pi = 0, pj = 0;
+    double best = 0.0, best_scaled = 0.0;
+    for (int c = j; c < nu; ++c)
+      for (int i = j; i < m; ++i) {
+        const double a = std::abs(G(i, c));
+        if (a > tol && a * scale[c] > best_scaled) best_scaled = a * scale[c], best = a, pi = i - j, pj = c - j;
+      }
+    if (!(best > tol)) break;
+    swap_rows(j, j + pi);
+    if (pj != 0) {
+      G.col(j).swap(G.col(j + pj));
+      std::swap(perm[j], perm[j + pj]);
+      std::swap(scale[j], scale[j + pj]);
+    }
+    eliminate_below(j, j);
+  }
+  // Rows without controls: an independent subset constrains z, the rest is redundant.
+  rank_z = 0;
+  for (; rank_u + rank_z < m; ++rank_z) {
+    const int row = rank_u + rank_z;
+    double best = tol;
+    int bi = -1, bc = -1;
+    for (int c = 0; c < nz; ++c) {
+      if (used_z[c]) continue;
+      for (int i = row; i < m; ++i)
+        if (std::abs(G(i, nu + c)) > best) best = std::abs(G(i, nu + c)), bi = i, bc = c;
+    }
+    if (bi < 0) break;
+    swap_rows(row, bi);
+    used_z[bc] = 1;
+    eliminate_below(row, nu + bc);
+  }
+  // U1 u_a + U2 u_b + Z1 z = E1 g  =>  u_a = U1^-1 (E1 g - Z1 z - U2 u_b),  v = u_b.
+  const int r = rank_u, nv = nu - r;
+  auto Yr = Y.topLeftCorner(r, nv + nz + m);
+  Yr.leftCols(nv) = G.block(0, r, r, nv);
+  Yr.middleCols(nv, nz) = G.block(0, nu, r, nz);
+  Yr.rightCols(m) = E.topLeftCorner(r, m);
+  G.topLeftCorner(r, r).triangularView<Eigen::Upper>().solveInPlace(Yr);
+  T.setZero();
+  N.setZero();
+  Tg.setZero();
+  for (int j = 0; j < r; ++j) {
+    N.row(perm[j]).head(nv) = -Yr.row(j).head(nv);
+    T.row(perm[j]) = -Yr.row(j).segment(nv, nz);
+    Tg.row(perm[j]).head(m) = Yr.row(j).tail(m);
+  }
+  for (int j = r; j < nu; ++j) N(perm[j], j - r) = 1.0;
+}
+
+// u-stationarity  G_u' nu = rho  in the eliminated rows:  U' nu~_1 = rho (permuted),
+// nu~_2 = mu on the Gamma rows, 0 on the redundant ones;  nu = E' nu~.
+void StageElimination::multipliers(ConstVec rho, ConstVec mu, Vec out, Vec work) const {
+  const int r = rank_u;
+  for (int j = 0; j < r; ++j) work[j] = rho[perm[j]];
+  auto x = work.head(r);
+  G.topLeftCorner(r, r).triangularView<Eigen::Upper>().transpose().solveInPlace(x);
+  out.head(m).noalias() = E.topLeftCorner(r, m).transpose() * x;
+  if (rank_z > 0) out.head(m).noalias() += w().transpose() * mu.head(rank_z);
+}
+
+RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows) : layout_(std::move(layout)) {
   const int np = layout_.num_parameters;
   const auto stages = layout_.stages.size();
   data_.resize(stages);
@@ -22,43 +150,53 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout) : layout_(std::move(layout)) {
     data_[k].dynamics_jacobian.setZero(s.nx_next, nw);
     data_[k].path_jacobian.setZero(s.ng, nw);
     Work& w = work_[k];
+    w.equality_rows.clear();
+    for (int i = 0; i < s.ng; ++i)
+      if (!equality_rows.empty() && equality_rows[s.g_offset + i]) w.equality_rows.push_back(i), equality_[s.g_offset + i] = 1;
+    has_path_equalities_ = has_path_equalities_ || !w.equality_rows.empty();
+    const bool has_next = k + 1 < stages;
+    // At most nz_{k+1} independent state constraints come back from the next stage.
+    const int m_max = static_cast<int>(w.equality_rows.size()) + (has_next ? nz1 : 0);
+    w.elim.resize(m_max, nu, nz);
     w.Q.setZero(nz, nz);
     w.S.setZero(nu, nz);
     w.R.setZero(nu, nu);
     w.P.setZero(nz, nz);
     w.M.setZero(nu, nz);
-    // Factorising an identity sizes the LLT's storage (and sets its status) at set-up.
-    w.chol_R.compute(Eigen::MatrixXd::Identity(nu, nu));
-    const bool has_next = k + 1 < stages;
+    w.L.setZero(nu, nu);
+    w.RT.setZero(nu, nz);
+    w.RN.setZero(nu, nu);
     w.A.setZero(has_next ? nz1 : 0, nz);
     w.B.setZero(has_next ? nz1 : 0, nu);
     if (has_next) w.A.bottomRightCorner(np, np).setIdentity();  // p_{k+1} = p_k
     w.PA.setZero(w.A.rows(), nz);
     w.PB.setZero(w.A.rows(), nu);
-    w.gz.setZero(nz);
-    w.gu.setZero(nu);
-    w.q.setZero(nz);
-    w.r.setZero(nu);
-    w.s.setZero(nz);
-    w.t.setZero(nu);
+    for (Eigen::VectorXd* v : {&w.gz, &w.q, &w.s, &w.z, &w.gamma, &w.mu}) v->setZero(nz);
+    for (Eigen::VectorXd* v : {&w.gu, &w.r, &w.t, &w.u, &w.v, &w.t0, &w.rt, &w.rho, &w.work}) v->setZero(nu);
     w.b.setZero(w.A.rows());
     w.h.setZero(w.A.rows());
-    w.z.setZero(nz);
-    w.u.setZero(nu);
+    w.g.setZero(m_max);
+    w.nu_rows.setZero(m_max);
     for (int i = 0; i < s.nx_next; ++i) equality_[s.d_offset + i] = 1;
   }
   const int nz0 = layout_.stages.front().nx + np;
-  chol_P0_.compute(Eigen::MatrixXd::Identity(nz0, nz0));
+  elim0_.resize(nz0, nz0, 0);
+  L0_.setZero(nz0, nz0);
+  PN0_.setZero(nz0, nz0);
+  for (Eigen::VectorXd* v : {&z0_t_, &z0_r_, &z0_v_, &z0_rho_, &z0_work_}) v->setZero(nz0);
   w_.setZero(max_nw);
   hw_.setZero(max_nw);
   check_variables_.setZero(layout_.num_variables);
-  zero_rows_.setZero(layout_.num_constraints);
+  check_rows_.setZero(layout_.num_constraints);
+  for (Eigen::VectorXd* v : {&sigma_variables_, &ref_d_, &ref_dd_, &ref_work_}) v->setZero(layout_.num_variables);
+  for (Eigen::VectorXd* v : {&sigma_rows_, &ref_rows_, &ref_dy_, &ref_mult_}) v->setZero(layout_.num_constraints);
 }
 
 // Stage matrices are small (nz, nu ~ 1..20): products use lazyProduct, coefficient-based
 // evaluation without the blocked GEMM/GEMV dispatch that dominates at these sizes.
 bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   const int np = layout_.num_parameters;
+  if (has_path_equalities_) sigma_variables_ = sigma_variables, sigma_rows_ = sigma_rows;
   for (int k = static_cast<int>(layout_.stages.size()) - 1; k >= 0; --k) {
     const auto& s = layout_.stages[k];
     const StageData& d = data_[k];
@@ -76,7 +214,7 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
     w.Q.diagonal().head(nx).array() += delta_ + sigma_variables.segment(s.x_offset, nx).array();
     w.R.diagonal().array() += delta_ + sigma_variables.segment(s.x_offset + nx, nu).array();
     if (k == 0) w.Q.diagonal().tail(np).array() += delta_ + sigma_variables.tail(np).array();
-    // Barrier terms of the path constraints: C' Sigma C, row by row.
+    // Barrier terms of the path inequalities: C' Sigma C, row by row (exact rows have none).
     for (int i = 0; i < s.ng; ++i) {
       const double sigma = sigma_rows[s.g_offset + i];
       if (sigma == 0.0) continue;
@@ -86,6 +224,14 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       w.Q.noalias() += sigma * w.gz * w.gz.transpose();
       w.S.noalias() += sigma * w.gu * w.gz.transpose();
       w.R.noalias() += sigma * w.gu * w.gu.transpose();
+    }
+    StageElimination& e = w.elim;
+    e.m = 0;
+    for (int i : w.equality_rows) {
+      e.G.row(e.m).head(nu) = d.path_jacobian.row(i).segment(nx, nu);
+      e.G.row(e.m).segment(nu, nx) = d.path_jacobian.row(i).head(nx);
+      e.G.row(e.m).segment(nu + nx, np) = d.path_jacobian.row(i).tail(np);
+      ++e.m;
     }
     if (w.A.rows() > 0) {
       const Work& next = work_[k + 1];
@@ -98,27 +244,102 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       w.Q.noalias() += w.A.transpose().lazyProduct(w.PA);
       w.S.noalias() += w.B.transpose().lazyProduct(w.PA);
       w.R.noalias() += w.B.transpose().lazyProduct(w.PB);
+      // State constraints of the next stage, Gamma_{k+1} (A z + B u + b) = gamma_{k+1}.
+      const int q1 = next.elim.rank_z;
+      if (q1 > 0) {
+        e.G.block(e.m, 0, q1, nu).noalias() = next.elim.gamma().lazyProduct(w.B);
+        e.G.block(e.m, nu, q1, w.A.cols()).noalias() = next.elim.gamma().lazyProduct(w.A);
+        e.m += q1;
+      }
     }
     w.P = w.Q;
-    if (nu > 0) {
-      w.chol_R.compute(w.R);
-      if (w.chol_R.info() != Eigen::Success) return false;
-      w.M = w.S;
-      w.chol_R.matrixL().solveInPlace(w.M);
-      w.P.noalias() -= w.M.transpose().lazyProduct(w.M);
+    if (e.m == 0) {
+      e.rank_u = e.rank_z = 0;
+      w.nv = nu;
+      if (nu > 0) {
+        w.L = w.R;
+        if (!cholesky_in_place(w.L)) return false;
+        w.M = w.S;
+        w.L.triangularView<Eigen::Lower>().solveInPlace(w.M);
+        w.P.noalias() -= w.M.transpose().lazyProduct(w.M);
+      }
+      continue;
     }
+    // u = T z + N v + t0: the stage quadratic in (z, v).
+    for (int j = 0; j < nu; ++j) w.work[j] = 1.0 / std::sqrt(std::max(std::abs(w.R(j, j)), 1e-12));
+    e.run(w.work);
+    const int nv = w.nv = nu - e.rank_u;
+    w.RT.noalias() = w.R.lazyProduct(e.T);
+    w.RT += w.S;  // S + R T
+    w.P.noalias() += e.T.transpose().lazyProduct(w.RT);
+    w.P.noalias() += w.S.transpose().lazyProduct(e.T);
+    if (nv > 0) {
+      const auto N = e.N.leftCols(nv);
+      auto RN = w.RN.leftCols(nv);
+      auto L = w.L.topLeftCorner(nv, nv);
+      auto M = w.M.topRows(nv);
+      RN.noalias() = w.R.lazyProduct(N);
+      L.noalias() = N.transpose().lazyProduct(RN);
+      if (!cholesky_in_place(L)) return false;
+      M.noalias() = N.transpose().lazyProduct(w.RT);
+      L.triangularView<Eigen::Lower>().solveInPlace(M);
+      w.P.noalias() -= M.transpose().lazyProduct(M);
+    }
+    w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
   }
-  chol_P0_.compute(work_.front().P);
-  return chol_P0_.info() == Eigen::Success;
+  // Initial augmented state on the null space of its constraints.
+  const Work& first = work_.front();
+  elim0_.m = first.elim.rank_z;
+  if (elim0_.m == 0) {
+    nv0_ = static_cast<int>(L0_.rows());
+    L0_ = first.P;
+    return cholesky_in_place(L0_);
+  }
+  elim0_.G.topRows(elim0_.m) = first.elim.gamma();
+  for (int j = 0; j < elim0_.nu; ++j) z0_work_[j] = 1.0 / std::sqrt(std::max(std::abs(first.P(j, j)), 1e-12));
+  elim0_.run(z0_work_);
+  nv0_ = elim0_.nu - elim0_.rank_u;
+  if (nv0_ == 0) return true;
+  const auto N0 = elim0_.N.leftCols(nv0_);
+  PN0_.leftCols(nv0_).noalias() = first.P.lazyProduct(N0);
+  auto L0 = L0_.topLeftCorner(nv0_, nv0_);
+  L0.noalias() = N0.transpose().lazyProduct(PN0_.leftCols(nv0_));
+  return cholesky_in_place(L0);
 }
 
+// With path equalities the multipliers come from differences of the stage gradients
+// (control stationarity), which loses digits when the cost-to-go is large: one step of
+// iterative refinement against the Newton matrix restores them, as in SparseKkt.
 void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
+  solve_once(r_d, r_rows, dd, dy);
+  if (!has_path_equalities_) return;
+  hessian_times(dd, ref_d_);
+  ref_d_ += sigma_variables_.cwiseProduct(dd);
+  jacobian_times(dd, ref_rows_);
+  for (int i = 0; i < layout_.num_constraints; ++i) {
+    ref_rows_[i] = equality_[i] ? r_rows[i] - ref_rows_[i] : sigma_rows_[i] * ref_rows_[i];
+    ref_mult_[i] = equality_[i] ? dy[i] : 0.0;
+  }
+  // ref_rows_ now holds Sigma_r A_I dd on inequality rows: A_I' of it belongs to K dd.
+  for (int i = 0; i < layout_.num_constraints; ++i) ref_mult_[i] += equality_[i] ? 0.0 : ref_rows_[i];
+  jacobian_transpose_times(ref_mult_, ref_work_);
+  ref_d_ = r_d - ref_d_ - ref_work_;
+  for (int i = 0; i < layout_.num_constraints; ++i)
+    if (!equality_[i]) ref_rows_[i] = 0.0;
+  solve_once(ref_d_, ref_rows_, ref_dd_, ref_dy_);
+  dd += ref_dd_;
+  dy += ref_dy_;
+}
+
+void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
   const int np = layout_.num_parameters;
   const int last = static_cast<int>(layout_.stages.size()) - 1;
-  // Backward: cost-to-go gradient s_k of the equality QP with linear term -r_d.
+  // Backward: cost-to-go gradient s_k of the equality QP with linear term -r_d, and the
+  // right-hand sides gamma_k of the state constraints handed to the previous stage.
   for (int k = last; k >= 0; --k) {
     const auto& s = layout_.stages[k];
     Work& w = work_[k];
+    const StageElimination& e = w.elim;
     w.q.head(s.nx) = -r_d.segment(s.x_offset, s.nx);
     if (k == 0)
       w.q.tail(np) = -r_d.tail(np);
@@ -134,44 +355,116 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
       w.r.noalias() += w.B.transpose().lazyProduct(w.h);
     }
     w.s = w.q;
-    if (s.nu > 0) {
-      w.t = w.r;
-      w.chol_R.matrixL().solveInPlace(w.t);
-      w.s.noalias() -= w.M.transpose().lazyProduct(w.t);
+    const int nv = w.nv;
+    if (e.m == 0) {
+      if (nv > 0) {
+        w.t = w.r;
+        w.L.triangularView<Eigen::Lower>().solveInPlace(w.t);
+        w.s.noalias() -= w.M.transpose().lazyProduct(w.t);
+      }
+      continue;
     }
+    int row = 0;
+    for (int i : w.equality_rows) w.g[row++] = r_rows[s.g_offset + i];
+    if (k < last && work_[k + 1].elim.rank_z > 0) {
+      const Work& next = work_[k + 1];
+      const int q1 = next.elim.rank_z;
+      w.g.segment(row, q1) = next.gamma.head(q1);
+      w.g.segment(row, q1).noalias() -= next.elim.gamma().lazyProduct(w.b);
+    }
+    const auto g = w.g.head(e.m);
+    w.t0.noalias() = e.Tg.leftCols(e.m).lazyProduct(g);
+    w.rt = w.r;
+    w.rt.noalias() += w.R.lazyProduct(w.t0);
+    w.s.noalias() += e.T.transpose().lazyProduct(w.rt);
+    w.s.noalias() += w.S.transpose().lazyProduct(w.t0);
+    if (nv > 0) {
+      auto t = w.t.head(nv);
+      t.noalias() = e.N.leftCols(nv).transpose().lazyProduct(w.rt);
+      w.L.topLeftCorner(nv, nv).triangularView<Eigen::Lower>().solveInPlace(t);
+      w.s.noalias() -= w.M.topRows(nv).transpose().lazyProduct(t);
+    }
+    w.gamma.head(e.rank_z).noalias() = e.w().lazyProduct(g);
   }
-  // Forward: z_0 minimises the cost-to-go, then u_k = -L'^-1 (M z_k + t_k).
+  // Forward: z_0 minimises the cost-to-go on its constraints, then the controls.
   Work& first = work_.front();
-  first.z = -first.s;
-  chol_P0_.solveInPlace(first.z);
+  if (elim0_.m == 0) {
+    first.z = -first.s;
+    L0_.triangularView<Eigen::Lower>().solveInPlace(first.z);
+    L0_.triangularView<Eigen::Lower>().transpose().solveInPlace(first.z);
+  } else {
+    z0_t_.noalias() = elim0_.Tg.leftCols(elim0_.m).lazyProduct(first.gamma.head(elim0_.m));
+    first.z = z0_t_;
+    if (nv0_ > 0) {
+      z0_r_ = first.s;
+      z0_r_.noalias() += first.P.lazyProduct(z0_t_);
+      auto v = z0_v_.head(nv0_);
+      v.noalias() = -elim0_.N.leftCols(nv0_).transpose().lazyProduct(z0_r_);
+      const auto L0 = L0_.topLeftCorner(nv0_, nv0_);
+      L0.triangularView<Eigen::Lower>().solveInPlace(v);
+      L0.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+      first.z.noalias() += elim0_.N.leftCols(nv0_).lazyProduct(v);
+    }
+    z0_rho_ = -first.s;
+    z0_rho_.noalias() -= first.P.lazyProduct(first.z);
+    elim0_.multipliers(z0_rho_, z0_v_.head(0), first.mu, z0_work_);
+  }
   for (int k = 0; k <= last; ++k) {
     const auto& s = layout_.stages[k];
     Work& w = work_[k];
-    if (s.nu > 0) {
-      w.u = -w.t;
-      w.u.noalias() -= w.M.lazyProduct(w.z);
-      w.chol_R.matrixU().solveInPlace(w.u);
+    const StageElimination& e = w.elim;
+    const int nv = w.nv;
+    if (e.m == 0) {
+      if (nv > 0) {
+        w.u = -w.t;
+        w.u.noalias() -= w.M.lazyProduct(w.z);
+        w.L.triangularView<Eigen::Lower>().transpose().solveInPlace(w.u);
+      }
+    } else {
+      w.u = w.t0;
+      w.u.noalias() += e.T.lazyProduct(w.z);
+      if (nv > 0) {
+        auto v = w.v.head(nv);
+        v = -w.t.head(nv);
+        v.noalias() -= w.M.topRows(nv).lazyProduct(w.z);
+        w.L.topLeftCorner(nv, nv).triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+        w.u.noalias() += e.N.leftCols(nv).lazyProduct(v);
+      }
+      // Multipliers of this stage's rows from its control stationarity.
+      w.rho = -w.r;
+      w.rho.noalias() -= w.R.lazyProduct(w.u);
+      w.rho.noalias() -= w.S.lazyProduct(w.z);
+      e.multipliers(w.rho, w.mu, w.nu_rows, w.work);
     }
     dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
     dd.segment(s.x_offset + s.nx, s.nu) = w.u;
     for (int i = 0; i < s.ng; ++i) dy[s.g_offset + i] = 0.0;
+    const int n_eq = static_cast<int>(w.equality_rows.size());
+    for (int j = 0; j < n_eq && e.m > 0; ++j) dy[s.g_offset + w.equality_rows[j]] = w.nu_rows[j];
     if (k < last) {
       Work& next = work_[k + 1];
       next.z = w.b;
       next.z.noalias() += w.A.lazyProduct(w.z);
       next.z.noalias() += w.B.lazyProduct(w.u);
-      // The defect multiplier is minus the costate of x_{k+1}.
+      // The defect multiplier is minus the costate of x_{k+1}: the cost-to-go gradient
+      // plus the next stage's state constraints weighted by their multipliers.
       w.h = next.s;
       w.h.noalias() += next.P.lazyProduct(next.z);
+      const int q1 = next.elim.rank_z;
+      if (q1 > 0) {
+        next.mu.head(q1) = w.nu_rows.segment(n_eq, q1);
+        w.h.noalias() += next.elim.gamma().transpose().lazyProduct(next.mu.head(q1));
+      }
       dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
     }
   }
   dd.tail(np) = first.z.tail(np);
 }
 
-bool RiccatiKkt::is_convex(const std::vector<char>& fixed) {
+bool RiccatiKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {
   for (int i = 0; i < layout_.num_variables; ++i) check_variables_[i] = fixed[i] ? kFixedPenalty : -kConvexityMargin;
-  return factor(check_variables_, zero_rows_);
+  for (int i = 0; i < layout_.num_constraints; ++i) check_rows_[i] = held[i] && !equality_[i] ? kFixedPenalty : 0.0;
+  return factor(check_variables_, check_rows_);
 }
 
 void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {

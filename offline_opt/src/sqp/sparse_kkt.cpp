@@ -195,10 +195,11 @@ void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
   for (int i = 0; i < m_; ++i) dy[i] = equality_[i] ? sol_[n_ + i] : 0.0;
 }
 
-bool SparseKkt::is_convex(const std::vector<char>& fixed) {
+bool SparseKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {
   // Without the static regularisation and shifted by -margin: a singular reduced
   // Hessian must fail the test. Inertia does not depend on the pivot order.
   for (int i = 0; i < n_; ++i) check_sigma_var_[i] = (fixed[i] ? kFixedPenalty : -kConvexityMargin) - kStaticPrimalRegularisation;
+  for (int i = 0; i < m_; ++i) check_sigma_row_[i] = held[i] ? kFixedPenalty : kTinySigma;
   assemble(check_sigma_var_, check_sigma_row_);
   // Inertia (n, m): one negative pivot per constraint row, none for the variables.
   return ldl_.factor() && ldl_.negative_pivots() == m_;

@@ -130,6 +130,7 @@ SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), optio
   model.bounds(x_lo_, x_hi_, g_lo_, g_hi_);
   fixed_.assign(n_, 0);
   curvature_fixed_.assign(n_, 0);
+  curvature_held_.assign(m_, 0);
   for (int i = 0; i < n_; ++i) fixed_[i] = x_lo_[i] == x_hi_[i];
   qp_.setup(n_, m_);
   filter_.reserve(kFilterCapacity);
@@ -198,14 +199,24 @@ bool SqpSolver::regularise() {
     const bool at_upper = x_hi_[i] - x_[i] <= tol && z_[i] > kActiveMultiplier;
     curvature_fixed_[i] = fixed_[i] || at_lower || at_upper;
   }
+  // The same for the inequality rows: an active row with a multiplier blocks the
+  // directions that leave it, as the barrier weight of a nearly active constraint
+  // does in Ipopt's inertia test (otherwise delta never returns to 0 when the Hessian
+  // is indefinite only along such directions).
+  for (int i = 0; i < m_; ++i) {
+    const double tol = kActiveBoundTolerance * (1.0 + std::abs(g_[i]));
+    const bool at_lower = is_finite_bound(g_lo_[i]) && g_[i] - g_lo_[i] <= tol && lambda_[i] < -kActiveMultiplier;
+    const bool at_upper = is_finite_bound(g_hi_[i]) && g_hi_[i] - g_[i] <= tol && lambda_[i] > kActiveMultiplier;
+    curvature_held_[i] = g_lo_[i] != g_hi_[i] && (at_lower || at_upper);
+  }
   QpKktSystem& kkt = model_.kkt();
   kkt.set_regularisation(0.0);
-  if (kkt.is_convex(curvature_fixed_)) return true;
+  if (kkt.is_convex(curvature_fixed_, curvature_held_)) return true;
   double delta = delta_last_ == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDecrease * delta_last_);
   const double increase = delta_last_ == 0.0 ? kDeltaIncreaseFirst : kDeltaIncrease;
   for (; delta <= kDeltaMax; delta *= increase) {
     kkt.set_regularisation(delta);
-    if (kkt.is_convex(curvature_fixed_)) {
+    if (kkt.is_convex(curvature_fixed_, curvature_held_)) {
       delta_last_ = delta;
       return true;
     }

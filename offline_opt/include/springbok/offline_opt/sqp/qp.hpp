@@ -33,9 +33,10 @@ class QpKktSystem {
   virtual bool factor(ConstVec sigma_variables, ConstVec sigma_rows) = 0;
   /// Solves with the last factorisation; dy is set for equality rows, zero elsewhere.
   virtual void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) = 0;
-  /// Is H + delta I positive definite on the null space of the equality rows and of
-  /// the variables fixed by `fixed` (1 = fixed)? The SQP's inertia test.
-  virtual bool is_convex(const std::vector<char>& fixed) = 0;
+  /// Is H + delta I positive definite on the null space of the equality rows, of the
+  /// variables flagged in `fixed` and of the inequality rows flagged in `held` (both
+  /// 1 = treated as active)? The SQP's inertia test.
+  virtual bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) = 0;
 };
 
 enum class QpStatus { solved, infeasible, iteration_limit, numerical_failure };
@@ -132,7 +133,7 @@ class SparseKkt final : public QpKktSystem {
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
   void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) override;
-  bool is_convex(const std::vector<char>& fixed) override;
+  bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
 
  private:
   void assemble(ConstVec sigma_variables, ConstVec sigma_rows);
@@ -145,10 +146,42 @@ class SparseKkt final : public QpKktSystem {
   SparseLdl ldl_;
 };
 
+/// Rank-revealing elimination of a small equality system  G_u u + G_z z = g  (m rows):
+/// Gaussian elimination with complete pivoting on the u columns, then on the z columns
+/// of the rows left without u. Afterwards
+///   u = T z + N v + T_g g                (v: the nu - rank_u free directions)
+///   Gamma z = W g                        (rank_z rows that only constrain z)
+/// and the remaining m - rank_u - rank_z rows are redundant. All storage is sized at
+/// set-up for at most m_max rows; run() does not allocate.
+struct StageElimination {
+  Eigen::MatrixXd G;  ///< m_max x (nu + nz): [G_u | G_z], overwritten by the eliminated rows
+  Eigen::MatrixXd E;  ///< m_max x m_max: the row operations (eliminated rows = E * original)
+  Eigen::MatrixXd T, N, Tg, Y;
+  std::vector<int> perm;     ///< u column j of the eliminated rows is original u[perm[j]]
+  std::vector<char> used_z;  ///< z columns already pivoted
+  Eigen::VectorXd scale;     ///< u_scale in pivot order
+  int nu = 0, nz = 0, m = 0, rank_u = 0, rank_z = 0;
+  void resize(int m_max, int num_u, int num_z);
+  /// Eliminates the first m rows of G. Control pivots are chosen by |G_ij| * u_scale_j:
+  /// with u_scale = R_jj^-1/2 the pivots are the controls that are cheap to move, so a
+  /// control with a huge barrier weight (a fixed control) is not expressed through
+  /// the others, which would bury their curvature under its weight's rounding.
+  void run(ConstVec u_scale);
+  auto gamma() const { return G.block(rank_u, nu, rank_z, nz); }
+  auto w() const { return E.block(rank_u, 0, rank_z, m); }
+  /// Multipliers nu of the original rows from the u-stationarity residual rho
+  /// (rho = G_u' nu) and the multipliers mu of the Gamma rows.
+  void multipliers(ConstVec rho, ConstVec mu, Vec out, Vec work) const;
+};
+
 /// KKT backend for OCP-structured QPs in the OcpLayout ordering. Dynamics defect rows
-/// are the exact equalities, eliminated by a Riccati recursion over the state
-/// augmented with the parameters (p_{k+1} = p_k); path rows are inequalities whose
-/// barrier terms are condensed into the stage Hessians. Cost O(N (nx+np+nu)^3).
+/// and the path rows marked as equalities are exact: each stage's equalities (and the
+/// state constraints handed back by the next stage) are eliminated by StageElimination
+/// against the controls; what only constrains the state is passed to the previous
+/// stage through the dynamics (FATROP's treatment). The Riccati recursion runs over the
+/// state augmented with the parameters (p_{k+1} = p_k) on the remaining control
+/// directions; inequality rows enter as barrier terms condensed into the stage
+/// Hessians. Cost O(N (nx+np+nu)^3).
 class RiccatiKkt final : public QpKktSystem {
  public:
   struct StageData {  // filled by the user of the backend, w = (x, u, p)
@@ -156,7 +189,9 @@ class RiccatiKkt final : public QpKktSystem {
     Eigen::MatrixXd dynamics_jacobian;  ///< nx_{k+1} x nw, dF/dw
     Eigen::MatrixXd path_jacobian;      ///< ng x nw
   };
-  explicit RiccatiKkt(OcpLayout layout);
+  /// `equality_rows` (empty, or one flag per flat constraint row): path rows to keep
+  /// exact. Defect rows are always exact.
+  explicit RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows = {});
   StageData& stage(int k) { return data_[k]; }
   const OcpLayout& layout() const { return layout_; }
   int num_variables() const override { return layout_.num_variables; }
@@ -169,22 +204,32 @@ class RiccatiKkt final : public QpKktSystem {
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
   void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) override;
-  bool is_convex(const std::vector<char>& fixed) override;
+  bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
 
  private:
-  struct Work {  // z = (x, p) augmented state, nz = nx + np
-    Eigen::MatrixXd Q, S, R, A, B, P, PA, PB, M;
-    Eigen::LLT<Eigen::MatrixXd> chol_R;
-    Eigen::VectorXd gz, gu, q, r, s, t, b, h, z, u;
+  struct Work {  // z = (x, p) augmented state, nz = nx + np; v: free control directions
+    Eigen::MatrixXd Q, S, R, A, B, P, PA, PB, M, L, RT, RN;
+    Eigen::VectorXd gz, gu, q, r, s, t, b, h, z, u, v, t0, rt, rho, g, gamma, mu, nu_rows, work;
+    std::vector<int> equality_rows;  ///< local indices of the exact path rows
+    StageElimination elim;
+    int nv = 0;  ///< free control directions after the elimination
   };
   OcpLayout layout_;
   double delta_ = 0.0;
   std::vector<StageData> data_;
   std::vector<Work> work_;
   std::vector<char> equality_;
-  Eigen::LLT<Eigen::MatrixXd> chol_P0_;
+  // Initial augmented state: min 1/2 z'P_0 z + s_0'z  s.t. Gamma_0 z = gamma_0.
+  StageElimination elim0_;
+  Eigen::MatrixXd L0_, PN0_;
+  Eigen::VectorXd z0_t_, z0_r_, z0_v_, z0_rho_, z0_work_;
+  int nv0_ = 0;
   mutable Eigen::VectorXd w_, hw_;
-  Eigen::VectorXd check_variables_, zero_rows_;
+  Eigen::VectorXd check_variables_, check_rows_;
+  // Iterative refinement (only with path equalities): the last factor()'s barrier weights.
+  void solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy);
+  bool has_path_equalities_ = false;
+  Eigen::VectorXd sigma_variables_, sigma_rows_, ref_d_, ref_rows_, ref_dd_, ref_dy_, ref_mult_, ref_work_;
 };
 
 }  // namespace springbok::offline_opt::sqp
