@@ -71,15 +71,18 @@ nlohmann::ordered_json run_json(const sim::CyclicResult& r) {
 }
 
 void print_run(const sim::CyclicResult& r, int jumps) {
-  double max_delay = 0, max_apex_err = 0;
+  double max_delay = 0, min_delay = 1e300, max_apex_err = 0;
   for (const sim::JumpRecord& k : r.jumps) {
     max_delay = std::max(max_delay, k.detection_delay_s);
+    if (k.detection_delay_s >= 0) min_delay = std::min(min_delay, k.detection_delay_s);
     if (k.planned_apex_tip_height_m > 0)
       max_apex_err = std::max(max_apex_err, std::abs(k.apex_tip_height_m / k.planned_apex_tip_height_m - 1.0));
   }
-  std::printf("%-9s  jumps %2u/%-2d  regen %7.3f J  touchdown delay max %4.1f ms  apex error max %4.1f %%  "
+  if (min_delay > max_delay) min_delay = 0;
+  std::printf("%-9s  jumps %2u/%-2d  regen %7.3f J  touchdown delay %.1f-%.1f ms  apex error max %4.1f %%  "
               "faults %zu  false detections %d  end stops %d  (%.1f s simulated in %.1f s)\n",
-              r.landing.c_str(), r.jumps_completed, jumps, r.total_regen_energy_j, 1e3 * max_delay, 100 * max_apex_err,
+              r.landing.c_str(), r.jumps_completed, jumps, r.total_regen_energy_j, 1e3 * min_delay, 1e3 * max_delay,
+              100 * max_apex_err,
               r.faults.size(), r.false_touchdown_detections + r.false_liftoff_detections, r.end_stop_hits, r.simulated_s,
               r.wall_time_s);
   for (const std::string& f : r.faults) std::printf("           fault: %s\n", f.c_str());
@@ -128,7 +131,20 @@ int run_cyclic_command(const CyclicOptions& o) {
     const double base = results[1].total_regen_energy_j;
     const double ratio = base > 0 ? results[0].total_regen_energy_j / base : 0.0;
     j["regen_ratio_optimized_over_baseline"] = ratio;
-    std::printf("regenerated energy, optimised over baseline landing: %.2f x\n", ratio);
+    // Per landing too: the mean over each run's completed jumps (when a run faults,
+    // its total covers fewer landings than the other's and the totals' ratio misleads).
+    auto mean_completed = [](const sim::CyclicResult& r) {
+      double sum = 0;
+      int n = 0;
+      for (const sim::JumpRecord& k : r.jumps)
+        if (k.completed) sum += k.regen_energy_j, ++n;
+      return n ? sum / n : 0.0;
+    };
+    const double per_landing =
+        mean_completed(results[1]) > 0 ? mean_completed(results[0]) / mean_completed(results[1]) : 0.0;
+    j["regen_ratio_per_landing_optimized_over_baseline"] = per_landing;
+    std::printf("regenerated energy, optimised over baseline landing: %.2f x in total, %.2f x per completed landing\n",
+                ratio, per_landing);
   }
 
   std::unique_ptr<springbok::cli::OutputFile> json_out, csv_out, plot_out;
