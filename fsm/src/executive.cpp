@@ -82,6 +82,13 @@ void Executive::reset() {
   i_.setZero();
   stale_ticks_ = {};
   meter_.reset();
+  base_.reset();
+  cmd_ = {};
+  stop_pending_ = false;
+  prediction_ = estimation::BallisticPrediction{};
+  landing_ = trajectories::LandingGains{};
+  move_from_q_.setZero();
+  thrust_start_s_ = earliest_touchdown_s_ = ramp_start_s_ = ramp_end_s_ = rest_s_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
   enter_passive();
   phase_entry_s_ = 0;
@@ -146,26 +153,24 @@ FaultCode Executive::check_before() const {
   const auto& s = config_.safety;
   if (!input_finite_) return FaultCode::kNonFiniteInput;
   if (!first_tick_ && !(dt_s_ > 0 && dt_s_ <= s.max_tick_gap_s)) return FaultCode::kTimeNotMonotonic;
-  // Drives idle and unpowered are normal in Passive: the drive checks start with Settle.
-  const bool active = phase_ != Phase::kPassive;
-  if (active) {
-    for (int j = 0; j < 2; ++j)
-      if (stale_ticks_[j] > s.max_stale_ticks) return FaultCode::kDriveStale;
-    if (!tables_ok_) return FaultCode::kTableRefused;
-    if (landing_refused_ && phase_ == Phase::kFlight) return FaultCode::kTableRefused;
-  }
+  // In Passive the drives may be idle or unpowered and nothing holds the leg (it may
+  // fold onto its end stops): only the inputs' sanity is checked there; the drive,
+  // limit and estimator checks start with Settle.
+  if (phase_ == Phase::kPassive) return FaultCode::kNone;
+  for (int j = 0; j < 2; ++j)
+    if (stale_ticks_[j] > s.max_stale_ticks) return FaultCode::kDriveStale;
+  if (!tables_ok_) return FaultCode::kTableRefused;
+  if (landing_refused_ && phase_ == Phase::kFlight) return FaultCode::kTableRefused;
   for (int j = 0; j < 2; ++j) {
     if (!model::within_position_limits(model_, j, q_[j], s.position_margin_rad)) return FaultCode::kPositionLimit;
     if (std::abs(v_[j]) > s.speed_limit_factor * model::speed_limit_rad_per_s(model_, j)) return FaultCode::kSpeedLimit;
     if (std::abs(i_[j]) > model::current_limit_a(model_, j) + s.current_margin_a) return FaultCode::kCurrentLimit;
   }
-  if (active) {
-    if (bus_v_ < s.bus_voltage_range_v[0]) return FaultCode::kBusUnderVoltage;
-    if (bus_v_ > s.bus_voltage_range_v[1]) return FaultCode::kBusOverVoltage;
-  }
+  if (bus_v_ < s.bus_voltage_range_v[0]) return FaultCode::kBusUnderVoltage;
+  if (bus_v_ > s.bus_voltage_range_v[1]) return FaultCode::kBusOverVoltage;
   // Estimator health: the previous tick's estimate must be finite and on the guide.
   const double z = base_.base_height_m();
-  if (!first_tick_ && active &&
+  if (!first_tick_ &&
       (!finite(z) || z < s.base_height_range_m[0] || z > s.base_height_range_m[1] || !observer_.residual().allFinite()))
     return FaultCode::kEstimatorUnhealthy;
   return FaultCode::kNone;
@@ -248,7 +253,12 @@ void Executive::fill_outputs() {
 // ---- helpers --------------------------------------------------------------------
 
 void Executive::damped(const Pair& kd) {
-  for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q_[j], 0.0, 0.0, kd[j], 0.0};
+  // kp = 0: the set point is inert; kept at the joint (inside its limits for the
+  // command check, a folded leg may rest beyond them).
+  for (int j = 0; j < 2; ++j) {
+    const model::JointConfig& lim = model_.config.joints[j];
+    cmd_[j] = JointCommand{std::clamp(q_[j], lim.position_min_rad, lim.position_max_rad), 0.0, 0.0, kd[j], 0.0};
+  }
 }
 
 Vec2 Executive::stance_hold_torque(const Vec2& q) {

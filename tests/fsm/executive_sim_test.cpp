@@ -77,6 +77,34 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
   }
 }
 
+TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenGoesPassive) {
+  sim::LegSimulator simulator(leg(), sim_config());
+  Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(),
+               LandingMode::kOptimized);
+  testing::ExecutiveController ctl(ex);
+  bool stop_sent = false;
+  ctl.request_at = [&](double t) {
+    if (t == 0.0) return Request::kStart;
+    if (!stop_sent && ex.phase() == Phase::kFlight) {
+      stop_sent = true;
+      return Request::kStop;
+    }
+    return Request::kNone;
+  };
+  sim::RunOptions opt;
+  opt.stop_when_settled = false;
+  opt.record_log = false;
+  simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 6.0, opt);
+  ASSERT_TRUE(stop_sent);
+  const Outputs& o = ctl.outputs.back();
+  EXPECT_EQ(o.phase, Phase::kPassive);
+  EXPECT_EQ(o.fault, FaultCode::kNone);
+  EXPECT_EQ(o.jumps_completed, 1u);  // landed, braked and recovered before stopping
+  bool recovered = false;
+  for (const Outputs& x : ctl.outputs) recovered |= x.phase == Phase::kRecover;
+  EXPECT_TRUE(recovered);
+}
+
 TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
   const CyclicRun run = run_cyclic(LandingMode::kOptimized, true);
   ASSERT_GT(run.inputs.size(), 7000u);

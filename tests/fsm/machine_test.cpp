@@ -99,6 +99,21 @@ TEST_F(Machine, StartsPassiveDampedAndWaitsForStart) {
     EXPECT_EQ(c.torque_ff_nm, 0.0);
     EXPECT_EQ(c.kd_nm_s_per_rad, config_.passive_damping_nm_s_per_rad[0]);
   }
+  // Nothing holds the leg in Passive: folded onto an end stop, drives unpowered (bus at
+  // 0 V), replies missing, it stays Passive; only insane inputs fault there.
+  for (int k = 0; k < 20; ++k) {
+    Inputs in = standing(t, kCrouch);
+    in.joints[1].position_rad = -2.45;
+    in.bus_voltage_v = 0.0;
+    in.joints[0].fresh = false;
+    ex->step(in);
+    t += 0.001;
+  }
+  EXPECT_EQ(ex->phase(), Phase::kPassive) << to_string(ex->outputs().fault);
+  Inputs bad = standing(t, kCrouch);
+  bad.bus_voltage_v = std::numeric_limits<double>::quiet_NaN();
+  ex->step(bad);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kNonFiniteInput);
 }
 
 TEST_F(Machine, SettleHoldsTheStartPoseWithTheStaticTorque) {

@@ -21,6 +21,15 @@ struct BallisticPrediction {
 class BaseEstimator {
  public:
   explicit BaseEstimator(const model::Model& m) : m_(m) {}
+  /// Back to the constructed state (stance, nothing seen yet).
+  void reset() {
+    mode_ = BaseMode::kStance;
+    q_.setZero();
+    v_.setZero();
+    z_base_ = vz_base_ = z_com_ = vz_com_ = z_tip_ = 0;
+    t_lo_ = z_com_lo_ = vz_com_lo_ = t_now_ = t_prev_ = z_com_prev_ = 0;
+    has_prev_ = false;
+  }
 
   /// Tip on the ground: z_base and its rate from the joints alone.
   void update_stance(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
