@@ -243,7 +243,9 @@ nlohmann::json flights_json(const sim::RunResult& r) {
 int run_serve(const ServeOptions& o) {
   if (!o.json_path.empty()) springbok::cli::require_writable_output("--json", o.json_path);
   if (!o.csv_path.empty()) springbok::cli::require_writable_output("--csv", o.csv_path);
-  const int port = static_cast<int>(number_flag("--socketcand", o.port, 0, 65535, false, "(TCP port; 0: a free one)"));
+  const double port_flag = number_flag("--socketcand", o.port, 0, 65535, false, "(TCP port; 0: a free one)");
+  if (port_flag != std::floor(port_flag)) throw UsageError("--socketcand: expected a whole port number, got " + o.port);
+  const int port = static_cast<int>(port_flag);
   const double timeout = number_flag("--timeout", o.timeout, 0, 3600, true, "s of wall-clock time without a frame");
   const double accept_timeout = number_flag("--accept-timeout", o.accept_timeout, 0, 3600, true, "s");
   const double duration = number_flag("--duration", o.duration, 0, 86400, true, "s of simulated time at most");
