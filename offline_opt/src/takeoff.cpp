@@ -386,6 +386,18 @@ Eigen::Matrix<double, kTakeoffNx, 1> TakeoffTrajectory::state_at(double t) const
   return integrate_interval<double>(x[k], u[k], std::clamp(t - time_of(k), 0.0, step_of(k)));
 }
 
+void make_stance_force_consistent(const model::Model& m, TakeoffTrajectory& t) {
+  for (int k = 0; k < t.stance_intervals; ++k) {
+    auto& x = t.x[k];
+    Vec11 no_vertical_force = x;
+    no_vertical_force[10] = 0.0;
+    // The guide row is linear in f_z with coefficient -1 (the tip's height moves one
+    // to one with the base): this f_z makes it zero.
+    x[10] = node_quantities<double>(m, m.config.friction_coefficient, no_vertical_force)[kGuideForce];
+  }
+  for (int k = 0; k < t.intervals(); ++k) t.u[k][4] = (t.x[k + 1][10] - t.x[k][10]) / t.step_of(k);
+}
+
 TakeoffTrajectory TakeoffTrajectory::resampled(double dt) const {
   const double t_stance = stance_intervals * dt_stance_s;
   const double t_flight = (intervals() - stance_intervals) * dt_flight_s;

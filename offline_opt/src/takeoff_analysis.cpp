@@ -94,12 +94,21 @@ TakeoffAnalysis analyse_takeoff(const model::Model& m, TakeoffOcp& ocp, const Ta
     }
   }
   a.max_constraint_violation = max_violation(ocp, solve.z);
+  model::Kinematics k0;
+  model::forward_kinematics<double>(m, model::Vec3(t.x[0].head<3>()), model::Vec3(t.x[0].segment<3>(3)), k0);
+  const model::Vec2 tip0 = k0.tip;
   for (double time = 0; time <= t.time_of(N); time += resample_dt_s) {
     const auto x = t.state_at(time);
     const auto nq = node_quantities<double>(m, mu, x);
     a.max_guide_force_residual_n = std::max(a.max_guide_force_residual_n, std::abs(nq[kGuideForce]));
     a.max_iq_between_nodes_a = std::max({a.max_iq_between_nodes_a, std::abs(nq[kCurrentHip]), std::abs(nq[kCurrentKnee])});
     a.max_speed_between_nodes_radps = std::max({a.max_speed_between_nodes_radps, std::abs(x[4]), std::abs(x[5])});
+    if (time < t.time_of(t.stance_intervals - 1)) {  // the last stance interval is the lift-off
+      a.max_stance_tip_speed_mps = std::max(a.max_stance_tip_speed_mps, std::hypot(nq[kTipVelX], nq[kTipVelZ]));
+      model::Kinematics k;
+      model::forward_kinematics<double>(m, model::Vec3(x.head<3>()), model::Vec3(x.segment<3>(3)), k);
+      a.max_stance_tip_offset_m = std::max(a.max_stance_tip_offset_m, (k.tip - tip0).norm());
+    }
     for (int j = 0; j < 2; ++j)
       a.battery_energy_drawn_j -= model::battery_power_w<double>(m.config.actuators[j], nq[kCurrentHip + j], 0.0, x[4 + j]) *
                                   resample_dt_s;

@@ -3,7 +3,6 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-#include <cstdlib>
 #include <vector>
 
 namespace springbok::offline_opt {
@@ -120,7 +119,7 @@ sqp::IpoptResult solve_takeoff_with_ipopt(sqp::Nlp& nlp, const TakeoffIpoptOptio
     // bounds' variables and multipliers far from the optimum they came from).
     o.SetStringValue("warm_start_init_point", "yes");
     o.SetNumericValue("mu_init", options.warm->mu_init);
-    const double push = std::getenv("SPRINGBOK_EXPERIMENT_PUSH") ? std::atof(std::getenv("SPRINGBOK_EXPERIMENT_PUSH")) : 1e-9;  // EXPERIMENT
+    const double push = 1e-9;
     o.SetNumericValue("warm_start_bound_push", push);
     o.SetNumericValue("warm_start_bound_frac", push);
     o.SetNumericValue("warm_start_slack_bound_push", push);

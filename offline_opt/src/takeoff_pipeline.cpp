@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <ostream>
 
 #include "springbok/offline_opt/takeoff.hpp"
@@ -58,7 +57,6 @@ TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, c
   TakeoffSolveReport r;
   if (solver == SolverChoice::kIpopt) {
     IpoptWarmStart warm{warm_lambda, warm_bound_multipliers};
-    if (const char* e = std::getenv("SPRINGBOK_EXPERIMENT_MU")) warm.mu_init = std::atof(e);  // EXPERIMENT: remove
     static_cast<OcpSolveReport&>(r) =
         solve_with_takeoff_ipopt(ocp, settings, log, warm_lambda && warm_bound_multipliers ? &warm : nullptr);
   } else {
@@ -115,7 +113,8 @@ TakeoffResult solve_takeoff(const model::Model& model, const TakeoffSettings& se
   // The coarse optimum only seeds the refined solve: the solver's acceptable level will do.
   if (!result.coarse.acceptable) return result;
 
-  const TakeoffTrajectory guess = result.coarse.trajectory.resampled(settings.refined_dt_s);
+  TakeoffTrajectory guess = result.coarse.trajectory.resampled(settings.refined_dt_s);
+  make_stance_force_consistent(model, guess);
   TakeoffOcp refined(model, settings, guess.stance_intervals, guess.intervals() - guess.stance_intervals,
                      settings.refined_dt_s);
   refined.set_initial_trajectory(guess);

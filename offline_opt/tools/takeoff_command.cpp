@@ -145,6 +145,8 @@ int run_takeoff(const TakeoffOptions& o) {
   j["max_guide_force_residual_n"] = a.max_guide_force_residual_n;
   j["max_iq_between_nodes_a"] = a.max_iq_between_nodes_a;
   j["max_speed_between_nodes_radps"] = a.max_speed_between_nodes_radps;
+  j["max_stance_tip_speed_mps"] = a.max_stance_tip_speed_mps;
+  j["max_stance_tip_offset_m"] = a.max_stance_tip_offset_m;
   j["resimulated_apex_tip_height_m"] = a.resimulated_apex_tip_height_m;
   j["solver"] = o.solver;
   j["refine_solver"] = refine_name;

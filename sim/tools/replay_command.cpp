@@ -2,7 +2,8 @@
 // emulation and reports the apex the leg reaches against the planned one (docs/takeoff.md).
 //   leg_sim replay --config config/awesome_leg.yaml --table max_height [--kp 3000,3000] [--kd 20,20]
 //                  [--json F] [--csv F] [--check]
-// Each 1 kHz tick sends the table's MIT command: position and velocity of the plan with
+// Each 1 kHz tick sends the table's MIT command: position and velocity of the plan (at
+// the middle of the tick the drive holds them for) with
 // the joint impedance (the paper's Kp 3000 Nm/rad, Kd 20 Nm s/rad) plus the drive's
 // torque command of the plan (drive_torque_ff_nm = Kt i_q / eta: the drive turns torque
 // into current by Kt and the gear alone, so the link torque of the plan would leave the
@@ -38,19 +39,32 @@ struct ReplayOptions {
   bool check = false;
 };
 
-/// The table's sample of the current tick, then its last pose held at rest.
+/// The plan over the tick that starts at sample k, then the last pose held at rest.
+/// The drive holds a command for the whole tick, so the command is the plan at the
+/// tick's middle: the samples' position and velocity advanced by half a tick and the
+/// mean of the torque commands at both ends. Holding the samples themselves lags the
+/// plan by half a tick on average, and at 15 rad/s the impedance then brakes with
+/// Kp v dt / 2 = 3000 x 15 x 0.5e-3 ~ 22 Nm.
 class TableController final : public sim::Controller {
  public:
   TableController(const trajectories::ThrustTable& t, std::array<double, 2> kp, std::array<double, 2> kd)
       : t_(t), kp_(kp), kd_(kd) {}
   sim::JointCommands step(const sim::SensorReadings& r) override {
     const long k = std::lround(r.time_s / t_.dt_s);
-    const bool past = k >= t_.num_samples;
-    const trajectories::ThrustSample& s = t_.samples[std::clamp<long>(k, 0, t_.num_samples - 1)];
+    const long last = t_.num_samples - 1;
+    const trajectories::ThrustSample& s = t_.samples[std::clamp<long>(k, 0, last)];
     sim::JointCommands c{};
-    for (int j = 0; j < 2; ++j)
-      c[j] = sim::DriveCommand{s.q_rad[j], past ? 0.0 : s.v_rad_per_s[j], kp_[j], kd_[j],
-                               past ? 0.0 : s.drive_torque_ff_nm[j]};
+    if (k >= last) {
+      for (int j = 0; j < 2; ++j) c[j] = sim::DriveCommand{s.q_rad[j], 0.0, kp_[j], kd_[j], 0.0};
+      return c;
+    }
+    const trajectories::ThrustSample& n = t_.samples[k + 1];
+    const double h = t_.dt_s / 2;
+    for (int j = 0; j < 2; ++j) {
+      const double accel = (n.v_rad_per_s[j] - s.v_rad_per_s[j]) / t_.dt_s;
+      c[j] = sim::DriveCommand{s.q_rad[j] + h * s.v_rad_per_s[j] + h * h / 2 * accel, s.v_rad_per_s[j] + h * accel, kp_[j],
+                               kd_[j], (s.drive_torque_ff_nm[j] + n.drive_torque_ff_nm[j]) / 2};
+    }
     return c;
   }
 

@@ -79,6 +79,13 @@ struct TakeoffTrajectory {
   TakeoffTrajectory resampled(double dt) const;
 };
 
+/// The stance's vertical ground force set, sample by sample, to what the motion
+/// needs with no guide force (the base row of the inverse dynamics), and the yank to
+/// match. A coarse optimum meets the guide row only at its nodes; re-sampled at 1 kHz
+/// its interpolated force is off by up to ~10 N in between (the paper's Fig. 4
+/// pitfall), and a drive told to follow that force plan misses the jump.
+void make_stance_force_consistent(const model::Model& model, TakeoffTrajectory& t);
+
 /// The exact transition of one interval: the jerk and yank held.
 template <class S>
 Eigen::Matrix<S, kTakeoffNx, 1> integrate_interval(const Eigen::Matrix<S, kTakeoffNx, 1>& x,

@@ -20,6 +20,8 @@ struct TakeoffAnalysis {
   double max_guide_force_residual_n = 0;  ///< guide force the motion would need
   double max_iq_between_nodes_a = 0;
   double max_speed_between_nodes_radps = 0;
+  double max_stance_tip_speed_mps = 0;     ///< between the stance nodes, before the lift-off interval
+  double max_stance_tip_offset_m = 0;      ///< |tip - its start| in stance
   double battery_energy_drawn_j = 0;  ///< net, both drives, inductive term dropped (the family's objective)
   // Open-loop forward simulation (RK4) under the re-sampled joint torques:
   double resimulated_apex_tip_height_m = 0;

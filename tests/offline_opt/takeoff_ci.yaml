@@ -1,0 +1,40 @@
+# A small instance of config/takeoff.yaml for the tests (tests/offline_opt/takeoff_family_test.cpp):
+# 20 + 14 coarse intervals and a 5 ms refined grid, so that a whole table is built in seconds.
+
+grid:
+  stance_intervals: 20
+  flight_intervals: 14
+  time_step_bounds_s: [0.002, 0.03]
+  refined_time_step_s: 0.005
+
+limits:
+  position_margin_rad: 0.04     # joint positions within the limits minus this
+  speed_limit_rad_per_s: 19.285 # 0.95 x 20.3 rad/s
+  min_joint_height_m: 0.02      # hip and knee stay this far above the ground
+  apex_min_extension: 0.9       # (hip height - tip height) at the apex / full leg length
+  # The tip stays loaded through the stance (f_z >= this): with f_z >= 0 only, the optimum
+  # lets the body nearly fall free at the bottom of its counter-movement (f_z ~0.3 N), and
+  # played with the joint impedance the foot then slides, as friction allows only
+  # mu f_z of the horizontal force a millirad of tracking error makes (3000 Nm/rad x 1e-3
+  # rad / 0.3 m ~ 10 N; mu = 0.6 needs ~17 N). About a quarter of the weight (118 N).
+  min_normal_force_n: 30.0
+  # Current and torque limits, friction coefficient: from the leg config.
+
+# Quadratic regularisations, integrated over time (weight x integral of |.|^2 dt).
+# They keep the solution executable (paper Fig. 4: without yank and jerk costs the
+# inverse-dynamics transcription hides a force impulse between the nodes). Each is
+# sized to cost well under 1 mm of apex height at the optimum.
+weights:
+  force: 1.0e-8           # per (N)^2 s
+  yank: 1.0e-10           # per (N/s)^2 s
+  velocity: 1.0e-6        # per (rad/s)^2 s
+  acceleration: 1.0e-9    # per (rad/s^2)^2 s
+  jerk: 1.0e-10           # per (rad/s^3)^2 s
+
+initial_guess:
+  pose_rad: [0.6, 1.2]          # crouched start; the optimiser chooses the real one
+  time_step_s: 0.005
+
+solver:
+  tolerance: 1.0e-6
+  max_iterations: 1500

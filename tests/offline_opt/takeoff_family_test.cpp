@@ -1,0 +1,132 @@
+// The take-off command line on a small instance (tests/offline_opt/takeoff_ci.yaml:
+// 20 + 14 coarse intervals, a 5 ms refined grid): the compiled table is regenerated
+// byte for byte, the family of jumps reaches exactly the requested apex with less
+// energy than the highest jump, an unreachable apex is reported infeasible with no
+// table written, a problem file with an unknown key is refused naming it; and the KKT
+// conditions hold at Ipopt's coarse optimum.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "run_tool.hpp"
+#include "test_leg.hpp"
+#include "springbok/offline_opt/takeoff_analysis.hpp"
+
+namespace springbok::offline_opt {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCiProblem = SPRINGBOK_SOURCE_DIR "/tests/offline_opt/takeoff_ci.yaml";
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("springbok_takeoff_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// One run of `offline_opt takeoff` on the small problem into `dir` (table `name` there).
+testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, const std::string& problem = kCiProblem) {
+  return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
+                           "/awesome_leg.yaml --problem " + problem + " --out " + dir.string() + " --json " +
+                           (dir / "s.json").string() + " --solver ipopt --quiet --table-dir " + dir.string() +
+                           " --commit test " + extra);
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(read_all(dir / "s.json")); }
+
+TEST(TakeoffTables, RegeneratingGivesByteIdenticalFiles) {
+  const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b");
+  const auto ra = run_takeoff(a, "--table ci");
+  ASSERT_EQ(ra.exit_code, 0) << ra.output;
+  const auto rb = run_takeoff(b, "--table ci");
+  ASSERT_EQ(rb.exit_code, 0) << rb.output;
+  const std::string ta = read_all(a / "thrust_ci.cpp");
+  EXPECT_GT(ta.size(), 1000u);
+  EXPECT_EQ(ta, read_all(b / "thrust_ci.cpp"));
+  EXPECT_EQ(read_all(a / "index.cpp"), read_all(b / "index.cpp"));
+  EXPECT_NE(read_all(a / "index.cpp").find("&thrust_ci"), std::string::npos);
+}
+
+TEST(TakeoffFamily, ReachesExactlyTheRequestedApexWithLessEnergyThanTheHighestJump) {
+  const fs::path top = fresh_dir("top"), low = fresh_dir("low");
+  const auto rt = run_takeoff(top, "");
+  ASSERT_EQ(rt.exit_code, 0) << rt.output;
+  const double max_apex = summary(top)["apex_tip_height_m"];
+  const double target = 0.5 * max_apex;
+  const auto rl = run_takeoff(low, "--apex-tip-height " + std::to_string(target));
+  ASSERT_EQ(rl.exit_code, 0) << rl.output;
+  const auto s = summary(low);
+  // An equality of the refined problem, met to the solver's 1e-6 (metres, unscaled row).
+  EXPECT_NEAR(s["apex_tip_height_m"].get<double>(), std::stod(std::to_string(target)), 1e-6);
+  EXPECT_LT(s["battery_energy_drawn_j"].get<double>(), summary(top)["battery_energy_drawn_j"].get<double>());
+}
+
+TEST(TakeoffCli, AnUnreachableApexIsInfeasibleAndWritesNoTable) {
+  const fs::path d = fresh_dir("infeasible");
+  const auto r = run_takeoff(d, "--apex-tip-height 2.0 --table too_high");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("infeasible"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "thrust_too_high.cpp"));
+  EXPECT_FALSE(fs::exists(d / "index.cpp"));
+}
+
+TEST(TakeoffCli, AProblemFileWithAnUnknownKeyIsRefusedNamingIt) {
+  const fs::path d = fresh_dir("badkey");
+  const fs::path bad = d / "bad.yaml";
+  {
+    std::ofstream f(bad);
+    f << read_all(kCiProblem) << "\nextra_knob: 1\n";
+  }
+  const auto r = run_takeoff(d, "", bad.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
+}
+
+// Ipopt's answer satisfies the KKT conditions of our NLP, evaluated by our own
+// functions: stationarity grad f + J' lambda + z = 0 (Ipopt's signs) and primal
+// feasibility. Ipopt stops at a scaled KKT error of 1e-6, its scaling dividing by
+// max(1, |multipliers| / 100); the multipliers here are O(1..1e3) in solver units,
+// so 1e-4 absolute on stationarity, 1e-6 on feasibility of the scaled variables.
+TEST(TakeoffCoarse, IpoptOptimumSatisfiesKkt) {
+  const model::Model m = testing::shipped_leg();
+  const TakeoffSettings s = load_takeoff_settings(kCiProblem);
+  TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
+  const TakeoffSolveReport r = solve_takeoff_problem(ocp, SolverChoice::kIpopt, s, nullptr);
+  ASSERT_TRUE(r.converged) << r.status;
+  sqp::OcpAsNlp nlp(ocp);
+  const int n = nlp.num_variables(), mc = nlp.num_constraints();
+  Eigen::VectorXd grad(n), g(mc), x_lo(n), x_hi(n), g_lo(mc), g_hi(mc);
+  ASSERT_TRUE(nlp.gradient(r.z, grad));
+  ASSERT_TRUE(nlp.constraints(r.z, g));
+  nlp.bounds(x_lo, x_hi, g_lo, g_hi);
+  std::vector<int> rows, cols;
+  nlp.jacobian_structure(rows, cols);
+  Eigen::VectorXd values(rows.size());
+  ASSERT_TRUE(nlp.jacobian(r.z, values));
+  Eigen::VectorXd stationarity = grad + r.bound_multipliers;
+  for (std::size_t k = 0; k < rows.size(); ++k) stationarity[cols[k]] += values[k] * r.lambda[rows[k]];
+  EXPECT_LE(stationarity.cwiseAbs().maxCoeff(), 1e-4);
+  for (int i = 0; i < mc; ++i) {
+    EXPECT_GE(g[i], g_lo[i] - 1e-6) << "row " << i;
+    EXPECT_LE(g[i], g_hi[i] + 1e-6) << "row " << i;
+  }
+  const TakeoffAnalysis a = analyse_takeoff(m, ocp, r);
+  // The current limit is what stops the jump: active at take-off, as in the paper's Fig. 9.
+  EXPECT_GE(a.peak_iq_a, 49.95);
+  EXPECT_LE(a.peak_iq_a, 50.0 + 1e-3);
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt
