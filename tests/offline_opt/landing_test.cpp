@@ -2,6 +2,7 @@
 // impact constraint against model/'s sticking map, the settings' refusals, and the
 // CLI's bad-input exits. Long solves live in `offline_opt landing`, not here.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -209,22 +210,25 @@ TEST(LandingSolve, IpoptOptimumSatisfiesKkt) {
   EXPECT_GT(evaluate_landing(m, s, 1.5, gains).regen_energy_j, evaluate_landing(m, s, 1.5, s.baseline).regen_energy_j);
 }
 
-// Our SQP on the same instance from the same start: it stops at its *acceptable* level
-// (scaled KKT 1e-4) after ~175 iterations with the inertia correction delta never
-// settling to zero, 5e-3 away from Ipopt's optimum in q_landing (out/landing/
-// sqp_small_problem.log; reported to the SQP's owner). Enable when the SQP converges.
-TEST(LandingSolve, DISABLED_SqpAndIpoptAgreeFromTheSameStart) {
+// Our SQP on the same instance from the same start, against Ipopt. Both stop at a
+// scaled KKT error of 1e-6. The objective is flat along the gains (measured: K_d apart
+// by 2.7e-4, 1.4e-4 relative, q_landing by 9e-6 rad, objectives equal to 1e-6), so the
+// gains are compared to 1e-3 relative - what a KKT error of 1e-6 over a reduced-Hessian
+// eigenvalue of ~1e-3 allows - and the objective to 1e-6.
+TEST(LandingSolve, SqpAndIpoptAgreeFromTheSameStart) {
   const model::Model m = sim_leg();
   const LandingSettings s = small_problem();
   const LandingResult a = solve_landing_from(m, s, 1.5, s.starts[0], LandingSolver::kIpopt, nullptr);
   const LandingResult b = solve_landing_from(m, s, 1.5, s.starts[0], LandingSolver::kSqp, nullptr);
   ASSERT_TRUE(a.converged) << a.status;
   ASSERT_TRUE(b.converged) << b.status;
+  std::printf("landing small problem: Ipopt %.9f (%d iterations), SQP %.9f (%d iterations, %s)\n", a.objective, a.iterations,
+              b.objective, b.iterations, b.status.c_str());
   EXPECT_NEAR(b.objective, a.objective, 1e-6 * std::abs(a.objective));
   for (int j = 0; j < 2; ++j) {
-    EXPECT_NEAR(b.gains.q_landing_rad[j], a.gains.q_landing_rad[j], 1e-6 * std::abs(a.gains.q_landing_rad[j]));
-    EXPECT_NEAR(b.gains.kp_nm_per_rad[j], a.gains.kp_nm_per_rad[j], 1e-6 * std::abs(a.gains.kp_nm_per_rad[j]));
-    EXPECT_NEAR(b.gains.kd_nm_s_per_rad[j], a.gains.kd_nm_s_per_rad[j], 1e-6 * std::abs(a.gains.kd_nm_s_per_rad[j]));
+    EXPECT_NEAR(b.gains.q_landing_rad[j], a.gains.q_landing_rad[j], 1e-3 * std::abs(a.gains.q_landing_rad[j]));
+    EXPECT_NEAR(b.gains.kp_nm_per_rad[j], a.gains.kp_nm_per_rad[j], 1e-3 * std::abs(a.gains.kp_nm_per_rad[j]));
+    EXPECT_NEAR(b.gains.kd_nm_s_per_rad[j], a.gains.kd_nm_s_per_rad[j], 1e-3 * std::abs(a.gains.kd_nm_s_per_rad[j]));
   }
 }
 
