@@ -2,7 +2,7 @@
 """Joint velocities, quadrature currents and joint torques of a take-off trajectory,
 with their limits drawn (the paper's Fig. 9).
 
-usage: plot_takeoff.py NODES.csv OUT.png SPEED_LIMIT OPT_SPEED_LIMIT CURRENT_LIMIT TORQUE_LIMIT
+usage: plot_takeoff.py NODES.csv OUT.png SPEED_LIMIT OPT_SPEED_LIMIT CURRENT_LIMIT TORQUE_LIMIT [TITLE]
 """
 import csv
 import sys
@@ -38,7 +38,7 @@ def main():
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", fontsize=7, ncol=3)
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title("Take-off trajectory (refined, 1 kHz nodes)")
+    axes[0].set_title(sys.argv[7] if len(sys.argv) > 7 else "Take-off trajectory (refined, 1 kHz nodes)")
     fig.tight_layout()
     fig.savefig(out, format="png", dpi=110)
 

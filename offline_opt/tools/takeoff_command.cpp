@@ -158,7 +158,9 @@ int run_takeoff(const TakeoffOptions& o) {
                                            std::to_string(model::speed_limit_rad_per_s(m, 0)),
                                            std::to_string(s.speed_limit_rad_per_s),
                                            std::to_string(model::current_limit_a(m, 0)),
-                                           std::to_string(model::torque_limit_nm(m, 0))});
+                                           std::to_string(model::torque_limit_nm(m, 0)),
+                                           o.no_refine ? "Take-off trajectory (coarse optimum re-sampled at 1 kHz, not re-solved)"
+                                                       : "Take-off trajectory (refined, 1 kHz nodes)"});
   plot.commit();
   json.commit();
   if (table) {
