@@ -62,8 +62,8 @@ safety:
   bus_voltage_range_v: [40.0, 60.0]  # 16-cell LiFePO4: 40 V empty, 58.4 V full
   max_stale_ticks: 5             # missed drive replies in a row (the campaign drops 1 in 100)
   max_tick_gap_s: 0.005          # a loop that stalls this long faults
-  max_kp_nm_per_rad: 5000.0
-  max_kd_nm_s_per_rad: 100.0
+  max_kp_nm_per_rad: 3000.0     # the drives' Kp/Kd ranges (config/firmware.yaml) must carry these
+  max_kd_nm_s_per_rad: 25.0
   base_height_range_m: [0.0, 2.0]
 
 estimation:

@@ -19,13 +19,17 @@ drives:
   # Ranges of the drives' firmware (MIT protocol; ../shared/reference/protocols.md). The
   # torque range is +-I_peak Kt GR = +-50 A * 0.045 Nm/A * 50 = +-112.5 Nm for this leg
   # (config/awesome_leg.yaml); the loader refuses a range that would saturate the replies.
+  # Kp and Kd are link-side gains: the thrust plays at Kp 3000 Nm/rad, Kd 20 Nm s/rad
+  # (config/executive.yaml), beyond the protocol's default 0..500 / 0..5, so this leg's
+  # drives are flashed with 0..3000 / 0..25 (12-bit wire steps of 0.73 Nm/rad and
+  # 0.0061 Nm s/rad); start-up refuses ranges below the executive's safety.max_kp/max_kd.
   hip:
     id: 1
     ranges:
       position_rad: [-12.5, 12.5]
       velocity_rad_per_s: [-65.0, 65.0]
-      kp_nm_per_rad: [0.0, 500.0]
-      kd_nm_s_per_rad: [0.0, 5.0]
+      kp_nm_per_rad: [0.0, 3000.0]
+      kd_nm_s_per_rad: [0.0, 25.0]
       torque_nm: [-112.5, 112.5]
       bus_voltage_v: [0.0, 63.75]   # 8 bits, 0.25 V a count
   knee:
@@ -33,8 +37,8 @@ drives:
     ranges:
       position_rad: [-12.5, 12.5]
       velocity_rad_per_s: [-65.0, 65.0]
-      kp_nm_per_rad: [0.0, 500.0]
-      kd_nm_s_per_rad: [0.0, 5.0]
+      kp_nm_per_rad: [0.0, 3000.0]
+      kd_nm_s_per_rad: [0.0, 25.0]
       torque_nm: [-112.5, 112.5]
       bus_voltage_v: [0.0, 63.75]
 

@@ -151,4 +151,22 @@ void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg) {
   }
 }
 
+void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, double max_kd_nm_s_per_rad,
+                            const std::string& executive_source) {
+  for (const DriveConfig& d : fw.drives) {
+    auto refuse = [&](const char* key, const char* gain, double range_max, double exec_max) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "expected a range up to the executive's safety.max_%s = %g (%s); the drive's %g would clamp its "
+                    "commands on the wire",
+                    gain, exec_max, executive_source.c_str(), range_max);
+      throw model::ConfigError(fw.source, 0, 0, "drives." + d.joint + ".ranges." + key, buf);
+    };
+    if (d.ranges.kp_nm_per_rad.max < max_kp_nm_per_rad)
+      refuse("kp_nm_per_rad", "kp_nm_per_rad", d.ranges.kp_nm_per_rad.max, max_kp_nm_per_rad);
+    if (d.ranges.kd_nm_s_per_rad.max < max_kd_nm_s_per_rad)
+      refuse("kd_nm_s_per_rad", "kd_nm_s_per_rad", d.ranges.kd_nm_s_per_rad.max, max_kd_nm_s_per_rad);
+  }
+}
+
 }  // namespace springbok::firmware_app

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "springbok/firmware_app/firmware_config.hpp"
+#include "springbok/fsm/executive_config.hpp"
 #include "springbok/model/leg_config.hpp"
 
 namespace springbok::firmware_app {
@@ -65,10 +66,10 @@ TEST(FirmwareConfig, BadValuesAreRefusedNamingTheKey) {
       {"drive_silent_s: 0.020", "drive_silent_ms: 20", "supervisor.drive_silent_s"},
       {"over_voltage_v: 58.0", "over_voltage_v: 70.0", "supervisor.over_voltage_v"},  // the reply byte saturates at 63.75 V
       {"    id: 2", "    id: 1", "drives.knee.id"},
-      {"      kp_nm_per_rad: [0.0, 500.0]\n      kd_nm_s_per_rad: [0.0, 5.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
-       "      kp_nm_per_rad: [500.0, 0.0]\n      kd_nm_s_per_rad: [0.0, 5.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
+      {"      kp_nm_per_rad: [0.0, 3000.0]\n      kd_nm_s_per_rad: [0.0, 25.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
+       "      kp_nm_per_rad: [3000.0, 0.0]\n      kd_nm_s_per_rad: [0.0, 25.0]\n      torque_nm: [-112.5, 112.5]\n      bus_voltage_v: [0.0, 63.75]\n\nleg",
        "drives.knee.ranges.kp_nm_per_rad"},
-      {"damping_kd_nm_s_per_rad: 3.0", "damping_kd_nm_s_per_rad: 9.0", "supervisor.damping_kd_nm_s_per_rad"},
+      {"damping_kd_nm_s_per_rad: 3.0", "damping_kd_nm_s_per_rad: 30.0", "supervisor.damping_kd_nm_s_per_rad"},  // above the drives' Kd range
       {"rate_hz: 1000.0", "rate_hz: nan", "loop.rate_hz"},
   };
   for (const Case& c : cases) {
@@ -96,6 +97,28 @@ TEST(FirmwareConfig, ATorqueRangeBelowTheDrivesPeakIsRefused) {
   } catch (const model::ConfigError& e) {
     EXPECT_EQ(e.key_path(), "drives.knee.ranges.torque_nm");
     EXPECT_NE(std::string(e.what()).find("+-112.5 Nm"), std::string::npos) << e.what();
+  }
+}
+
+// The thrust plays at Kp 3000 / Kd 20: with the protocol's default 0..500 / 0..5 ranges
+// the wire would clamp it silently (a stiffness 6x lower than planned), so start-up
+// refuses drive ranges below what the executive may command.
+TEST(FirmwareConfig, DriveGainRangesMustCarryTheExecutivesGains) {
+  FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  const fsm::ExecutiveConfig exec = fsm::load_executive_config(c.executive_config_path);
+  EXPECT_NO_THROW(check_gains_fit_drives(c, exec.safety.max_kp_nm_per_rad, exec.safety.max_kd_nm_s_per_rad, "executive.yaml"));
+  const std::pair<const char*, ValueRange DriveRanges::*> gains[] = {{"kp_nm_per_rad", &DriveRanges::kp_nm_per_rad},
+                                                                     {"kd_nm_s_per_rad", &DriveRanges::kd_nm_s_per_rad}};
+  for (const auto& [key, member] : gains) {
+    FirmwareConfig narrow = c;
+    narrow.drives[0].ranges.*member = key[1] == 'p' ? ValueRange{0, 500} : ValueRange{0, 5};  // protocol defaults
+    try {
+      check_gains_fit_drives(narrow, exec.safety.max_kp_nm_per_rad, exec.safety.max_kd_nm_s_per_rad, "executive.yaml");
+      ADD_FAILURE() << key;
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), std::string("drives.hip.ranges.") + key);
+      EXPECT_NE(std::string(e.what()).find(std::string("safety.max_") + key), std::string::npos) << e.what();
+    }
   }
 }
 

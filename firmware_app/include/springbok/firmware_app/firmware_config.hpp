@@ -81,4 +81,11 @@ FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::st
 /// (torque range >= Kt I_peak GR, or the replies saturate). Throws ConfigError.
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
 
+/// Cross-checks against the executive: it never commands gains above its
+/// safety.max_kp_nm_per_rad / max_kd_nm_s_per_rad (it faults first), so the drives'
+/// Kp and Kd ranges must carry those, or the wire would clamp its commands silently.
+/// Throws ConfigError naming the drive's range key.
+void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, double max_kd_nm_s_per_rad,
+                            const std::string& executive_source);
+
 }  // namespace springbok::firmware_app
