@@ -202,12 +202,14 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
   res.jumps_completed = n > 0 ? ticks[n - 1].jumps_completed : 0;
 
   // Limits and falls.
-  for (const LogRow& w : r.log)
-    for (int q = 0; q < 2; ++q)
-      if (std::abs(w.v[q + 1]) > plant_leg.joints[q].velocity_limit_rad_per_s) {
-        ++res.speed_limit_violations;
-        break;
-      }
+  for (const LogRow& w : r.log) {
+    bool over = false;
+    for (int q = 0; q < 2; ++q) {
+      res.max_joint_speed_rad_per_s = std::max(res.max_joint_speed_rad_per_s, std::abs(w.v[q + 1]));
+      over |= std::abs(w.v[q + 1]) > plant_leg.joints[q].velocity_limit_rad_per_s;
+    }
+    res.speed_limit_violations += over ? 1 : 0;
+  }
   const bool ground_hit = r.termination == Termination::kKneeGround || r.termination == Termination::kHipGround ||
                           r.termination == Termination::kGuideEnd;
   if (ground_hit) {

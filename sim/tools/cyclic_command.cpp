@@ -61,6 +61,7 @@ nlohmann::ordered_json run_json(const sim::CyclicResult& r) {
   j["missed_touchdowns"] = r.missed_touchdowns;
   j["end_stop_hits"] = r.end_stop_hits;
   j["speed_limit_violations"] = r.speed_limit_violations;
+  j["max_joint_speed_rad_per_s"] = r.max_joint_speed_rad_per_s;
   j["fell"] = r.fell;
   j["fault_latched_and_damped"] = r.fault_latched_and_damped;
   j["termination"] = r.termination;

@@ -64,6 +64,7 @@ struct CyclicResult {
   int false_touchdown_detections = 0, false_liftoff_detections = 0, missed_touchdowns = 0;
   int end_stop_hits = 0;
   int speed_limit_violations = 0;     ///< log rows with a joint above its speed limit
+  double max_joint_speed_rad_per_s = 0;  ///< true, over the run
   bool fell = false;                  ///< see the header comment
   bool collapsed_after_fault = false;
   std::string termination;
