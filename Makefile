@@ -106,10 +106,10 @@ firmware-arm64: deps-arm64
 	cmake --build $(ARM64_DIR) -j $(JOBS) --target firmware_app
 	file $(ARM64_DIR)/firmware_app/firmware_app
 
-# The replay check records its run with the full amd64 tree's leg_sim and firmware_app
-# (build/$(PRESET), from `make build`); without both it is not registered.
+# The replay check records its run against the full amd64 tree's leg_sim (build/$(PRESET),
+# from `make build`); without it the check is not registered.
 test-arm64: firmware-native firmware-arm64
-	cmake $(ARM64_DIR) -DSPRINGBOK_AMD64_SIM_BUILD_DIR=$(if $(and $(wildcard $(BUILD_DIR)/sim/leg_sim),$(wildcard $(BUILD_DIR)/firmware_app/firmware_app)),$(CURDIR)/$(BUILD_DIR))
+	cmake $(ARM64_DIR) -DSPRINGBOK_AMD64_SIM_BUILD_DIR=$(if $(wildcard $(BUILD_DIR)/sim/leg_sim),$(CURDIR)/$(BUILD_DIR))
 	cmake --build $(ARM64_DIR) -j $(JOBS)
 	ctest --test-dir $(ARM64_DIR) --output-on-failure -j $(JOBS) --timeout 900
 
