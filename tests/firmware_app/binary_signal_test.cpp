@@ -112,8 +112,13 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
   if (pid == 0) {
     freopen(out_path.c_str(), "w", stdout);
     const std::string transport = "socketcand:127.0.0.1:" + std::to_string(server.port) + ":can0";
-    execl(FIRMWARE_APP_EXE, FIRMWARE_APP_EXE, "--config", SPRINGBOK_CONFIG_DIR "/firmware.yaml", "--transport", transport.c_str(),
-          "--lockstep", "--log-dir", dir.c_str(), static_cast<char*>(nullptr));
+    const char* argv[] = {
+#ifdef FIRMWARE_APP_LAUNCHER
+        FIRMWARE_APP_LAUNCHER,  // a cross build: the emulator runs the target's binary
+#endif
+        FIRMWARE_APP_EXE, "--config", SPRINGBOK_CONFIG_DIR "/firmware.yaml", "--transport", transport.c_str(),
+        "--lockstep", "--log-dir", dir.c_str(), nullptr};
+    execv(argv[0], const_cast<char* const*>(argv));
     _exit(127);
   }
   // Let it run a few hundred ticks (both drives commanded each tick), then SIGTERM.

@@ -63,7 +63,8 @@ TEST(Controller, JumpsThenStopsAndExitsMotorModeWithoutDamping) {
     // Until then the executive's commands went out as they were (Kp 40 in Stance):
     // its stop reached Passive, so the run left motor mode without the damped state.
     const DriveCommand c = decode_command(frames[frames.size() - 2], test_config().drives[j].ranges);
-    EXPECT_NEAR(c.kp_nm_per_rad, 40.0, 500.0 / 4095);
+    const ValueRange& kp = test_config().drives[j].ranges.kp_nm_per_rad;
+    EXPECT_NEAR(c.kp_nm_per_rad, 40.0, (kp.max - kp.min) / 4095);  // one 12-bit wire step
     EXPECT_FALSE(is_damping(frames[frames.size() - 2], j));
   }
   // The inputs carried the replies: fresh every tick, the drive's position, i_q from
