@@ -17,6 +17,8 @@ OcpSolveReport solve_ocp(sqp::OcpProblem& ocp, SolverChoice solver, const OcpSol
     o.tolerance = options.tolerance;
     o.max_iterations = options.max_iterations;
     o.print_level = options.log ? 5 : 0;
+    o.warm_lambda = options.warm_lambda;
+    o.warm_bound_multipliers = options.warm_bound_multipliers;
     const sqp::IpoptResult res = sqp::solve_with_ipopt(nlp, o);
     r.converged = res.converged;
     r.acceptable = res.converged || res.acceptable;

@@ -4,35 +4,10 @@
 #include <ostream>
 
 #include "springbok/offline_opt/takeoff.hpp"
-#include "springbok/offline_opt/takeoff_ipopt.hpp"
 
 namespace springbok::offline_opt {
 
 namespace {
-
-// Ipopt through the take-off adapter (primal-dual warm start when `warm` is set).
-OcpSolveReport solve_with_takeoff_ipopt(TakeoffOcp& ocp, const TakeoffSettings& settings, std::ostream* log,
-                                        const IpoptWarmStart* warm) {
-  OcpSolveReport r;
-  const auto start = std::chrono::steady_clock::now();
-  sqp::OcpAsNlp nlp(ocp);
-  TakeoffIpoptOptions o;
-  o.tolerance = settings.tolerance;
-  o.max_iterations = settings.max_iterations;
-  o.print_level = log ? 5 : 0;
-  o.warm = warm;
-  const sqp::IpoptResult res = solve_takeoff_with_ipopt(nlp, o);
-  r.converged = res.converged;
-  r.acceptable = res.converged || res.acceptable;
-  r.status = res.message;
-  r.iterations = res.iterations;
-  r.objective = res.objective;
-  r.z = res.x;
-  r.lambda = res.lambda;
-  r.bound_multipliers = res.z;
-  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return r;
-}
 
 // The coarse stage whose multipliers a refined stage inherits: the same phase and
 // the same fraction of that phase's duration (the re-sampling stretches each phase).
@@ -55,24 +30,18 @@ TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, c
                                          std::ostream* log, const Eigen::VectorXd* warm_lambda,
                                          const Eigen::VectorXd* warm_bound_multipliers) {
   TakeoffSolveReport r;
-  if (solver == SolverChoice::kIpopt) {
-    IpoptWarmStart warm{warm_lambda, warm_bound_multipliers};
-    static_cast<OcpSolveReport&>(r) =
-        solve_with_takeoff_ipopt(ocp, settings, log, warm_lambda && warm_bound_multipliers ? &warm : nullptr);
-  } else {
-    OcpSolveOptions options;
-    options.tolerance = settings.tolerance;
-    options.max_iterations = settings.max_iterations;
-    // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
-    // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
-    // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
-    // from this infeasible start) make its first QP fail (docs/sqp.md).
-    options.backend = SqpBackend::kSparse;
-    options.log = log;
-    options.warm_lambda = warm_lambda;
-    options.warm_bound_multipliers = warm_bound_multipliers;
-    static_cast<OcpSolveReport&>(r) = solve_ocp(ocp, solver, options);
-  }
+  OcpSolveOptions options;
+  options.tolerance = settings.tolerance;
+  options.max_iterations = settings.max_iterations;
+  // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
+  // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
+  // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
+  // from this infeasible start) make its first QP fail (docs/sqp.md).
+  options.backend = SqpBackend::kSparse;
+  options.log = log;
+  options.warm_lambda = warm_lambda;
+  options.warm_bound_multipliers = warm_bound_multipliers;
+  static_cast<OcpSolveReport&>(r) = solve_ocp(ocp, solver, options);
   if (r.z.size() > 0) r.trajectory = ocp.unpack(r.z);
   return r;
 }

@@ -1,5 +1,7 @@
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 
+#include <algorithm>
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -14,7 +16,8 @@ using Ipopt::Number;
 
 class NlpAsTnlp final : public Ipopt::TNLP {
  public:
-  NlpAsTnlp(Nlp& nlp, IpoptResult& result) : nlp_(nlp), result_(result), n_(nlp.num_variables()), m_(nlp.num_constraints()) {
+  NlpAsTnlp(Nlp& nlp, const IpoptOptions& options, IpoptResult& result)
+      : nlp_(nlp), options_(options), result_(result), n_(nlp.num_variables()), m_(nlp.num_constraints()) {
     nlp.jacobian_structure(jac_rows_, jac_cols_);
     nlp.hessian_structure(hess_rows_, hess_cols_);
   }
@@ -36,11 +39,23 @@ class NlpAsTnlp final : public Ipopt::TNLP {
     gu = d;
     return true;
   }
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
-    if (!init_x) return false;
-    Eigen::VectorXd x0(n);
-    nlp_.initial_point(x0);
-    Eigen::Map<Eigen::VectorXd>(x, n) = x0;
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U, Index m,
+                          bool init_lambda, Number* lambda) override {
+    if (init_x) {
+      Eigen::VectorXd x0(n);
+      nlp_.initial_point(x0);
+      Eigen::Map<Eigen::VectorXd>(x, n) = x0;
+    }
+    // Ipopt asks for multipliers only when warm_start_init_point is set (both given).
+    if (init_z) {
+      if (!options_.warm_bound_multipliers) return false;
+      const Eigen::VectorXd& z = *options_.warm_bound_multipliers;
+      for (Index i = 0; i < n; ++i) z_L[i] = std::max(0.0, -z[i]), z_U[i] = std::max(0.0, z[i]);
+    }
+    if (init_lambda) {
+      if (!options_.warm_lambda) return false;
+      Eigen::Map<Eigen::VectorXd>(lambda, m) = *options_.warm_lambda;
+    }
     return true;
   }
   bool eval_f(Index n, const Number* x, bool, Number& f) override { return nlp_.objective(Eigen::Map<const Eigen::VectorXd>(x, n), f); }
@@ -79,6 +94,7 @@ class NlpAsTnlp final : public Ipopt::TNLP {
 
  private:
   Nlp& nlp_;
+  const IpoptOptions& options_;
   IpoptResult& result_;
   int n_, m_;
   std::vector<int> jac_rows_, jac_cols_, hess_rows_, hess_cols_;
@@ -94,13 +110,27 @@ IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
     result.message = error;
     return result;
   }
-  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = new NlpAsTnlp(nlp, result);
+  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = new NlpAsTnlp(nlp, options, result);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetNumericValue("tol", options.tolerance);
-  app->Options()->SetIntegerValue("max_iter", options.max_iterations);
-  app->Options()->SetIntegerValue("print_level", options.print_level);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("hessian_approximation", "exact");
+  auto& o = *app->Options();
+  o.SetNumericValue("tol", options.tolerance);
+  o.SetIntegerValue("max_iter", options.max_iterations);
+  o.SetIntegerValue("print_level", options.print_level);
+  o.SetStringValue("sb", "yes");
+  o.SetStringValue("hessian_approximation", "exact");
+  if (options.warm_lambda && options.warm_bound_multipliers) {
+    // Near the solution: start the barrier small and keep the given point and
+    // multipliers where they are (the default pushes of 1e-2 would move the active
+    // bounds' variables and multipliers far from the optimum they came from).
+    o.SetStringValue("warm_start_init_point", "yes");
+    o.SetNumericValue("mu_init", options.warm_mu_init);
+    const double push = 1e-9;
+    o.SetNumericValue("warm_start_bound_push", push);
+    o.SetNumericValue("warm_start_bound_frac", push);
+    o.SetNumericValue("warm_start_slack_bound_push", push);
+    o.SetNumericValue("warm_start_slack_bound_frac", push);
+    o.SetNumericValue("warm_start_mult_bound_push", push);
+  }
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     result.message = "Ipopt failed to initialise";
     return result;
@@ -111,7 +141,12 @@ IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
   result.acceptable = status == Ipopt::Solved_To_Acceptable_Level;
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics(); Ipopt::IsValid(stats))
     result.iterations = stats->IterationCount();
-  result.message = result.converged ? "Ipopt: optimal solution found" : "Ipopt: return status " + std::to_string(result.status_code);
+  if (result.converged)
+    result.message = "Ipopt: optimal solution found";
+  else if (status == Ipopt::Infeasible_Problem_Detected)
+    result.message = "infeasible (Ipopt: converged to a point of local infeasibility)";
+  else
+    result.message = "Ipopt: return status " + std::to_string(result.status_code);
   return result;
 }
 

@@ -23,8 +23,8 @@ struct OcpSolveOptions {
   int max_iterations = 300;
   SqpBackend backend = SqpBackend::kRiccati;
   std::ostream* log = nullptr;  ///< iteration log when set
-  const Eigen::VectorXd* warm_lambda = nullptr;            ///< SQP only
-  const Eigen::VectorXd* warm_bound_multipliers = nullptr;  ///< SQP only
+  const Eigen::VectorXd* warm_lambda = nullptr;            ///< dual warm start (Ipopt: both or neither)
+  const Eigen::VectorXd* warm_bound_multipliers = nullptr;
 };
 
 struct OcpSolveReport {

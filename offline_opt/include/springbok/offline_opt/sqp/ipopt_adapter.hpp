@@ -12,6 +12,12 @@ struct IpoptOptions {
   double tolerance = 1e-6;
   int max_iterations = 3000;
   int print_level = 0;
+  /// Primal-dual warm start (both set, or neither): the primal is nlp.initial_point(),
+  /// these are the constraint multipliers (Ipopt's sign) and the bound multipliers
+  /// z_U - z_L of a solution near this problem's (the take-off refinement).
+  const Eigen::VectorXd* warm_lambda = nullptr;
+  const Eigen::VectorXd* warm_bound_multipliers = nullptr;
+  double warm_mu_init = 1e-6;  ///< the barrier parameter to start from when warm
 };
 
 struct IpoptResult {
