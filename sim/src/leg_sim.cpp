@@ -579,6 +579,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   // force outside the cone slips (or jams), any contact with a pulling normal force
   // lifts off.
   auto resolve_contact = [&](double t) {
+    bool jammed = false;
     for (int it = 0; it < 4; ++it) {
       if (s.phase != Phase::kStick && s.phase != Phase::kSlide) return;
       Impl::Eval ev;
@@ -589,8 +590,10 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
         add_event(t, EventKind::kLiftoff, before, s.state());
         return;
       }
+      if (jammed) return;
       if (s.phase == Phase::kStick && std::abs(ev.f.x()) > mu * ev.f.y()) {
-        if (!slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlip)) return;  // jammed: stays stuck
+        // Jammed: stuck, unless the stuck contact pulls (checked on the next pass).
+        if (!slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlip)) jammed = true;
         continue;
       }
       return;
@@ -719,6 +722,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   read_sensors(0.0);
   controller.observe_events(r.events);
   s.cmd = controller.step(readings);
+  resolve_contact(0.0);  // the first command may already pull the tip off the ground
   make_row(0.0, -1);
   double t = 0.0;
   long tick = 0;
@@ -780,6 +784,12 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
     const JointCommands next = controller.step(readings);
     if (!(next == s.cmd)) restart = true;  // the right-hand side jumps: restart the multistep method
     s.cmd = next;
+    // The new command makes the contact force jump at the tick, which no root can see
+    // (roots find sign changes inside a segment): a stance whose normal force now pulls
+    // lifts off here, a stick now outside the cone slips.
+    const std::size_t events_before_command = r.events.size();
+    resolve_contact(t);
+    if (r.events.size() != events_before_command) restart = true;
     make_row(t, -1);
     const LegState st = s.state();
     if (s.phase == Phase::kStick && st.v.cwiseAbs().maxCoeff() < s.cfg.settle_velocity_threshold_si)
