@@ -18,6 +18,7 @@
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/offline_opt/landing.hpp"
 #include "springbok/offline_opt/takeoff.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
   app.add_option("--takeoff-config", takeoff_config, "take-off problem config (YAML)");
   std::string only;
   app.add_option("--only", only, "run only the problems whose name contains this string");
-  app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse problem (~1 min with both solvers)");
+  app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse and landing problems (~1 min each with both solvers)");
   app.add_option("--budget", budget_s, "seconds of repeated solves per problem and solver (at least 3 solves)");
   app.add_flag("--log", log, "print our SQP's iteration log for each problem (one extra, untimed solve)");
   CLI11_PARSE(app, argc, argv);
@@ -139,6 +140,19 @@ int main(int argc, char** argv) {
                            [&](const sqp::SqpOptions& o) { return riccati ? sqp::solve_sqp(ocp, o) : sqp::solve_sqp(nlp, o); }, 0.0,
                            log, 1));
     }
+  }
+
+  if (takeoff && selected("landing_2p7")) {
+    // The landing problem (docs/landing.md) at the paper's 2.7 m/s from landing.yaml's first
+    // start, Riccati backend (as offline_opt landing), timed once: ~15 s for our SQP.
+    const springbok::model::Model leg = springbok::model::Model::from_config(
+        springbok::model::load_leg_config(leg_config), springbok::model::ModelOptions{.rotor_inertia_in_mass_matrix = true});
+    const auto settings = springbok::offline_opt::load_landing_settings(SPRINGBOK_CONFIG_DIR "/landing.yaml");
+    springbok::offline_opt::LandingOcp ocp(leg, settings, 2.7);
+    ocp.set_start(settings.starts.front().gains);
+    sqp::OcpAsNlp nlp(ocp);
+    rows.push_back(bench("landing_2p7_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
+                         0.0, log, 1));
   }
 
   std::printf("%-38s %6s %6s %6s | %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
