@@ -344,7 +344,10 @@ struct EqualityOcpQp {
     }
   };
 
-  explicit EqualityOcpQp(unsigned seed, double hessian_shift = 0.5) {
+  VectorXd interior;  // the feasible point the equality right-hand sides come from
+
+  // exact_rows = false: the same rows, all of them inequalities (|g| <= 0.2).
+  explicit EqualityOcpQp(unsigned seed, double hessian_shift = 0.5, bool exact_rows = true) {
     Shape shape;
     layout = sqp::OcpLayout(shape);
     std::mt19937 rng(seed);
@@ -390,7 +393,9 @@ struct EqualityOcpQp {
     q.d_lo.resize(n), q.d_hi.resize(n), q.r_lo.resize(m), q.r_hi.resize(m);
     sqp::ocp_bounds(shape, layout, q.d_lo, q.d_hi, q.r_lo, q.r_hi);
     // A point well inside the bounds and inequality rows fixes the equality right-hand sides.
-    const VectorXd interior = 0.02 * rnd(n, 1);
+    interior = 0.02 * rnd(n, 1);
+    if (!exact_rows)
+      for (auto& eq : equality) eq.clear();
     const VectorXd a = q.A * interior;
     for (int k = 0; k <= kN; ++k) {
       const auto& s = layout.stages[k];
@@ -432,11 +437,12 @@ TEST(RiccatiKkt, ExactPathEqualitiesMatchSparseBackend) {
       if (!riccati.row_is_equality(i)) sigma_r[i] = 10.0 * U(rng);
     const VectorXd r_d = VectorXd::NullaryExpr(n, [&] { return U(rng) - 0.5; });
     const VectorXd r_rows = VectorXd::NullaryExpr(m, [&] { return U(rng) - 0.5; });
-    VectorXd dd_s(n), dy_s(m), dd_r(n), dy_r(m);
+    VectorXd dd_s(n), dy_s(m), dd_r(n), dy_r(m), dz(n);
+    const VectorXd no_fixed = VectorXd::Zero(n);
     ASSERT_TRUE(sparse.factor(sigma_d, sigma_r));
     ASSERT_TRUE(riccati.factor(sigma_d, sigma_r));
-    sparse.solve(r_d, r_rows, dd_s, dy_s);
-    riccati.solve(r_d, r_rows, dd_r, dy_r);
+    sparse.solve(r_d, r_rows, no_fixed, dd_s, dy_s, dz);
+    riccati.solve(r_d, r_rows, no_fixed, dd_r, dy_r, dz);
     // Both are direct solves, with refinement, of systems with condition 6e3..2e5 and
     // multipliers up to ~2e3: agreement to 1e-9 relative to the solution's size.
     EXPECT_LE((dd_s - dd_r).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + dd_s.lpNorm<Eigen::Infinity>())) << seed;
@@ -508,6 +514,123 @@ TEST(RiccatiKkt, ConvexityTestOnTheNullSpaceOfPathEqualities) {
   }
   EXPECT_GT(convex, 3);
   EXPECT_GT(not_convex, 3);
+}
+
+
+// Fixed variables (d_lo == d_hi) on an EqualityOcpQp: the Riccati backend keeps them as
+// exact rows of its stage elimination; the reference is the sparse backend given them
+// as explicit equality rows e_i' d = c (their multipliers are the bound multipliers).
+struct FixedOcpQp {
+  DenseQp riccati_qp, reference;
+  std::vector<int> fixed;  // flat variable indices
+  std::vector<char> fixed_mask;
+
+  FixedOcpQp(const EqualityOcpQp& e, const std::vector<std::pair<int, int>>& stage_and_local) {
+    const sqp::OcpLayout& layout = e.layout;
+    const int n = layout.num_variables, m = layout.num_constraints;
+    fixed_mask.assign(n, 0);
+    for (auto [k, j] : stage_and_local) {
+      const auto& s = layout.stages[k];
+      const int i = j < s.nx + s.nu ? s.x_offset + j : layout.p_offset + (j - s.nx - s.nu);
+      fixed.push_back(i);
+      fixed_mask[i] = 1;
+    }
+    riccati_qp = e.q;
+    for (int i : fixed) riccati_qp.d_lo[i] = riccati_qp.d_hi[i] = e.interior[i];
+    reference = e.q;
+    const int nf = static_cast<int>(fixed.size());
+    reference.A.conservativeResize(m + nf, n);
+    reference.r_lo.conservativeResize(m + nf);
+    reference.r_hi.conservativeResize(m + nf);
+    for (int j = 0; j < nf; ++j) {
+      reference.A.row(m + j).setZero();
+      reference.A(m + j, fixed[j]) = 1.0;
+      reference.r_lo[m + j] = reference.r_hi[m + j] = e.interior[fixed[j]];
+      reference.d_lo[fixed[j]] = -inf;
+      reference.d_hi[fixed[j]] = inf;
+    }
+  }
+};
+
+TEST(RiccatiKkt, FixedVariablesAreExactRowsMatchingSparseBackend) {
+  // Fixed states at stage 0 (all of x_0 and the parameter: the start at rest and a
+  // fixed duration, so z_0 is determined; or one state next to a state-only equality),
+  // fixed controls in the middle, a fixed state at stage 3 that travels back to stage 2,
+  // fixed terminal states.
+  const std::vector<std::pair<int, int>> with_rows = {{0, 1}, {3, 2}, {5, 4}, {6, 0}};
+  const std::vector<std::pair<int, int>> without_rows = {{0, 0}, {0, 1}, {0, 2}, {0, 5}, {2, 4}, {4, 0}, {4, 3}, {6, 2}};
+  int cases = 0;
+  for (bool exact_rows : {true, false}) {
+    for (unsigned seed = 51; seed < 57; ++seed) {
+      const EqualityOcpQp e(seed, 0.5, exact_rows);
+      const FixedOcpQp f(e, exact_rows ? with_rows : without_rows);
+      const int n = e.layout.num_variables, m = e.layout.num_constraints, nf = static_cast<int>(f.fixed.size());
+      std::vector<char> eq_mask(m, 0);
+      for (int i = 0; i < m; ++i) eq_mask[i] = f.riccati_qp.r_lo[i] == f.riccati_qp.r_hi[i];
+      sqp::RiccatiKkt riccati(e.layout, eq_mask, f.fixed_mask);
+      e.fill(riccati);
+      for (int i = 0; i < n; ++i) ASSERT_EQ(riccati.variable_is_fixed(i), f.fixed_mask[i] != 0);
+      sqp::SparseKkt sparse = sparse_kkt(f.reference);
+
+      // One Newton system: random barrier weights (none on the fixed variables, as the
+      // IP keeps no slacks for them), random right-hand sides including the fixed steps.
+      std::mt19937 rng(seed);
+      std::uniform_real_distribution<double> U(0.0, 1.0);
+      VectorXd sigma_d = VectorXd::NullaryExpr(n, [&] { return U(rng); });
+      for (int i : f.fixed) sigma_d[i] = 0.0;
+      VectorXd sigma_r = VectorXd::Zero(m + nf);
+      for (int i = 0; i < m; ++i)
+        if (!riccati.row_is_equality(i)) sigma_r[i] = 10.0 * U(rng);
+      const VectorXd r_d = VectorXd::NullaryExpr(n, [&] { return U(rng) - 0.5; });
+      VectorXd r_rows = VectorXd::NullaryExpr(m + nf, [&] { return U(rng) - 0.5; });
+      VectorXd r_fixed = VectorXd::Zero(n);
+      for (int j = 0; j < nf; ++j) r_fixed[f.fixed[j]] = r_rows[m + j];
+      VectorXd dd_s(n), dy_s(m + nf), dz_s(n), dd_r(n), dy_r(m), dz_r(n);
+      ASSERT_TRUE(sparse.factor(sigma_d, sigma_r)) << seed;
+      ASSERT_TRUE(riccati.factor(sigma_d, sigma_r.head(m))) << seed;
+      sparse.solve(r_d, r_rows, VectorXd::Zero(n), dd_s, dy_s, dz_s);
+      riccati.solve(r_d, r_rows.head(m), r_fixed, dd_r, dy_r, dz_r);
+      VectorXd dz_ref = VectorXd::Zero(n);
+      for (int j = 0; j < nf; ++j) dz_ref[f.fixed[j]] = dy_s[m + j];
+      // As in ExactPathEqualitiesMatchSparseBackend: two direct solves with refinement
+      // of systems with condition ~1e3..1e5 agree to 1e-9 of the solution's size.
+      const double scale = 1.0 + dy_s.lpNorm<Eigen::Infinity>();
+      EXPECT_LE((dd_s - dd_r).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + dd_s.lpNorm<Eigen::Infinity>())) << seed;
+      EXPECT_LE((dy_s.head(m) - dy_r).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << seed;
+      EXPECT_LE((dz_ref - dz_r).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << seed;
+      for (int i = 0; i < n; ++i) {
+        if (!f.fixed_mask[i]) {
+          EXPECT_EQ(dz_r[i], 0.0);
+        }
+      }
+      for (int j = 0; j < nf; ++j) EXPECT_NEAR(dd_r[f.fixed[j]], r_fixed[f.fixed[j]], 1e-12) << seed;
+
+      // The whole interior-point QP: Riccati with d_lo == d_hi against the reference.
+      sqp::InteriorPointQp ip_sparse(n, m + nf), ip_riccati(n, m);
+      sqp::QpOptions o;
+      o.tolerance = 1e-11;
+      const DenseQp& rq = f.riccati_qp;
+      const DenseQp& sq = f.reference;
+      ASSERT_EQ(ip_sparse.solve(sparse, sq.g, sq.d_lo, sq.d_hi, sq.r_lo, sq.r_hi, o), sqp::QpStatus::solved) << seed;
+      ASSERT_EQ(ip_riccati.solve(riccati, rq.g, rq.d_lo, rq.d_hi, rq.r_lo, rq.r_hi, o), sqp::QpStatus::solved) << seed;
+      VectorXd z_ref = ip_sparse.variable_multipliers();
+      for (int j = 0; j < nf; ++j) z_ref[f.fixed[j]] = ip_sparse.row_multipliers()[m + j];
+      // Both solved to 1e-11 (scaled residuals); multipliers of size up to ~1e3.
+      EXPECT_LE((ip_sparse.primal() - ip_riccati.primal()).lpNorm<Eigen::Infinity>(), 1e-9) << seed;
+      EXPECT_LE((ip_sparse.row_multipliers().head(m) - ip_riccati.row_multipliers()).lpNorm<Eigen::Infinity>(), 1e-8) << seed;
+      EXPECT_LE((z_ref - ip_riccati.variable_multipliers()).lpNorm<Eigen::Infinity>(), 1e-8) << seed;
+      // Fixed exactly (not to the 1e-8 relaxation a slack pair would allow).
+      for (int i : f.fixed) EXPECT_NEAR(ip_riccati.primal()[i], rq.d_lo[i], 1e-12) << seed << " variable " << i;
+      // Full KKT of the Riccati QP solution in the flat dense form.
+      const VectorXd& d = ip_riccati.primal();
+      const VectorXd stationarity = rq.H * d + rq.g + rq.A.transpose() * ip_riccati.row_multipliers() + ip_riccati.variable_multipliers();
+      EXPECT_LE(stationarity.lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + ip_riccati.variable_multipliers().lpNorm<Eigen::Infinity>())) << seed;
+      // The fixed multipliers are not all zero: the rows bind.
+      EXPECT_GT(z_ref(f.fixed).lpNorm<Eigen::Infinity>(), 1e-3) << seed;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 12);
 }
 
 }  // namespace

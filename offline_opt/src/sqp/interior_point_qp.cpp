@@ -30,8 +30,8 @@ void InteriorPointQp::setup(int num_variables, int num_rows) {
   var_.resize(n_);
   row_.resize(m_);
   exact_row_.assign(m_, 0);
-  no_exact_var_.assign(n_, 0);
-  for (Eigen::VectorXd* v : {&d_, &z_, &g_, &r_d_, &rhs_d_, &dd_, &work_n_}) v->setZero(n_);
+  exact_var_.assign(n_, 0);
+  for (Eigen::VectorXd* v : {&d_, &zf_, &z_, &g_, &r_d_, &r_f_, &rhs_d_, &rhs_f_, &dd_, &dzf_, &work_n_}) v->setZero(n_);
   for (Eigen::VectorXd* v : {&y_, &lambda_, &r_e_, &rhs_e_, &dy_, &work_m_}) v->setZero(m_);
 }
 
@@ -128,7 +128,7 @@ void InteriorPointQp::take_step(Sides& s, double a) const {
 
 void InteriorPointQp::combine_multipliers() {
   for (int i = 0; i < m_; ++i) lambda_[i] = exact_row_[i] ? y_[i] : row_.z_hi[i] - row_.z_lo[i];
-  for (int i = 0; i < n_; ++i) z_[i] = var_.z_hi[i] - var_.z_lo[i];
+  for (int i = 0; i < n_; ++i) z_[i] = exact_var_[i] ? zf_[i] : var_.z_hi[i] - var_.z_lo[i];
 }
 
 // Diverging multipliers w with C'w ~ 0 and hi'w_hi - lo'w_lo < 0 prove, by Farkas'
@@ -153,6 +153,8 @@ bool InteriorPointQp::farkas_certificate(QpKktSystem& kkt) {
   add(row_);
   for (int i = 0; i < m_; ++i)
     if (exact_row_[i]) value += row_.lo[i] * y_[i] / big;
+  for (int i = 0; i < n_; ++i)
+    if (exact_var_[i]) value += var_.lo[i] * zf_[i] / big;
   return value < -1e-6;
 }
 
@@ -177,14 +179,18 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     }
   };
   for (int i = 0; i < m_; ++i) exact_row_[i] = kkt.row_is_equality(i) ? 1 : 0;
-  set_sides(var_, d_lo, d_hi, no_exact_var_);
+  for (int i = 0; i < n_; ++i) exact_var_[i] = kkt.variable_is_fixed(i) ? 1 : 0;
+  set_sides(var_, d_lo, d_hi, exact_var_);
   set_sides(row_, r_lo, r_hi, exact_row_);
   for (int i = 0; i < m_; ++i)
     if (exact_row_[i]) bound_scale = std::max(bound_scale, std::abs(r_lo[i]));
+  for (int i = 0; i < n_; ++i)
+    if (exact_var_[i]) bound_scale = std::max(bound_scale, std::abs(d_lo[i]));
   g_ = g;
   const double g_scale = 1.0 + g_.lpNorm<Eigen::Infinity>();
   d_.setZero();
   y_.setZero();
+  zf_.setZero();
   var_.value.setZero();
   row_.value.setZero();
   initialise(var_);
@@ -206,10 +212,11 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     kkt.jacobian_transpose_times(lambda_, work_n_);
     r_d_ += work_n_;
     for (int i = 0; i < m_; ++i) r_e_[i] = exact_row_[i] ? row_.value[i] - r_lo[i] : 0.0;
+    for (int i = 0; i < n_; ++i) r_f_[i] = exact_var_[i] ? d_[i] - d_lo[i] : 0.0;
     int c = 0;
     const double mu = count > 0 ? (complementarity_sum(var_, c) + complementarity_sum(row_, c)) / count : 0.0;
     const double dual_inf = r_d_.lpNorm<Eigen::Infinity>();
-    primal_inf = std::max({r_e_.lpNorm<Eigen::Infinity>(), var_.r_lo.lpNorm<Eigen::Infinity>(),
+    primal_inf = std::max({r_e_.lpNorm<Eigen::Infinity>(), r_f_.lpNorm<Eigen::Infinity>(), var_.r_lo.lpNorm<Eigen::Infinity>(),
                            var_.r_hi.lpNorm<Eigen::Infinity>(), row_.r_lo.lpNorm<Eigen::Infinity>(),
                            row_.r_hi.lpNorm<Eigen::Infinity>()});
     if (dual_inf <= tol * g_scale && primal_inf <= tol * bound_scale && mu <= tol) return QpStatus::solved;
@@ -231,8 +238,9 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
       kkt.jacobian_transpose_times(row_.q, rhs_d_);
       rhs_d_ = -(r_d_ + var_.q + rhs_d_);
       rhs_e_ = -r_e_;
-      kkt.solve(rhs_d_, rhs_e_, dd_, dy_);
-      if (!dd_.allFinite() || !dy_.allFinite()) return nearly_solved ? QpStatus::solved : QpStatus::numerical_failure;
+      rhs_f_ = -r_f_;
+      kkt.solve(rhs_d_, rhs_e_, rhs_f_, dd_, dy_, dzf_);
+      if (!dd_.allFinite() || !dy_.allFinite() || !dzf_.allFinite()) return nearly_solved ? QpStatus::solved : QpStatus::numerical_failure;
       var_.dvalue = dd_;
       kkt.jacobian_times(dd_, row_.dvalue);
       recover(var_);
@@ -256,6 +264,7 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     const double a = std::min(1.0, tau * std::min(ap_max, ad_max));
     d_ += a * dd_;
     y_ += a * dy_;
+    zf_ += a * dzf_;
     take_step(var_, a);
     take_step(row_, a);
   }

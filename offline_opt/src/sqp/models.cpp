@@ -34,7 +34,10 @@ OcpModel::OcpModel(OcpProblem& ocp) : ocp_(ocp), error_(validate_ocp(ocp)), nlp_
   ocp_bounds(ocp, layout_, xl, xu, gl, gu);
   std::vector<char> equality(layout_.num_constraints);
   for (int i = 0; i < layout_.num_constraints; ++i) equality[i] = gl[i] == gu[i];
-  kkt_ = std::make_unique<RiccatiKkt>(layout_, equality);
+  // So are fixed variables (x_lo == x_hi): the QPs fix their steps to 0.
+  std::vector<char> fixed(layout_.num_variables);
+  for (int i = 0; i < layout_.num_variables; ++i) fixed[i] = xl[i] == xu[i];
+  kkt_ = std::make_unique<RiccatiKkt>(layout_, equality, fixed);
   int max_nw = 0, max_nx = 0;
   for (const auto& s : layout_.stages) {
     max_nw = std::max(max_nw, s.nx + s.nu + layout_.num_parameters);

@@ -135,12 +135,15 @@ void StageElimination::multipliers(ConstVec rho, ConstVec mu, Vec out, Vec work)
   if (rank_z > 0) out.head(m).noalias() += w().transpose() * mu.head(rank_z);
 }
 
-RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows) : layout_(std::move(layout)) {
+RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows, const std::vector<char>& fixed_variables)
+    : layout_(std::move(layout)) {
   const int np = layout_.num_parameters;
   const auto stages = layout_.stages.size();
   data_.resize(stages);
   work_.resize(stages);
   equality_.assign(layout_.num_constraints, 0);
+  fixed_.assign(layout_.num_variables, 0);
+  if (!fixed_variables.empty()) fixed_ = fixed_variables;
   int max_nw = 0;
   for (std::size_t k = 0; k < stages; ++k) {
     const auto& s = layout_.stages[k];
@@ -153,10 +156,17 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows)
     w.equality_rows.clear();
     for (int i = 0; i < s.ng; ++i)
       if (!equality_rows.empty() && equality_rows[s.g_offset + i]) w.equality_rows.push_back(i), equality_[s.g_offset + i] = 1;
-    has_path_equalities_ = has_path_equalities_ || !w.equality_rows.empty();
+    // Columns of the elimination: [u | x | p]; a fixed parameter is a row of stage 0.
+    w.fixed_columns.clear();
+    w.fixed_variables.clear();
+    for (int j = 0; j < s.nx + s.nu; ++j)
+      if (fixed_[s.x_offset + j]) w.fixed_columns.push_back(j < s.nx ? nu + j : j - s.nx), w.fixed_variables.push_back(s.x_offset + j);
+    for (int j = 0; j < np && k == 0; ++j)
+      if (fixed_[layout_.p_offset + j]) w.fixed_columns.push_back(nu + s.nx + j), w.fixed_variables.push_back(layout_.p_offset + j);
+    has_path_equalities_ = has_path_equalities_ || !w.equality_rows.empty() || !w.fixed_columns.empty();
     const bool has_next = k + 1 < stages;
     // At most nz_{k+1} independent state constraints come back from the next stage.
-    const int m_max = static_cast<int>(w.equality_rows.size()) + (has_next ? nz1 : 0);
+    const int m_max = static_cast<int>(w.equality_rows.size() + w.fixed_columns.size()) + (has_next ? nz1 : 0);
     w.elim.resize(m_max, nu, nz);
     w.Q.setZero(nz, nz);
     w.S.setZero(nu, nz);
@@ -188,7 +198,7 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows)
   hw_.setZero(max_nw);
   check_variables_.setZero(layout_.num_variables);
   check_rows_.setZero(layout_.num_constraints);
-  for (Eigen::VectorXd* v : {&sigma_variables_, &ref_d_, &ref_dd_, &ref_work_}) v->setZero(layout_.num_variables);
+  for (Eigen::VectorXd* v : {&sigma_variables_, &ref_d_, &ref_fixed_, &ref_dd_, &ref_dz_, &ref_work_}) v->setZero(layout_.num_variables);
   for (Eigen::VectorXd* v : {&sigma_rows_, &ref_rows_, &ref_dy_, &ref_mult_}) v->setZero(layout_.num_constraints);
 }
 
@@ -232,6 +242,10 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       e.G.row(e.m).segment(nu, nx) = d.path_jacobian.row(i).head(nx);
       e.G.row(e.m).segment(nu + nx, np) = d.path_jacobian.row(i).tail(np);
       ++e.m;
+    }
+    for (int c : w.fixed_columns) {
+      e.G.row(e.m).head(nu + nx + np).setZero();
+      e.G(e.m++, c) = 1.0;
     }
     if (w.A.rows() > 0) {
       const Work& next = work_[k + 1];
@@ -310,8 +324,8 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
 // With path equalities the multipliers come from differences of the stage gradients
 // (control stationarity), which loses digits when the cost-to-go is large: one step of
 // iterative refinement against the Newton matrix restores them, as in SparseKkt.
-void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
-  solve_once(r_d, r_rows, dd, dy);
+void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
+  solve_once(r_d, r_rows, r_fixed, dd, dy, dz);
   if (!has_path_equalities_) return;
   hessian_times(dd, ref_d_);
   ref_d_ += sigma_variables_.cwiseProduct(dd);
@@ -323,15 +337,18 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
   // ref_rows_ now holds Sigma_r A_I dd on inequality rows: A_I' of it belongs to K dd.
   for (int i = 0; i < layout_.num_constraints; ++i) ref_mult_[i] += equality_[i] ? 0.0 : ref_rows_[i];
   jacobian_transpose_times(ref_mult_, ref_work_);
-  ref_d_ = r_d - ref_d_ - ref_work_;
+  ref_d_ = r_d - ref_d_ - ref_work_ - dz;
   for (int i = 0; i < layout_.num_constraints; ++i)
     if (!equality_[i]) ref_rows_[i] = 0.0;
-  solve_once(ref_d_, ref_rows_, ref_dd_, ref_dy_);
+  for (int i = 0; i < layout_.num_variables; ++i) ref_fixed_[i] = fixed_[i] ? r_fixed[i] - dd[i] : 0.0;
+  solve_once(ref_d_, ref_rows_, ref_fixed_, ref_dd_, ref_dy_, ref_dz_);
   dd += ref_dd_;
   dy += ref_dy_;
+  dz += ref_dz_;
 }
 
-void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
+void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
+  dz.setZero();
   const int np = layout_.num_parameters;
   const int last = static_cast<int>(layout_.stages.size()) - 1;
   // Backward: cost-to-go gradient s_k of the equality QP with linear term -r_d, and the
@@ -366,6 +383,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
     }
     int row = 0;
     for (int i : w.equality_rows) w.g[row++] = r_rows[s.g_offset + i];
+    for (int i : w.fixed_variables) w.g[row++] = r_fixed[i];
     if (k < last && work_[k + 1].elim.rank_z > 0) {
       const Work& next = work_[k + 1];
       const int q1 = next.elim.rank_z;
@@ -439,8 +457,9 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
     dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
     dd.segment(s.x_offset + s.nx, s.nu) = w.u;
     for (int i = 0; i < s.ng; ++i) dy[s.g_offset + i] = 0.0;
-    const int n_eq = static_cast<int>(w.equality_rows.size());
+    const int n_eq = static_cast<int>(w.equality_rows.size()), n_fix = static_cast<int>(w.fixed_variables.size());
     for (int j = 0; j < n_eq && e.m > 0; ++j) dy[s.g_offset + w.equality_rows[j]] = w.nu_rows[j];
+    for (int j = 0; j < n_fix; ++j) dz[w.fixed_variables[j]] = w.nu_rows[n_eq + j];
     if (k < last) {
       Work& next = work_[k + 1];
       next.z = w.b;
@@ -452,7 +471,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
       w.h.noalias() += next.P.lazyProduct(next.z);
       const int q1 = next.elim.rank_z;
       if (q1 > 0) {
-        next.mu.head(q1) = w.nu_rows.segment(n_eq, q1);
+        next.mu.head(q1) = w.nu_rows.segment(n_eq + n_fix, q1);
         w.h.noalias() += next.elim.gamma().transpose().lazyProduct(next.mu.head(q1));
       }
       dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
@@ -462,7 +481,8 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
 }
 
 bool RiccatiKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {
-  for (int i = 0; i < layout_.num_variables; ++i) check_variables_[i] = fixed[i] ? kFixedPenalty : -kConvexityMargin;
+  // Exact fixed variables are rows of the elimination already: no penalty for them.
+  for (int i = 0; i < layout_.num_variables; ++i) check_variables_[i] = fixed[i] && !fixed_[i] ? kFixedPenalty : -kConvexityMargin;
   for (int i = 0; i < layout_.num_constraints; ++i) check_rows_[i] = held[i] && !equality_[i] ? kFixedPenalty : 0.0;
   return factor(check_variables_, check_rows_);
 }

@@ -179,7 +179,7 @@ bool SparseKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   return ldl_.factor();
 }
 
-void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
+void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec /*r_fixed: no exact fixed variables here*/, Vec dd, Vec dy, Vec dz) {
   rhs_.head(n_) = r_d;
   for (int i = 0; i < m_; ++i) rhs_[n_ + i] = equality_[i] ? r_rows[i] : 0.0;
   sol_ = rhs_;
@@ -193,6 +193,7 @@ void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) {
   }
   dd = sol_.head(n_);
   for (int i = 0; i < m_; ++i) dy[i] = equality_[i] ? sol_[n_ + i] : 0.0;
+  dz.setZero();
 }
 
 bool SparseKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {

@@ -24,6 +24,10 @@ class QpKktSystem {
   virtual int num_variables() const = 0;
   virtual int num_rows() const = 0;
   virtual bool row_is_equality(int row) const = 0;
+  /// Variables the backend keeps exact when the QP fixes them (d_lo == d_hi): they get
+  /// no slacks, the Newton system has the rows  e_i' dd = r_fixed_i  with multipliers
+  /// dz_i instead. Backends without this return false and see relaxed bounds.
+  virtual bool variable_is_fixed(int /*variable*/) const { return false; }
   virtual void set_regularisation(double delta) = 0;
   virtual double regularisation() const = 0;
   virtual void hessian_times(ConstVec d, Vec out) const = 0;  ///< (H + delta I) d
@@ -31,8 +35,9 @@ class QpKktSystem {
   virtual void jacobian_transpose_times(ConstVec v, Vec out) const = 0;
   /// Factorises the Newton matrix; false if it is singular or not quasi-definite.
   virtual bool factor(ConstVec sigma_variables, ConstVec sigma_rows) = 0;
-  /// Solves with the last factorisation; dy is set for equality rows, zero elsewhere.
-  virtual void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) = 0;
+  /// Solves with the last factorisation; dy is set for equality rows, zero elsewhere;
+  /// dz for the fixed variables (r_fixed their prescribed steps), zero elsewhere.
+  virtual void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) = 0;
   /// Is H + delta I positive definite on the null space of the equality rows, of the
   /// variables flagged in `fixed` and of the inequality rows flagged in `held` (both
   /// 1 = treated as active)? The SQP's inertia test.
@@ -83,8 +88,9 @@ class InteriorPointQp {
 
   int n_ = 0, m_ = 0, iterations_ = 0;
   Sides var_, row_;
-  std::vector<char> exact_row_, no_exact_var_;
-  Eigen::VectorXd d_, y_, lambda_, z_, g_, r_d_, r_e_, rhs_d_, rhs_e_, dd_, dy_, work_n_, work_m_;
+  std::vector<char> exact_row_, exact_var_;
+  // y_: multipliers of the exact rows; zf_, r_f_: of the exact (fixed) variables.
+  Eigen::VectorXd d_, y_, zf_, lambda_, z_, g_, r_d_, r_e_, r_f_, rhs_d_, rhs_e_, rhs_f_, dd_, dy_, dzf_, work_n_, work_m_;
 };
 
 /// Sparse LDL' (up-looking, elimination tree; after T. Davis' LDL) of a symmetric
@@ -132,7 +138,7 @@ class SparseKkt final : public QpKktSystem {
   void jacobian_times(ConstVec d, Vec out) const override;
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
-  void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) override;
+  void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) override;
   bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
 
  private:
@@ -190,20 +196,24 @@ class RiccatiKkt final : public QpKktSystem {
     Eigen::MatrixXd path_jacobian;      ///< ng x nw
   };
   /// `equality_rows` (empty, or one flag per flat constraint row): path rows to keep
-  /// exact. Defect rows are always exact.
-  explicit RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows = {});
+  /// exact. Defect rows are always exact. `fixed_variables` (empty, or one flag per
+  /// flat variable): variables the QPs fix (d_lo == d_hi), kept as exact rows
+  /// e_i' w_k = c of their stage's elimination (a parameter at stage 0).
+  explicit RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows = {},
+                      const std::vector<char>& fixed_variables = {});
   StageData& stage(int k) { return data_[k]; }
   const OcpLayout& layout() const { return layout_; }
   int num_variables() const override { return layout_.num_variables; }
   int num_rows() const override { return layout_.num_constraints; }
   bool row_is_equality(int row) const override { return equality_[row] != 0; }
+  bool variable_is_fixed(int variable) const override { return fixed_[variable] != 0; }
   void set_regularisation(double delta) override { delta_ = delta; }
   double regularisation() const override { return delta_; }
   void hessian_times(ConstVec d, Vec out) const override;
   void jacobian_times(ConstVec d, Vec out) const override;
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
-  void solve(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy) override;
+  void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) override;
   bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
 
  private:
@@ -211,6 +221,9 @@ class RiccatiKkt final : public QpKktSystem {
     Eigen::MatrixXd Q, S, R, A, B, P, PA, PB, M, L, RT, RN;
     Eigen::VectorXd gz, gu, q, r, s, t, b, h, z, u, v, t0, rt, rho, g, gamma, mu, nu_rows, work;
     std::vector<int> equality_rows;  ///< local indices of the exact path rows
+    // Fixed variables of the stage: their column in the elimination's [u | z] and their
+    // flat index. Their rows follow the path equalities in the elimination.
+    std::vector<int> fixed_columns, fixed_variables;
     StageElimination elim;
     int nv = 0;  ///< free control directions after the elimination
   };
@@ -218,7 +231,7 @@ class RiccatiKkt final : public QpKktSystem {
   double delta_ = 0.0;
   std::vector<StageData> data_;
   std::vector<Work> work_;
-  std::vector<char> equality_;
+  std::vector<char> equality_, fixed_;
   // Initial augmented state: min 1/2 z'P_0 z + s_0'z  s.t. Gamma_0 z = gamma_0.
   StageElimination elim0_;
   Eigen::MatrixXd L0_, PN0_;
@@ -227,9 +240,9 @@ class RiccatiKkt final : public QpKktSystem {
   mutable Eigen::VectorXd w_, hw_;
   Eigen::VectorXd check_variables_, check_rows_;
   // Iterative refinement (only with path equalities): the last factor()'s barrier weights.
-  void solve_once(ConstVec r_d, ConstVec r_rows, Vec dd, Vec dy);
-  bool has_path_equalities_ = false;
-  Eigen::VectorXd sigma_variables_, sigma_rows_, ref_d_, ref_rows_, ref_dd_, ref_dy_, ref_mult_, ref_work_;
+  void solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz);
+  bool has_path_equalities_ = false;  ///< or fixed variables
+  Eigen::VectorXd sigma_variables_, sigma_rows_, ref_d_, ref_rows_, ref_fixed_, ref_dd_, ref_dy_, ref_dz_, ref_mult_, ref_work_;
 };
 
 }  // namespace springbok::offline_opt::sqp
