@@ -59,13 +59,20 @@ bench: build
 	    --benchmark_out=$(OUT_DIR)/bench/executive_bench.json --benchmark_out_format=json; fi
 
 # Regenerates the compiled tables under trajectories/generated/ (committed; the
-# firmware builds without running this). The landing table takes ~20 min on one core.
+# firmware builds without running this).
 tables: build
+	$(MAKE) landing-table
+	$(MAKE) thrust-tables
+
+# The landing table (docs/landing.md) by our SQP, ~2 min on one core (`--solver ipopt`
+# for comparison: ~15 min). Its provenance records HEAD, with "-dirty" when model/,
+# offline_opt/ or config/ has uncommitted changes.
+.PHONY: landing-table
+landing-table:
 	@mkdir -p $(OUT_DIR)
 	$(BUILD_DIR)/offline_opt/offline_opt landing-table --config config/awesome_leg.yaml --problem config/landing.yaml \
 	  --out-dir trajectories/generated --plot $(OUT_DIR)/landing_table.png --json $(OUT_DIR)/landing_table.json \
-	  --solver ipopt --commit $$(git rev-parse HEAD)
-	$(MAKE) thrust-tables
+	  --solver sqp
 
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cinttypes>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -164,6 +166,12 @@ Eigen::Matrix<S, kNumLandingQuantities, 1> landing_node_quantities(const model::
   out[kLqImpulseConePlus] = impulse[0] - mu * impulse[1];
   out[kLqImpulseConeMinus] = -impulse[0] - mu * impulse[1];
   out[kLqImpactLoss] = S(0.5) * (v_minus.dot(d.B * v_minus) - v_plus.dot(d.B * v_plus));
+  Eigen::Matrix<S, kLandingNw, 1> w_rest = w;
+  w_rest.template segment<3>(3).setZero();
+  model::DataTpl<S> d_rest;
+  model::Vec2T<S> iq_rest;
+  closed_loop<S>(m, w_rest, d_rest, iq_rest);
+  out[kLqRestAccelKnee] = d_rest.a[2];
   return out;
 }
 template Eigen::Matrix<double, kNumLandingQuantities, 1> landing_node_quantities<double>(const model::Model&,
@@ -234,6 +242,8 @@ LandingOcp::LandingOcp(const model::Model& model, const LandingSettings& setting
   for (int r : {kLqLandingHip, kLqLandingKnee, kLqTipHeight, kLqImpactVz, kLqImpactVhip, kLqImpactVknee,
                 kLqImpulseConePlus, kLqImpulseConeMinus})
     first_rows_.push_back(r);
+  last_rows_ = rows_;
+  last_rows_.push_back(kLqRestAccelKnee);
   set_start(s_.starts.empty() ? s_.baseline : s_.starts.front().gains);
 }
 
@@ -242,7 +252,9 @@ void LandingOcp::set_start(const LandingGains& g) {
   guess_ = landing_rollout(model_, s_, v_impact_, g);
 }
 
-const std::vector<int>& LandingOcp::constrained_quantities(int stage) const { return stage == 0 ? first_rows_ : rows_; }
+const std::vector<int>& LandingOcp::constrained_quantities(int stage) const {
+  return stage == 0 ? first_rows_ : stage == num_stages() ? last_rows_ : rows_;
+}
 
 sqp::StageDimensions LandingOcp::dimensions(int stage) const {
   return {kLandingNx, 0, static_cast<int>(constrained_quantities(stage).size())};
@@ -272,7 +284,7 @@ void LandingOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec,
         lo = -hi;
         break;
       case kLqKneeHeight: lo = s_.min_joint_height_m; break;
-      default: lo = hi = 0.0; break;  // the impact equalities
+      default: lo = hi = 0.0; break;  // the impact equalities, the static equilibrium at the end
     }
     g_lo[r] = lo;
     g_hi[r] = hi;
@@ -421,6 +433,7 @@ LandingEvaluation evaluate_landing(const model::Model& m, const LandingSettings&
     }
   }
   e.final_speed_si = xs.back().tail<3>().cwiseAbs().maxCoeff();
+  e.final_rest_accel_knee_radps2 = landing_node_quantities<double>(m, s, V, physical_w(xs.back(), g))[kLqRestAccelKnee];
   const double mu = m.config.friction_coefficient;
   auto fail = [&](const std::string& what) {
     if (e.first_violation.empty()) e.first_violation = what;
@@ -502,6 +515,36 @@ LandingResult solve_landing(const model::Model& m, const LandingSettings& s, dou
   best.total_iterations = total;
   best.solve_time_s = time;
   return best;
+}
+
+namespace {
+std::string shell_quoted(const std::string& t) {
+  std::string out = "'";
+  for (char c : t) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+// stdout of a shell command; nullopt when it could not run or exited non-zero.
+std::optional<std::string> command_output(const std::string& cmd) {
+  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+  if (!p) return std::nullopt;
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  if (pclose(p) != 0) return std::nullopt;
+  return out;
+}
+}  // namespace
+
+std::string source_commit(const std::string& repo_dir, const std::vector<std::string>& paths) {
+  const std::string git = "git -C " + shell_quoted(repo_dir);
+  std::optional<std::string> head = command_output(git + " rev-parse --verify HEAD");
+  if (!head) return "unknown";
+  while (!head->empty() && std::isspace(static_cast<unsigned char>(head->back()))) head->pop_back();
+  std::string pathspec;
+  for (const auto& p : paths) pathspec += " " + shell_quoted(":/" + p);
+  const std::optional<std::string> status = command_output(git + " status --porcelain --untracked-files=normal --" + pathspec);
+  if (!status) return "unknown";
+  return status->empty() ? *head : *head + "-dirty";
 }
 
 namespace {

@@ -40,6 +40,7 @@ nlohmann::ordered_json eval_json(const LandingEvaluation& e) {
   j["min_hip_height_m"] = e.min_hip_height_m;
   j["q_range_rad"] = {{"hip", {e.min_q_rad[0], e.max_q_rad[0]}}, {"knee", {e.min_q_rad[1], e.max_q_rad[1]}}};
   j["final_speed_si"] = e.final_speed_si;
+  j["final_rest_accel_knee_radps2"] = e.final_rest_accel_knee_radps2;
   j["within_real_limits"] = e.within_real_limits;
   j["first_violation"] = e.first_violation;
   return j;
@@ -188,20 +189,9 @@ int run_landing(const LandingOptions& o) {
 }
 
 struct TableOptions {
-  std::string config, problem, out_dir, plot, json, solver = "ipopt", commit;
+  std::string config, problem, out_dir, plot, json, solver = "sqp", commit;
   bool quiet = false;
 };
-
-std::string git_commit() {
-  std::string out;
-  if (FILE* p = popen("git rev-parse HEAD 2>/dev/null", "r")) {
-    char buf[128];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? "unknown" : out;
-}
 
 int run_landing_table(const TableOptions& o) {
   cli::require_input_file("--config", o.config);
@@ -272,7 +262,8 @@ int run_landing_table(const TableOptions& o) {
                        {"design", eval_json(r.predicted)}, {"minus", eval_json(minus)}, {"plus", eval_json(plus)}});
     rows.push_back({v, std::move(r)});
   }
-  const std::string commit = o.commit.empty() ? git_commit() : o.commit;
+  // The sources the table is computed from (the solver, the physics, the inputs).
+  const std::string commit = o.commit.empty() ? offline_opt::source_commit(".", {"model", "offline_opt", "config"}) : o.commit;
   table.stream() << offline_opt::landing_table_source(rows, s, model::leg_config_hash(leg), o.solver, commit);
   nlohmann::ordered_json j;
   j["solver"] = o.solver;
@@ -315,7 +306,8 @@ Command add_landing_command(CLI::App& app) {
   tc->add_option("--plot", t->plot, "Plot of the table against impact velocity (PNG)");
   tc->add_option("--json", t->json, "Summary JSON of every entry");
   tc->add_option("--solver", t->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}))->capture_default_str();
-  tc->add_option("--commit", t->commit, "Source commit recorded in the provenance (default: git rev-parse HEAD)");
+  tc->add_option("--commit", t->commit, "Source commit recorded in the provenance (default: HEAD of the current directory's repository, '-dirty' appended "
+                 "when model/, offline_opt/ or config/ has uncommitted changes)");
   tc->add_flag("--quiet", t->quiet, "No progress lines");
   return [o, c, t, tc]() {
     if (c->parsed()) return run_landing(*o);

@@ -3,6 +3,7 @@
 // CLI's bad-input exits. Long solves live in `offline_opt landing`, not here.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -70,6 +71,35 @@ TEST(LandingOcp, ImpactRowsVanishOnTheStickingMap) {
   model::forward_kinematics<double>(m, xs.front().head<3>(), xs.front().tail<3>(), k0);
   model::forward_kinematics<double>(m, xs.back().head<3>(), xs.back().tail<3>(), kN);
   EXPECT_LT((kN.tip - k0.tip).norm(), 1e-4);
+}
+
+// The provenance's commit field on a scratch repository: HEAD when clean, HEAD-dirty
+// when a file under the watched paths is modified or added (not when one elsewhere is),
+// "unknown" outside a repository.
+TEST(LandingProvenance, SourceCommitIsHeadOrSaysDirty) {
+  if (std::system("git --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "git not installed";
+  char tmpl[] = "/tmp/landing_provenance_XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string dir = tmpl;
+  auto sh = [&](const std::string& cmd) {
+    return std::system(("cd " + dir + " && " + cmd + " > /dev/null 2>&1").c_str());
+  };
+  EXPECT_EQ(source_commit(dir, {"model"}), "unknown");
+  ASSERT_EQ(sh("git init -q . && mkdir model docs && echo a > model/a.txt && echo d > docs/d.txt && git add . && "
+               "git -c user.name=t -c user.email=t@t commit -q -m init"),
+            0);
+  const auto r = testing::run_tool("git -C " + dir + " rev-parse HEAD");
+  ASSERT_EQ(r.exit_code, 0);
+  const std::string head = r.output.substr(0, 40);
+  EXPECT_EQ(source_commit(dir, {"model"}), head);
+  ASSERT_EQ(sh("echo changed > docs/d.txt"), 0);
+  EXPECT_EQ(source_commit(dir, {"model"}), head) << "a change outside the watched paths";
+  ASSERT_EQ(sh("echo b > model/new.txt"), 0);
+  EXPECT_EQ(source_commit(dir, {"model"}), head + "-dirty") << "an untracked file";
+  ASSERT_EQ(sh("rm model/new.txt && echo changed > model/a.txt"), 0);
+  EXPECT_EQ(source_commit(dir, {"docs", "model"}), head + "-dirty") << "a modified file";
+  EXPECT_EQ(source_commit(dir + "/model", {"model"}), head + "-dirty") << "paths are from the repository's top";
+  std::system(("rm -rf " + dir).c_str());
 }
 
 TEST(LandingSettings, BaselineIsTheIssuesHandChosenLanding) {

@@ -1,6 +1,8 @@
 // The compiled landing table: its grid, provenance, the run-time lookup (exact at the
 // entries, linear between, refusing outside the range and for another leg).
 #include <cmath>
+#include <regex>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +32,15 @@ TEST(LandingTable, CoversTheIssuesVelocityGridForTheShippedLeg) {
     }
     EXPECT_GT(t.entries[i].predicted_regen_energy_j, 0.0);
   }
+}
+
+// The provenance names what made the table: our SQP (the solver of record) and a commit
+// id, 40 hex digits, "-dirty" appended when it was made from uncommitted sources.
+TEST(LandingTable, ProvenanceNamesTheSolverAndACommit) {
+  const LandingTable& t = landing_table();
+  EXPECT_STREQ(t.provenance.solver, "sqp");
+  EXPECT_TRUE(std::regex_match(std::string(t.provenance.commit), std::regex("[0-9a-f]{40}(-dirty)?")))
+      << t.provenance.commit;
 }
 
 TEST(LandingTable, BaselineIsTheHandChosenLanding) {

@@ -98,6 +98,11 @@ enum LandingQuantity : int {
   kLqImpulseConePlus,  ///< Lambda_x - mu_d Lambda_z <= 0
   kLqImpulseConeMinus,
   kLqImpactLoss,       ///< kinetic energy lost at the impact [J]
+  // last node only (static equilibrium): the knee's acceleration with the joints at rest
+  // in the node's configuration [rad/s^2]. Zero: the impedance holds the leg against
+  // gravity there, so it does not creep on after the horizon (tip held, one degree of
+  // freedom, and the knee angle moves with it wherever the knee is bent).
+  kLqRestAccelKnee,
   kNumLandingQuantities
 };
 
@@ -144,7 +149,7 @@ class LandingOcp final : public sqp::OcpProblem {
   const model::Model& model_;
   LandingSettings s_;
   double v_impact_;
-  std::vector<int> first_rows_, rows_;
+  std::vector<int> first_rows_, rows_, last_rows_;
   LandingGains start_;
   std::vector<Eigen::Matrix<double, kLandingNx, 1>> guess_;
 };
@@ -167,6 +172,7 @@ struct LandingEvaluation {
   double min_knee_height_m = 0, min_hip_height_m = 0;
   std::array<double, 2> min_q_rad{}, max_q_rad{};
   double final_speed_si = 0;       ///< max |v| at the last node
+  double final_rest_accel_knee_radps2 = 0;  ///< knee acceleration at rest in the last node's pose
   /// Against the real limits (mu of the leg, joint limits, peak current, ground).
   bool within_real_limits = false;
   std::string first_violation;
@@ -213,6 +219,12 @@ LandingResult solve_landing(const model::Model& m, const LandingSettings& s, dou
 
 /// Throws std::invalid_argument naming the value unless 0 < v <= the table's maximum.
 void check_impact_velocity(const LandingSettings& s, double impact_velocity_mps);
+
+/// The provenance's source commit: `git rev-parse HEAD` of the repository at repo_dir,
+/// with "-dirty" appended when the tracked or untracked (not ignored) files under any of
+/// `paths` (relative to the repository's top) differ from it, so a table computed from
+/// uncommitted code says so; "unknown" outside a git repository or without git.
+std::string source_commit(const std::string& repo_dir, const std::vector<std::string>& paths);
 
 /// The generated C++ source of the landing table (trajectories/generated/landing_table.cpp).
 struct LandingTableRow {
