@@ -8,4 +8,8 @@ if(TARGET springbok::sim)  # not in firmware-only builds
   springbok_add_gtest(estimation_sim_tests
     SOURCES estimation_sim_test.cpp
     LIBS springbok_executive_sim)
+  # The energy meter against the battery ledger on the cyclic jump test (both landings).
+  springbok_add_gtest(energy_meter_cyclic_tests
+    SOURCES energy_meter_cyclic_test.cpp
+    LIBS springbok::sim springbok::fsm springbok::trajectories)
 endif()
