@@ -1,5 +1,6 @@
 #include "springbok/estimation/base_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace springbok::estimation {
@@ -15,10 +16,7 @@ void BaseEstimator::relative_heights(const model::Vec2& q, const model::Vec2& v,
 }
 
 void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const model::Vec2& v) {
-  has_prev_ = mode_ == BaseMode::kStance && time_s > t_now_;
-  t_prev_ = t_now_;
-  z_com_prev_ = z_com_;
-  t_now_ = time_s;
+  if (mode_ != BaseMode::kStance) history_size_ = 0;  // a new stance: no history across the flight
   mode_ = BaseMode::kStance;
   q_ = q;
   v_ = v;
@@ -29,16 +27,40 @@ void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const mod
   z_com_ = z_base_ + com_rel;
   vz_com_ = vz_base_ + vcom_rel;
   z_tip_ = 0;
+  if (history_size_ > 0 && !(time_s > history_[0].time_s)) {
+    history_[0] = {time_s, z_com_, 0.0};  // the same instant again: replace it
+    return;
+  }
+  for (int i = static_cast<int>(history_.size()) - 1; i > 0; --i) history_[i] = history_[i - 1];
+  history_[0] = {time_s, z_com_, 0.0};
+  history_size_ = std::min(history_size_ + 1, static_cast<int>(history_.size()));
 }
 
-void BaseEstimator::start_flight(double time_s) {
+void BaseEstimator::note_stance_force(double normal_force_n) {
+  if (history_size_ > 0) history_[0].normal_force_n = normal_force_n;
+}
+
+void BaseEstimator::start_flight(double time_s, double release_n) {
   mode_ = BaseMode::kFlight;
-  t_lo_ = time_s;
-  z_com_lo_ = z_com_;
+  // The lift-off sample: the latest with the force still on, within the look-back.
+  int lo = 0;
+  for (int i = 0; i <= kMaxBackdateTicks && i + 1 < history_size_; ++i)
+    if (history_[i].normal_force_n >= release_n) {
+      lo = i;
+      break;
+    }
+  if (history_size_ == 0) {  // no stance tick seen: leave from the present estimate
+    t_lo_ = time_s;
+    z_com_lo_ = z_com_;
+    vz_com_lo_ = vz_com_;
+    return;
+  }
+  t_lo_ = history_[lo].time_s;
+  z_com_lo_ = history_[lo].z_com_m;
   vz_com_lo_ = vz_com_;
-  if (has_prev_ && t_now_ == time_s) {
-    const double dt = t_now_ - t_prev_;
-    vz_com_lo_ = (z_com_ - z_com_prev_) / dt - 0.5 * m_.gravity_mps2 * dt;
+  if (lo + 1 < history_size_) {
+    const double dt = history_[lo].time_s - history_[lo + 1].time_s;
+    vz_com_lo_ = (history_[lo].z_com_m - history_[lo + 1].z_com_m) / dt - 0.5 * m_.gravity_mps2 * dt;
   }
 }
 

@@ -36,16 +36,28 @@ void MomentumObserver::update(const Vec3& q, const Vec3& v, const model::Vec2& c
     p0_ = p;
     integral_.setZero();
     r_.setZero();
+    r_prev_.setZero();
+    dt_s_ = 0;
     u_prev_ = u;
     initialised_ = true;
     return;
   }
+  r_prev_ = r_;
+  dt_s_ = dt_s;
   // Implicit in r (I_k = I_{k-1} + (u_avg + r_k) dt): the discrete filter's pole is
   // 1 / (1 + K dt), stable and non-oscillating for every gain.
   const Vec3 known = integral_ + 0.5 * (u + u_prev_) * dt_s;
   r_ = gain_per_s_ / (1.0 + gain_per_s_ * dt_s) * (p - p0_ - known);
   integral_ = known + r_ * dt_s;
   u_prev_ = u;
+}
+
+Vec3 MomentumObserver::tick_mean_residual() const {
+  // From the scheme: p_k - p_{k-1} = (u_avg + f) dt and r_k (1 + K dt) / K - r_{k-1} / K
+  // = p_k - p_{k-1} - u_avg dt.
+  if (!(dt_s_ > 0)) return r_;
+  const double kdt = gain_per_s_ * dt_s_;
+  return ((1.0 + kdt) * r_ - r_prev_) / kdt;
 }
 
 Vec2 MomentumObserver::force_from_joint_rows_n() const {

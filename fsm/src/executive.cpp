@@ -182,6 +182,7 @@ void Executive::estimate() {
   else
     base_.update_stance(time_s_, q_, v_);
   observer_.update(base_.q(), base_.v(), i_, dt_s_);
+  if (base_.mode() == estimation::BaseMode::kStance) base_.note_stance_force(observer_.tick_mean_residual()[0]);
   {
     // cmd_ still holds the command of the last tick: what the drives applied until now.
     std::array<estimation::HeldCommand, 2> held;
@@ -356,8 +357,8 @@ Event Executive::check_thrust() {
   return table_index() >= thrust_.num_samples - 1 ? Event::kLiftoffMissed : Event::kNone;
 }
 void Executive::enter_flight() {
-  base_.start_flight(time_s_);
-  out_.last_liftoff_time_s = time_s_;
+  base_.start_flight(time_s_, config_.estimation.contact.release_n);  // back-dated to the force's end
+  out_.last_liftoff_time_s = base_.liftoff_time_s();
   // The impact velocity depends on the landing pose (it sets the CoM height at
   // touchdown) and the pose on the velocity: two passes from the table's last pose.
   const trajectories::ThrustSample& last = thrust_.samples[thrust_.num_samples - 1];

@@ -38,6 +38,9 @@ constexpr int kRootHipMax = 3, kRootHipMin = 4, kRootKneeMax = 5, kRootKneeMin =
 constexpr int kRootKnee = 7, kRootHip = 8, kRootGuide = 9;
 constexpr int kRootCurrentHip = 10, kRootCurrentKnee = 11;  // |i_q demanded| = limit: the clamp's kink
 
+/// Contact modes of a tip on the ground with zero normal velocity (Impl::contact_mode).
+enum class ContactMode { kFree, kStick, kSlide, kSlideNegative, kSlidePositive, kJam };
+
 }  // namespace
 
 const char* to_string(Phase p) {
@@ -428,6 +431,39 @@ struct LegSimulator::Impl {
     return w.tip_inverse_inertia.row(1).dot(Vec2(-sigma * m.config.friction_coefficient, 1.0));
   }
 
+  /// The consistent contact mode of a tip on the ground with zero normal velocity, at
+  /// acceleration level (Coulomb's law as a complementarity problem for one point):
+  /// free if the tip's free normal acceleration is >= 0 (the ground need not push);
+  /// else, with the tip at rest tangentially, stick if the sticking force is inside the
+  /// cone, else the slide whose tangential acceleration agrees with its direction; with
+  /// the tip sliding (direction `sigma`), that slide. kJam when no mode is consistent
+  /// (Painleve: a slide whose normal gain is <= 0). For mu |G_xn| < G_nn (G = J B^-1 J^T)
+  /// exactly one mode is consistent (free and stick together would need c <= mu |b|),
+  /// so the order of the checks only matters in the Painleve case.
+  ContactMode contact_mode(const LegState& st, bool tangential_rest, double sigma) const {
+    Eval e;
+    drive(st.q, st.v, e);
+    model::Data w;
+    model::forward_dynamics_flight<double>(m, st.q, st.v, Vec3(0.0, e.tau[0], e.tau[1]), w);
+    const Vec2 a_tip = w.kin.J_tip * w.a + w.kin.Jdot_v_tip;  // with no ground force
+    const model::Mat2& G = w.tip_inverse_inertia;
+    if (a_tip.y() >= 0.0) return ContactMode::kFree;
+    const double mu = m.config.friction_coefficient;
+    auto slide_consistent = [&](double sg) {  // f = f_n (-sg mu, 1), f_n = -a_n / gain > 0
+      const Vec2 dir(-sg * mu, 1.0);
+      const double gain = G.row(1).dot(dir);
+      if (!(gain > 0.0)) return false;
+      const double f_n = -a_tip.y() / gain;
+      return !tangential_rest || sg * (a_tip.x() + G.row(0).dot(dir) * f_n) > 0.0;
+    };
+    if (!tangential_rest) return slide_consistent(sigma) ? ContactMode::kSlide : ContactMode::kJam;
+    const Vec2 f_stick = -G.inverse() * a_tip;
+    if (f_stick.y() >= 0.0 && std::abs(f_stick.x()) <= mu * f_stick.y()) return ContactMode::kStick;
+    if (slide_consistent(-1.0)) return ContactMode::kSlideNegative;
+    if (slide_consistent(1.0)) return ContactMode::kSlidePositive;
+    return ContactMode::kJam;
+  }
+
   model::ImpactResult impact(const LegState& s) const {
     switch (cfg.contact.impact_map) {
       case ImpactMap::kCoulomb: return model::impact_coulomb(m, s.q, s.v, m.config.friction_coefficient);
@@ -448,7 +484,6 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
                             const RunOptions& options) {
   Impl& s = *impl_;
   const model::Model& m = s.m;
-  const double mu = m.config.friction_coefficient;
   RunResult r;
   EnergyLedger discrete;  // impact and projection losses (not ODE states)
   s.rhs_evals = s.root_evals = 0;
@@ -575,28 +610,39 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
     return false;
   };
 
-  // Makes a freshly entered contact phase consistent with its forces: stick with a
-  // force outside the cone slips (or jams), any contact with a pulling normal force
-  // lifts off.
-  auto resolve_contact = [&](double t) {
-    bool jammed = false;
-    for (int it = 0; it < 4; ++it) {
+  // Makes the contact phase consistent with its forces (Impl::contact_mode): after a
+  // touchdown's impact map, a slide's stop, a slip or a jam, and after every tick's
+  // command (the contact force jumps with it, and roots only see sign changes inside a
+  // segment). A change is an event: lift-off, a slide (of kind `slide_kind`) or a jam.
+  // Lifting off only where the free tip accelerates away (not wherever the sticking
+  // force would pull) is what keeps a touchdown from being followed by a lift-off and
+  // a new touchdown at the same instant, over and over (Zeno).
+  auto resolve_contact = [&](double t, Phase before, EventKind slide_kind) {
+    for (int pass = 0; pass < 2; ++pass) {
       if (s.phase != Phase::kStick && s.phase != Phase::kSlide) return;
-      Impl::Eval ev;
-      s.evaluate(N_VGetArrayPointer(s.y), ev);
-      const Phase before = s.phase;
-      if (ev.f.y() < 0) {
-        s.phase = Phase::kFlight;
-        add_event(t, EventKind::kLiftoff, before, s.state());
-        return;
+      const bool at_rest = s.phase == Phase::kStick;
+      const ContactMode mode = s.contact_mode(s.state(), at_rest, s.slide_sigma);
+      switch (mode) {
+        case ContactMode::kFree:
+          s.phase = Phase::kFlight;
+          add_event(t, EventKind::kLiftoff, before, s.state());
+          return;
+        case ContactMode::kStick:
+        case ContactMode::kSlide: return;  // consistent as it is
+        case ContactMode::kSlideNegative:
+        case ContactMode::kSlidePositive:
+          s.slide_sigma = mode == ContactMode::kSlideNegative ? -1.0 : 1.0;
+          s.phase = Phase::kSlide;
+          add_event(t, slide_kind, before, s.state());
+          return;
+        case ContactMode::kJam:
+          // At rest with no consistent mode the tip stays stuck (the tangential impulse
+          // that a jam is holds it); a slide with none is stopped, then resolved at rest.
+          if (at_rest) return;
+          jam(t, before);
+          before = Phase::kStick;
+          break;
       }
-      if (jammed) return;
-      if (s.phase == Phase::kStick && std::abs(ev.f.x()) > mu * ev.f.y()) {
-        // Jammed: stuck, unless the stuck contact pulls (checked on the next pass).
-        if (!slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlip)) jammed = true;
-        continue;
-      }
-      return;
     }
   };
 
@@ -646,6 +692,18 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
             s.phase = Phase::kCompliant;
             add_event(t, EventKind::kContactStart, before, st);
           } else {
+            model::Kinematics k_minus;
+            model::forward_kinematics<double>(m, st.q, st.v, k_minus);
+            if (!((k_minus.J_tip * st.v).y() < 0.0)) {
+              // The tip touches the ground without approaching it (a grazing root at a
+              // lift-off point, where tip height, normal speed and acceleration are all
+              // ~0): no impact, the flight goes on. Applying the impact map here would
+              // stop a sliding tip with a tangential impulse out of nothing, and lift it
+              // off again at once, over and over.
+              changed = false;
+              ++r.stats.grazing_touches;
+              break;
+            }
             const model::ImpactResult ir = s.impact(st);
             LegState post = st;
             post.v = ir.v_plus;
@@ -654,7 +712,6 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
             model::Kinematics k;
             model::forward_kinematics<double>(m, post.q, post.v, k);
             const double vt = (k.J_tip * post.v).x();
-            const bool painleve = ir.sliding && vt != 0.0 && !(s.slide_normal_gain(post, vt > 0 ? 1.0 : -1.0) > 0.0);
             if (ir.sliding && vt != 0.0) {
               s.phase = Phase::kSlide;
               s.slide_sigma = vt > 0 ? 1.0 : -1.0;
@@ -667,8 +724,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
             ev.impulse_ns = ir.impulse_ns;
             ev.energy_lost_j = ir.energy_lost_j;
             ev.sliding = ir.sliding;
-            if (painleve) jam(t, Phase::kSlide);
-            resolve_contact(t);
+            resolve_contact(t, s.phase, EventKind::kSlip);  // a Painleve slide jams there
           }
           break;
         case Phase::kCompliant:
@@ -686,11 +742,11 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       changed = true;
       // mu fn - ft = 0: the ground pushes +x at the cone's limit, the tip slides -x.
       slide_or_jam(t, found[kRootSecond] != 0 ? -1.0 : 1.0, before, EventKind::kSlip);
-      resolve_contact(t);
+      resolve_contact(t, s.phase, EventKind::kSlip);
     } else if (s.phase == Phase::kSlide && found[kRootThird] != 0) {
       changed = true;
       jam(t, before);  // the slide's normal gain reached zero: Painlevé
-      resolve_contact(t);
+      resolve_contact(t, Phase::kStick, EventKind::kSlip);
     } else if (s.phase == Phase::kSlide && found[kRootSecond] != 0) {
       changed = true;
       // The sliding velocity is zero: stick if the cone holds the sticking force.
@@ -701,14 +757,10 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       LegState p = st;
       discrete.projection_loss_j += s.project(p);
       s.set_state(p);
-      Impl::Eval ev;
-      s.evaluate(N_VGetArrayPointer(s.y), ev);
-      if (std::abs(ev.f.x()) > mu * ev.f.y()) {
-        slide_or_jam(t, ev.f.x() > 0 ? -1.0 : 1.0, before, EventKind::kSlideReversal);
-      } else {
-        add_event(t, EventKind::kStick, before, p);
-      }
-      resolve_contact(t);
+      // Stick if the cone holds the sticking force, else slide back (or lift off).
+      const std::size_t n_events = r.events.size();
+      resolve_contact(t, before, EventKind::kSlideReversal);
+      if (s.phase == Phase::kStick && r.events.size() == n_events) add_event(t, EventKind::kStick, before, p);
     }
     if (changed) make_row(t, n_events_before);
     if (static_cast<int>(r.events.size()) > s.cfg.max_events) {
@@ -722,7 +774,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   read_sensors(0.0);
   controller.observe_events(r.events);
   s.cmd = controller.step(readings);
-  resolve_contact(0.0);  // the first command may already pull the tip off the ground
+  resolve_contact(0.0, s.phase, EventKind::kSlip);  // the first command may already lift or slide the tip
   make_row(0.0, -1);
   double t = 0.0;
   long tick = 0;
@@ -788,7 +840,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
     // (roots find sign changes inside a segment): a stance whose normal force now pulls
     // lifts off here, a stick now outside the cone slips.
     const std::size_t events_before_command = r.events.size();
-    resolve_contact(t);
+    resolve_contact(t, s.phase, EventKind::kSlip);
     if (r.events.size() != events_before_command) restart = true;
     make_row(t, -1);
     const LegState st = s.state();

@@ -65,7 +65,9 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
                                         ctl, duration_s, opt);
 
   if (std::getenv("SPRINGBOK_DEBUG")) {
-    for (const sim::Event& e : r.events) std::printf("event %s %.4f\n", sim::to_string(e.kind), e.time_s);
+    for (const sim::Event& e : r.events)
+      std::printf("event %s %.9f %s -> %s\n", sim::to_string(e.kind), e.time_s, sim::to_string(e.phase_before),
+                  sim::to_string(e.phase_after));
     for (std::size_t i = 1; i < ctl.outputs.size(); ++i)
       if (ctl.outputs[i].phase != ctl.outputs[i - 1].phase)
         std::printf("%.4f -> %s (%s) F %.1f\n", ctl.inputs[i].time_s, fsm::to_string(ctl.outputs[i].phase),
@@ -100,15 +102,6 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
         if (e.time_s - lo > 0.15) flights.push_back({lo, e.time_s});
         lo = -1;
       }
-    }
-    // The simulator can keep a sliding tip in contact with a pulling normal force for
-    // a few ms before it reports the lift-off (a force that jumps negative at a tick is
-    // not a root it sees): physically the tip leaves where the force first reaches 0.
-    for (Interval& f : flights) {
-      std::size_t i = 0;
-      while (i < ticks.size() && ticks[i]->time_s < f.liftoff_s) ++i;
-      while (i > 0 && ticks[i - 1]->time_s > f.liftoff_s - 0.05 && ticks[i - 1]->contact_force_n.y() <= 0) --i;
-      if (i < ticks.size() && ticks[i]->time_s < f.liftoff_s) f.liftoff_s = ticks[i]->time_s;
     }
   }
   Analysis a;

@@ -2,6 +2,7 @@
 // its residual on exactly integrated motions with and without a known tip force.
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -142,7 +143,10 @@ TEST(BaseEstimator, LiftoffVelocityFromPositionsThenBallistic) {
   const double z2 = b.com_height_m();
   ASSERT_GT(z2, z1);
   EXPECT_EQ(b.tip_height_m(), 0.0);
-  b.start_flight(dt);
+  // No ground force noted: the tip was sliding on little force, the flight starts at
+  // the latest stance tick.
+  b.start_flight(dt, 50.0);
+  EXPECT_EQ(b.liftoff_time_s(), dt);
   const double v_lo = (z2 - z1) / dt - 0.5 * g * dt;
   const BallisticPrediction p = b.predict(q2);
   EXPECT_NEAR(p.apex_time_s, dt + v_lo / g, 1e-12);
@@ -154,6 +158,37 @@ TEST(BaseEstimator, LiftoffVelocityFromPositionsThenBallistic) {
   EXPECT_NEAR(b.com_height_m(), z2 + v_lo * t - 0.5 * g * t * t, 1e-12);
   EXPECT_NEAR(b.com_velocity_mps(), v_lo - g * t, 1e-12);
   EXPECT_NEAR(b.tip_height_m(), v_lo * t - 0.5 * g * t * t, 1e-12);
+}
+
+// A detection late by the observer's lag: the flight starts at the last stance tick
+// whose mean ground force was still above the release threshold, with that tick's
+// velocity; the later "stance" ticks (tip already rising) are not used.
+TEST(BaseEstimator, LiftoffBackdatedToTheLastTickWithTheForceOn) {
+  const model::Model m = leg();
+  const double g = m.gravity_mps2, dt = 1e-3;
+  BaseEstimator b(m);
+  const model::Vec2 zero = model::Vec2::Zero();
+  const double forces_n[] = {300.0, 200.0, 120.0, 10.0, -150.0};  // true lift-off after the third
+  std::vector<double> z;
+  for (int k = 0; k < 5; ++k) {
+    b.update_stance(k * dt, model::Vec2(-0.40 + 0.02 * k, -0.80 + 0.04 * k), zero);
+    b.note_stance_force(forces_n[k]);
+    z.push_back(b.com_height_m());
+  }
+  b.start_flight(4 * dt, 50.0);
+  EXPECT_EQ(b.liftoff_time_s(), 2 * dt);
+  const double v_lo = (z[2] - z[1]) / dt - 0.5 * g * dt;
+  const BallisticPrediction p = b.predict(model::Vec2(-0.36, -0.72));
+  EXPECT_NEAR(p.apex_time_s, 2 * dt + v_lo / g, 1e-12);
+  EXPECT_NEAR(p.apex_com_height_m, z[2] + v_lo * v_lo / (2 * g), 1e-12);
+  // No further back than kMaxBackdateTicks, and never across a flight.
+  BaseEstimator c(m);
+  for (int k = 0; k < 10; ++k) {
+    c.update_stance(k * dt, model::Vec2(-0.40, -0.80), zero);
+    c.note_stance_force(k == 0 ? 500.0 : 0.0);
+  }
+  c.start_flight(9 * dt, 50.0);
+  EXPECT_EQ(c.liftoff_time_s(), 9 * dt);
 }
 
 }  // namespace

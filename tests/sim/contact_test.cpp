@@ -1,5 +1,6 @@
 // Contact: the friction-cone impact, sliding stance, compliant contact versus rigid.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -159,6 +160,64 @@ TEST(Contact, StanceSlipsWhereTheForceReachesTheConeAndSticksAgain) {
   for (std::size_t i = slip; i < r.events.size(); ++i) stuck_again |= r.events[i].kind == sim::EventKind::kStick;
   EXPECT_TRUE(stuck_again);
   EXPECT_LT(r.energy.contact_work_j, 0.0);  // sliding friction dissipated
+}
+
+// A command that jumps at a tick makes the contact force jump, which no root sees: the
+// simulator then picks the one consistent contact mode (lift off only where the free
+// tip accelerates away, else stick inside the cone, else the slide whose acceleration
+// agrees with its direction). The leg stands on a joint impedance, and every tick a
+// random feed-forward step (seeded, +-60 Nm) hops, slides and sticks it. Whatever
+// happens: no contact row pulls or leaves the cone, and a lift-off is never followed by
+// a touchdown at the same instant (the Zeno cycle of a stick that pulls while its free
+// tip accelerates into the ground, or of a grazing touch taken for an impact).
+TEST(Contact, TickCommandJumpsResolveToOneConsistentMode) {
+  sim::LegSimulator simulator(simtest::leg(), simtest::sim_config());
+  const model::Model& m = simulator.model();
+  model::Kinematics k;
+  const model::Vec3 q0(0.0, -0.6, -1.2);
+  model::forward_kinematics<double>(m, q0, model::Vec3::Zero(), k);
+  sim::LegState start;
+  start.q = model::Vec3(-k.tip.y(), q0[1], q0[2]);
+  struct Shaker final : sim::Controller {
+    std::uint64_t state = 20231014;
+    double uniform() {  // splitmix64: portable and seeded
+      std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+    }
+    sim::JointCommands step(const sim::SensorReadings&) override {
+      sim::JointCommands c{};
+      c[0] = sim::DriveCommand{-0.6, 0.0, 300.0, 8.0, 60.0 * (2.0 * uniform() - 1.0)};
+      c[1] = sim::DriveCommand{-1.2, 0.0, 300.0, 8.0, 60.0 * (2.0 * uniform() - 1.0)};
+      return c;
+    }
+  } shaker;
+  const sim::RunResult r = simulator.run(start, shaker, 1.0, {.stop_when_settled = false});
+  EXPECT_EQ(r.termination, sim::Termination::kDuration) << r.message;
+  const double mu = simtest::leg().friction_coefficient;
+  int liftoffs = 0, touchdowns = 0, slips = 0;
+  for (std::size_t i = 0; i < r.events.size(); ++i) {
+    const sim::Event& e = r.events[i];
+    liftoffs += e.kind == sim::EventKind::kLiftoff;
+    touchdowns += e.kind == sim::EventKind::kTouchdown;
+    slips += e.kind == sim::EventKind::kSlip;
+    if (e.kind == sim::EventKind::kTouchdown && i > 0 && r.events[i - 1].kind == sim::EventKind::kLiftoff) {
+      EXPECT_GT(e.time_s - r.events[i - 1].time_s, 1e-9) << "touchdown at the lift-off's instant, t = " << e.time_s;
+    }
+  }
+  // The test must exercise what it checks: hops, and slips.
+  EXPECT_GT(liftoffs, 5);
+  EXPECT_GT(touchdowns, 5);
+  EXPECT_GT(slips, 5);
+  // Forces of ~1e2 N from states at the integrator's 1e-10: 1e-6 N is loose.
+  for (const sim::LogRow& w : r.log) {
+    if (w.phase != sim::Phase::kStick && w.phase != sim::Phase::kSlide) continue;
+    EXPECT_GE(w.contact_force_n.y(), -1e-6) << "a contact that pulls at t = " << w.time_s;
+    EXPECT_LE(std::abs(w.contact_force_n.x()), mu * w.contact_force_n.y() + 1e-6) << "outside the cone at t = " << w.time_s;
+  }
+  std::printf("1 s of random torque steps: %d lift-offs, %d touchdowns, %d slips, %ld grazing touches\n", liftoffs,
+              touchdowns, slips, r.stats.grazing_touches);
 }
 
 // The current clamp: a drop stiff enough to saturate the drives is restarted at each

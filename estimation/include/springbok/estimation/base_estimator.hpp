@@ -5,6 +5,8 @@
 // leg moves the base relative to it), so the estimator carries the CoM from lift-off
 // and derives the base from it and the measured joints. Also the apex and the
 // touchdown it implies for a given landing pose. No heap, no clock.
+#include <array>
+
 #include "springbok/model/leg_model.hpp"
 
 namespace springbok::estimation {
@@ -27,18 +29,31 @@ class BaseEstimator {
     q_.setZero();
     v_.setZero();
     z_base_ = vz_base_ = z_com_ = vz_com_ = z_tip_ = 0;
-    t_lo_ = z_com_lo_ = vz_com_lo_ = t_now_ = t_prev_ = z_com_prev_ = 0;
-    has_prev_ = false;
+    t_lo_ = z_com_lo_ = vz_com_lo_ = 0;
+    history_ = {};
+    history_size_ = 0;
   }
 
   /// Tip on the ground: z_base and its rate from the joints alone.
   void update_stance(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
-  /// Switches to flight at `time_s`, the CoM leaving from the last stance estimate.
-  /// Its velocity comes from the difference of the last two stance CoM heights (the
-  /// encoders' positions carry no filter lag, the drives' velocities ~1 ms of it, worth
-  /// ~0.07 m/s at take-off), advanced half a tick at -g: at lift-off the ground force
-  /// is ~0 (below the release threshold: within 0.5 ms x 50 N / 12 kg = 2 mm/s).
-  void start_flight(double time_s);
+  /// The ground force of the last stance tick (the observer's lag-free tick mean,
+  /// MomentumObserver::tick_mean_residual()[0]), after update_stance: for start_flight.
+  void note_stance_force(double normal_force_n);
+  /// Switches to flight, detected at `time_s`. The detector sees the release through the
+  /// observer's lag (at K dt = 1 the residual halves each tick: a force of F that goes
+  /// within a tick crosses 50 N log2(F / 50 N) ticks later, 4 for 800 N), and by then
+  /// the tip has left the ground and the stance kinematics (tip at z = 0) no longer give
+  /// the CoM: 35 um of tip rise over the tick before a detection 2 ms late made 0.03 m/s
+  /// of lift-off velocity error. So the flight starts at the latest of the last
+  /// kMaxBackdateTicks + 1 stance ticks whose mean ground force was still >= `release_n`
+  /// (the latest tick if none was: the tip was sliding on little force). The CoM's
+  /// velocity there is the difference of that tick's and the previous tick's CoM
+  /// heights (encoder positions carry no filter lag; the drives' velocities ~1 ms,
+  /// ~0.07 m/s at take-off), advanced half a tick at -g (the force left for the rest
+  /// of that tick is below the release threshold: < 0.5 ms x 50 N / 12 kg = 2 mm/s).
+  /// `time_s` is the detection's (the start when no stance tick was seen).
+  void start_flight(double time_s, double release_n);
+  static constexpr int kMaxBackdateTicks = 4;
   /// Flight: the CoM falls freely since start_flight; the base follows from the joints.
   void update_flight(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
 
@@ -67,8 +82,12 @@ class BaseEstimator {
   model::Vec2 q_ = model::Vec2::Zero(), v_ = model::Vec2::Zero();
   double z_base_ = 0, vz_base_ = 0, z_com_ = 0, vz_com_ = 0, z_tip_ = 0;
   double t_lo_ = 0, z_com_lo_ = 0, vz_com_lo_ = 0;
-  double t_now_ = 0, t_prev_ = 0, z_com_prev_ = 0;  ///< this and the previous stance tick
-  bool has_prev_ = false;
+  /// The last stance ticks, newest first: time, CoM height, mean ground force.
+  struct StanceSample {
+    double time_s = 0, z_com_m = 0, normal_force_n = 0;
+  };
+  std::array<StanceSample, kMaxBackdateTicks + 2> history_{};
+  int history_size_ = 0;
 };
 
 }  // namespace springbok::estimation

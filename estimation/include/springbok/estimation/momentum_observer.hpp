@@ -27,6 +27,11 @@ class MomentumObserver {
   bool initialised() const { return initialised_; }
   /// J_tip^T f as the observer sees it [N, Nm, Nm].
   const Vec3& residual() const { return r_; }
+  /// The last tick's mean J_tip^T f without the filter's lag: the momentum balance over
+  /// that tick alone, ((1 + K dt) r_k - r_{k-1}) / (K dt) (exact for the discrete
+  /// filter). Its noise is ~sqrt(1 + (1 + K dt)^2) / (K dt) times r's (2.2x at K dt = 1):
+  /// for looking back at when the force went, not for the detector.
+  Vec3 tick_mean_residual() const;
   /// Ground force from the guide's row: r[0] = f_z exactly (J_tip's base column is
   /// (0, 1)). Meaningful when the base velocity is measured independently of a
   /// flight model, i.e. from stance kinematics.
@@ -50,6 +55,8 @@ class MomentumObserver {
   Vec3 p0_ = Vec3::Zero();         ///< momentum at reset
   Vec3 integral_ = Vec3::Zero();   ///< int (tau + Bdot v - h + r) dt since reset
   Vec3 r_ = Vec3::Zero();
+  Vec3 r_prev_ = Vec3::Zero();     ///< r of the tick before
+  double dt_s_ = 0;                ///< the last tick's length
   Vec3 tau_ = Vec3::Zero();
   Vec3 u_prev_ = Vec3::Zero();     ///< tau + Bdot v - h of the previous tick (trapezoid)
   model::Mat2 Jj_ = model::Mat2::Identity();

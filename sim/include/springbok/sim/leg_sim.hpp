@@ -111,6 +111,7 @@ struct RunOptions {
 struct IntegratorStats {
   long steps = 0, rhs_evals = 0, root_evals = 0, reinits = 0, projections = 0;
   long current_limit_switches = 0;  ///< the i_q clamp engaged or released (a restart each)
+  long grazing_touches = 0;         ///< touchdown roots with the tip not approaching: no impact
 };
 
 struct RunResult {
