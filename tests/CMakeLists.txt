@@ -8,9 +8,7 @@ function(springbok_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 
-if(NOT SPRINGBOK_FIRMWARE_ONLY)
-  add_subdirectory(support)
-endif()
+add_subdirectory(support)  # the counting allocator in every tree, the MuJoCo leg outside the firmware-only one
 
 set(SPRINGBOK_TEST_AREAS model sqp offline_opt sim trajectories estimation fsm firmware_app)
 if(SPRINGBOK_FIRMWARE_ONLY)  # the leg computer's libraries only (and the arm64 checks)
