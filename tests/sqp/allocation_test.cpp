@@ -1,74 +1,24 @@
 // After set-up and a first solve, a solve allocates nothing. Eigen allocates with
-// malloc and std:: containers with operator new: this binary counts both (malloc by
-// interposing glibc's allocator; under AddressSanitizer, which owns malloc, only
-// operator new is counted).
+// malloc and std:: containers with operator new: the counting allocator of
+// tests/support counts both (only operator new under AddressSanitizer, which owns malloc).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <functional>
-#include <new>
 
+#include "counting_allocator.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#if defined(__SANITIZE_ADDRESS__)
-#define SPRINGBOK_COUNT_IN_OPERATOR_NEW 1
-#else
-#define SPRINGBOK_COUNT_IN_OPERATOR_NEW 0
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t size) {
-  ++g_allocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  ++g_allocations;
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  ++g_allocations;
-  return __libc_realloc(p, size);
-}
-}
-#endif
-
-void* operator new(std::size_t size) {
-  if (SPRINGBOK_COUNT_IN_OPERATOR_NEW) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, std::align_val_t align) {
-  if (SPRINGBOK_COUNT_IN_OPERATOR_NEW) ++g_allocations;
-  const std::size_t a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace sqp = springbok::offline_opt::sqp;
 
 namespace {
 
 long allocations_during(const std::function<void()>& f) {
-  const long before = g_allocations.load();
+  springbok::testing::reset_allocations();
+  springbok::testing::count_allocations(true);
   f();
-  return g_allocations.load() - before;
+  springbok::testing::count_allocations(false);
+  return springbok::testing::allocations();
 }
 
 TEST(Allocation, GeneralPathSolveAllocatesNothingAfterSetUp) {
