@@ -1,6 +1,6 @@
 springbok_add_gtest(firmware_app_tests
   SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp config_test.cpp fuzz_test.cpp allocation_test.cpp
-  LIBS springbok::firmware_app springbok::fsm)
+  LIBS springbok::firmware_app springbok::fsm springbok_counting_allocator)
 
 # The binary's command line (exit codes and messages, docs/firmware.md).
 if(TARGET firmware_app)

@@ -1,27 +1,14 @@
 // The loop's core allocates nothing once constructed: a two-jump run through
-// Controller::tick over the loopback bus, with the log rings, under a counting global
-// operator new (counting only on this thread: the log writer's thread formats
-// strings, as it may).
-#include <cstdlib>
-#include <new>
+// Controller::tick over the loopback bus, with the log rings, under the counting
+// allocator of tests/support (counting only on this thread: the log writer's thread
+// formats strings, as it may).
+#include <cstdio>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include "counting_allocator.hpp"
 #include "fake_drives.hpp"
-
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace springbok::firmware_app {
 namespace {
@@ -49,11 +36,11 @@ TEST(Allocation, TheLoopCoreAllocatesNothingPerTick) {
   Controller ctrl(testing::test_config(), testing::test_model(), bus, exec, 2, &log);
   long during_ticks = 0;
   for (std::uint64_t k = 0; k < 20000 && !ctrl.done(); ++k) {
-    g_counting = true;
-    g_allocations = 0;
+    springbok::testing::reset_allocations();
+    springbok::testing::count_allocations(true);
     ctrl.tick(TickTime{static_cast<std::int64_t>(k) * 1000000, 0, 0});
-    g_counting = false;
-    during_ticks += g_allocations;
+    springbok::testing::count_allocations(false);
+    during_ticks += springbok::testing::allocations();
     drives.service(k);  // the fake drives (take_sent returns a vector) are not the loop
   }
   ASSERT_TRUE(ctrl.done());
