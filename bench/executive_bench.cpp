@@ -7,37 +7,14 @@
 // max are over every tick of every replay (wall time, preemptions included);
 // tick_cost_* over the per-tick medians across replays (the code's own cost).
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "counting_allocator.hpp"
 #include "executive_sim.hpp"
 #include "springbok/sim/sim_config.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacements pair malloc with free; GCC cannot see that they replace the
-// global pair and warns about free() on new's pointer.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace {
 
@@ -90,11 +67,11 @@ void BM_ExecutiveTick(benchmark::State& state) {
     double total_s = 0;
     for (std::size_t k = 0; k < rec.inputs.size(); ++k) {
       const fsm::Inputs& in = rec.inputs[k];
-      g_counting.store(true, std::memory_order_relaxed);
+      springbok::testing::count_allocations(true);
       const auto t0 = std::chrono::steady_clock::now();
       const fsm::Outputs& o = ex.step(in);
       const auto t1 = std::chrono::steady_clock::now();
-      g_counting.store(false, std::memory_order_relaxed);
+      springbok::testing::count_allocations(false);
       benchmark::DoNotOptimize(&o);
       const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count();
       total_s += 1e-9 * ns;
@@ -120,7 +97,7 @@ void BM_ExecutiveTick(benchmark::State& state) {
   std::sort(medians.begin(), medians.end());
   state.counters["tick_cost_p99.9_us"] = 1e-3 * medians[static_cast<std::size_t>(0.999 * medians.size())];
   state.counters["tick_cost_max_us"] = 1e-3 * medians.back();
-  state.counters["allocations"] = static_cast<double>(g_allocations.load());
+  state.counters["allocations"] = static_cast<double>(springbok::testing::allocations());
   state.SetLabel(rec.table->name);
 }
 BENCHMARK(BM_ExecutiveTick)->UseManualTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
