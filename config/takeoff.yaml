@@ -12,13 +12,26 @@ limits:
   speed_limit_rad_per_s: 19.285 # 0.95 x 20.3 rad/s
   min_joint_height_m: 0.02      # hip and knee stay this far above the ground
   apex_min_extension: 0.9       # (hip height - tip height) at the apex / full leg length
-  # The tip stays loaded through the stance (f_z >= this): with f_z >= 0 only, the optimum
-  # lets the body nearly fall free at the bottom of its counter-movement (f_z ~0.3 N), and
-  # played with the joint impedance the foot then slides, as friction allows only
-  # mu f_z of the horizontal force a millirad of tracking error makes (3000 Nm/rad x 1e-3
-  # rad / 0.3 m ~ 10 N; mu = 0.6 needs ~17 N). About a quarter of the weight (118 N).
+  # The stance normal force (f_z, and f_z plus and minus the tracking ripple below) stays
+  # above this: with f_z >= 0 only, the optimum lets the body nearly fall free at the
+  # bottom of its counter-movement (f_z ~0.3 N) and any unmodelled horizontal force
+  # then slides the foot. About a quarter of the weight (118 N).
   min_normal_force_n: 30.0
-  # Current and torque limits, friction coefficient: from the leg config.
+  # The cone the plan keeps, below the leg's 0.6 (awesome_leg.yaml), as the landing
+  # does: room for what the ripple model leaves out (drive current steps, sensor noise
+  # in the impedance). Measured cost of each margin: docs/takeoff.md.
+  design_friction_coefficient: 0.5
+  # Current and torque limits: from the leg config.
+
+# How the table is played (leg_sim replay, the executive): joint impedance around the
+# 1 kHz set-point the drive holds for a tick, plus the drive's torque command. The held
+# set-point makes the impedance torque a sawtooth of +-(Kp v + Kd a) T / 2 per joint
+# (at 7 rad/s: +-10 Nm); with the foot stuck the ground takes it, and the plan keeps the
+# friction cone and the normal-force margin for its force plus and minus that ripple.
+tracking:
+  kp_nm_per_rad: [3000.0, 3000.0]   # the paper's gains
+  kd_nm_s_per_rad: [20.0, 20.0]
+  command_period_s: 0.001
 
 # Quadratic regularisations, integrated over time (weight x integral of |.|^2 dt).
 # They keep the solution executable (paper Fig. 4: without yank and jerk costs the

@@ -46,6 +46,11 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
   s.min_normal_force_n = lim.number("min_normal_force_n", model::Bound::kNonNegative);
+  s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
+  const auto tr = root.child("tracking");
+  s.tracking.kp_nm_per_rad = tr.numbers<2>("kp_nm_per_rad", model::Bound::kNonNegative);
+  s.tracking.kd_nm_s_per_rad = tr.numbers<2>("kd_nm_s_per_rad", model::Bound::kNonNegative);
+  s.tracking.command_period_s = tr.number("command_period_s", model::Bound::kNonNegative);
   const auto w = root.child("weights");
   s.w_force = w.number("force", model::Bound::kNonNegative);
   s.w_yank = w.number("yank", model::Bound::kNonNegative);
@@ -69,7 +74,8 @@ TakeoffSettings load_takeoff_settings(const std::string& path) {
 
 template <class S>
 Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, double mu,
-                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x) {
+                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x,
+                                                          const TrackingRipple& ripple) {
   model::DataTpl<S> d;
   const model::Vec3T<S> q = x.template segment<3>(0), v = x.template segment<3>(3), a = x.template segment<3>(6);
   const model::Vec2T<S> f = x.template segment<2>(9);
@@ -83,15 +89,38 @@ Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, d
   const model::Vec2T<S> tip_v = d.kin.J_tip * v;
   out[kTipVelX] = tip_v[0];
   out[kTipVelZ] = tip_v[1];
+  const model::Vec2T<S> tip_a = d.kin.J_tip * a + d.kin.Jdot_v_tip;
+  out[kTipAccX] = tip_a[0];
+  out[kTipAccZ] = tip_a[1];
   out[kConePlus] = f[0] - S(mu) * f[1];
   out[kConeMinus] = -f[0] - S(mu) * f[1];
+  // The ripple's contact force with the tip held: a joint torque dtau changes the
+  // ground force by -(J B^-1 J^T)^-1 J B^-1 dtau (model::forward_dynamics_stance),
+  // with the rotor inertia in B as the real drives have it.
+  model::Mat3T<S> B = d.B;
+  for (int j = 0; j < 2; ++j) B(1 + j, 1 + j) += S(model::rotor_inertia_at_link(m, j));
+  const S half_period(ripple.command_period_s / 2);
+  const model::Vec3T<S> dtau(S(0.0), (S(ripple.kp_nm_per_rad[0]) * v[1] + S(ripple.kd_nm_s_per_rad[0]) * a[1]) * half_period,
+                             (S(ripple.kp_nm_per_rad[1]) * v[2] + S(ripple.kd_nm_s_per_rad[1]) * a[2]) * half_period);
+  const Eigen::Matrix<S, 3, 2> Binv_Jt = model::detail::spd_solve3<S, 2>(B, d.kin.J_tip.transpose());
+  const model::Vec3T<S> Binv_dtau = model::detail::spd_solve3<S, 1>(B, dtau);
+  const model::Mat2T<S> tip_inverse_inertia = d.kin.J_tip * Binv_Jt;
+  const model::Vec2T<S> df = -(model::detail::inverse2<S>(tip_inverse_inertia) * (d.kin.J_tip * Binv_dtau));
+  const model::Vec2T<S> hi = f + df, lo = f - df;
+  out[kRippleConePlusHi] = hi[0] - S(mu) * hi[1];
+  out[kRippleConeMinusHi] = -hi[0] - S(mu) * hi[1];
+  out[kRippleConePlusLo] = lo[0] - S(mu) * lo[1];
+  out[kRippleConeMinusLo] = -lo[0] - S(mu) * lo[1];
+  out[kRippleNormalHi] = hi[1];
+  out[kRippleNormalLo] = lo[1];
   out[kKneeHeight] = d.kin.knee[1];
   out[kTipHeight] = d.kin.tip[1];
   out[kComVelZ] = (d.kin.J_com * v)[1];
   out[kHipAboveTip] = d.kin.hip[1] - d.kin.tip[1];
   return out;
 }
-template Eigen::Matrix<double, kNumNodeQuantities, 1> node_quantities<double>(const model::Model&, double, const Vec11&);
+template Eigen::Matrix<double, kNumNodeQuantities, 1> node_quantities<double>(const model::Model&, double, const Vec11&,
+                                                                               const TrackingRipple&);
 
 TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& settings, int stance_intervals,
                        int flight_intervals, double fixed_dt_s)
@@ -99,11 +128,31 @@ TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& setting
   // The tip is put on the ground at the first node only and then held by its velocity
   // (paper eqs. 12-13): holding both its height and its velocity at every node makes
   // the constraint gradients of neighbouring nodes nearly dependent.
-  stance_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee,
-                  kTipVelX,    kTipVelZ,   kConePlus,   kConeMinus,  kKneeHeight};
+  stance_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee, kTipVelX, kTipVelZ, kKneeHeight};
+  // The cone for the force plus and minus the tracking ripple implies the cone for the
+  // force itself (the cone is convex): with a ripple, those four rows replace its two.
+  if (s_.tracking.active())
+    stance_rows_.insert(stance_rows_.end(), {kRippleConePlusHi, kRippleConeMinusHi, kRippleConePlusLo,
+                                             kRippleConeMinusLo, kRippleNormalHi, kRippleNormalLo});
+  else
+    stance_rows_.insert(stance_rows_.end(), {kConePlus, kConeMinus});
   first_rows_ = stance_rows_;
   first_rows_.push_back(kTipHeight);
+  // With the tip velocity held at every stance node and the jerk held over each
+  // interval, the tip acceleration at the nodes obeys a_{k+1} = -a_k (to first order):
+  // a free alternating mode that moves the tip by dt^2 a / 6 between the nodes (the
+  // 20 ms zig-zag of the coarse optimum, 0.13 mm, which the replay's stuck foot turns
+  // into Kp x tracking error of horizontal force). Zero at the first node removes it.
+  first_rows_.push_back(kTipAccX);
+  first_rows_.push_back(kTipAccZ);
   flight_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee, kKneeHeight, kTipHeight};
+  // The lift-off node: no force any more, and the tip still at rest (it was held until
+  // this instant). Without this row the last stance interval lets the tip slide and
+  // lift by millimetres while the normal force ramps to zero, a motion the stuck foot
+  // of the real leg cannot make.
+  liftoff_rows_ = flight_rows_;
+  liftoff_rows_.push_back(kTipVelX);
+  liftoff_rows_.push_back(kTipVelZ);
   final_rows_ = flight_rows_;
   final_rows_.push_back(kComVelZ);
   final_rows_.push_back(kHipAboveTip);
@@ -118,6 +167,7 @@ TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& setting
 const std::vector<int>& TakeoffOcp::constrained_quantities(int stage) const {
   if (stage == num_stages()) return final_rows_;
   if (stage == 0) return first_rows_;
+  if (stage == n_stance_) return liftoff_rows_;
   return in_stance(stage) ? stance_rows_ : flight_rows_;
 }
 
@@ -152,8 +202,10 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
       case kTorqueKnee: hi = model::torque_limit_nm(model_, 1), lo = -hi; break;
       case kCurrentHip: hi = model::current_limit_a(model_, 0), lo = -hi; break;
       case kCurrentKnee: hi = model::current_limit_a(model_, 1), lo = -hi; break;
-      case kTipVelX: case kTipVelZ: lo = hi = 0.0; break;
-      case kConePlus: case kConeMinus: hi = 0.0; break;
+      case kTipVelX: case kTipVelZ: case kTipAccX: case kTipAccZ: lo = hi = 0.0; break;
+      case kConePlus: case kConeMinus: case kRippleConePlusHi: case kRippleConeMinusHi: case kRippleConePlusLo:
+      case kRippleConeMinusLo: hi = 0.0; break;
+      case kRippleNormalHi: case kRippleNormalLo: lo = s_.min_normal_force_n; break;
       case kKneeHeight: lo = s_.min_joint_height_m; break;
       case kTipHeight:
         lo = 0.0, hi = in_stance(stage) ? 0.0 : kInf;
@@ -264,9 +316,9 @@ Eigen::Matrix<S, 1, 1> terminal_cost(const model::Model& m, const TakeoffSetting
 
 // Node quantities of a scaled node state.
 template <class S>
-Eigen::Matrix<S, kNumNodeQuantities, 1> scaled_node_quantities(const model::Model& m, double mu,
+Eigen::Matrix<S, kNumNodeQuantities, 1> scaled_node_quantities(const model::Model& m, double mu, const TrackingRipple& ripple,
                                                                  const Eigen::Matrix<S, kTakeoffNx, 1>& x_scaled) {
-  return node_quantities<S>(m, mu, unscaled<S, kTakeoffNx>(x_scaled, 0));
+  return node_quantities<S>(m, mu, unscaled<S, kTakeoffNx>(x_scaled, 0), ripple);
 }
 
 VecW stack(sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p) {
@@ -280,7 +332,7 @@ VecW stack(sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p) {
 bool TakeoffOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost,
                           sqp::Vec next_state, sqp::Vec path) {
   const Vec11 xs = x;
-  const auto nq = scaled_node_quantities<double>(model_, model_.config.friction_coefficient, xs);
+  const auto nq = scaled_node_quantities<double>(model_, s_.design_friction_coefficient, s_.tracking, xs);
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) path[r] = nq[rows[r]];
   if (stage == num_stages()) {
@@ -296,10 +348,10 @@ bool TakeoffOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::Cons
 bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p,
                                       sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) {
   const Vec11 xs = x;
-  const double mu = model_.config.friction_coefficient;
+  const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> nq;
   Eigen::Matrix<double, kNumNodeQuantities, kTakeoffNx> dnq;
-  model::ad::jacobian<kNumNodeQuantities, kTakeoffNx>([&](const auto& xx) { return scaled_node_quantities(model_, mu, xx); }, xs,
+  model::ad::jacobian<kNumNodeQuantities, kTakeoffNx>([&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs,
                                                      nq, dnq);
   const auto& rows = constrained_quantities(stage);
   path_jacobian.setZero();
@@ -325,13 +377,13 @@ bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec 
 bool TakeoffOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                   sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) {
   const Vec11 xs = x;
-  const double mu = model_.config.friction_coefficient;
+  const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = path_weights[r];
   hessian.setZero();
   hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = model::ad::weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
-      [&](const auto& xx) { return scaled_node_quantities(model_, mu, xx); }, xs, weights);
+      [&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs, weights);
   if (stage == num_stages()) {
     hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += model::ad::weighted_hessian<1, kTakeoffNx>(
         [&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));

@@ -16,8 +16,9 @@ int coarse_stage_of(int i, const TakeoffOcp& fine, const TakeoffOcp& coarse) {
   const int fs = fine.stance_intervals(), cs = coarse.stance_intervals();
   if (i == 0) return 0;
   if (i == nf) return nc;
+  if (i == fs) return cs;  // lift-off: its own rows
   if (i < fs) return std::clamp(static_cast<int>(std::lround(double(i) / fs * cs)), 1, cs - 1);
-  return std::clamp(cs + static_cast<int>(std::lround(double(i - fs) / (nf - fs) * (nc - cs))), cs, nc - 1);
+  return std::clamp(cs + static_cast<int>(std::lround(double(i - fs) / (nf - fs) * (nc - cs))), cs + 1, nc - 1);
 }
 
 // Path rows that hold at one instant, not along a phase: their multipliers do not

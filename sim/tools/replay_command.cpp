@@ -126,11 +126,28 @@ int run_replay(const ReplayOptions& o) {
     if (apex_time < 0 && vz <= 0.0 && prev_vz > 0.0) apex_time = row.time_s, apex_tip = k.tip[1], apex_com = k.com[1];
     prev_vz = vz;
   }
+  // The foot must stay stuck through the stance: a slip there is a plan the drives
+  // cannot execute (the friction cone the table relies on was exceeded). The last tick
+  // before the lift-off is apart: the normal force ramps to zero in it while the
+  // tracking ripple does not, so the foot may slide for that fraction of a tick
+  // whatever the margins (docs/takeoff.md); those slips are counted on their own.
+  const double planned_liftoff_s = table->stance_samples * table->dt_s;
+  const double stance_end_s = std::min(liftoff ? liftoff->time_s : planned_liftoff_s, planned_liftoff_s) - table->dt_s;
+  int stance_slips = 0, liftoff_tick_slips = 0;
+  double first_slip_s = -1;
+  for (const sim::Event& e : r.events) {
+    if (e.kind != sim::EventKind::kSlip || (liftoff && e.time_s >= liftoff->time_s)) continue;
+    if (e.time_s >= stance_end_s) {
+      ++liftoff_tick_slips;
+    } else if (stance_slips++ == 0) {
+      first_slip_s = e.time_s;
+    }
+  }
   const double planned = table->planned_apex_tip_height_m;
   const double error = apex_time < 0 ? 1.0 : (apex_tip - planned) / planned;
   const double peak_iq = r.max_abs_iq_a;
   const bool over_limit = peak_iq > std::min(model::current_limit_a(m, 0), model::current_limit_a(m, 1)) * (1 + 1e-9);
-  const bool ok = apex_time >= 0 && std::abs(error) <= kApexTolerance && !over_limit;
+  const bool ok = apex_time >= 0 && std::abs(error) <= kApexTolerance && !over_limit && stance_slips == 0;
 
   nlohmann::ordered_json j;
   j["table"] = table->name;
@@ -148,7 +165,10 @@ int run_replay(const ReplayOptions& o) {
   j["planned_apex_time_s"] = planned_end_s;
   j["max_tip_height_in_flight_m"] = max_tip;
   j["liftoff_time_s"] = liftoff ? liftoff->time_s : -1.0;
-  j["planned_liftoff_time_s"] = table->stance_samples * table->dt_s;
+  j["planned_liftoff_time_s"] = planned_liftoff_s;
+  j["stance_slips"] = stance_slips;
+  j["first_slip_time_s"] = first_slip_s;
+  j["liftoff_tick_slips"] = liftoff_tick_slips;
   j["peak_iq_a"] = peak_iq;
   j["current_limit_a"] = {model::current_limit_a(m, 0), model::current_limit_a(m, 1)};
   j["peak_iq_demand_a"] = peak_demand;  // before the drive's clamp, at the logged instants
@@ -160,8 +180,11 @@ int run_replay(const ReplayOptions& o) {
   if (json_out) json_out->stream() << j.dump(2) << "\n", json_out->commit();
   if (csv_out) sim::write_csv(csv_out->stream(), r), csv_out->commit();
   if (o.check && !ok) {
-    std::cerr << "replay: " << table->name << " " << (over_limit ? "drove a current over its limit" : "missed the planned apex")
-              << " (apex " << apex_tip << " m vs planned " << planned << " m)\n";
+    const char* why = over_limit ? "drove a current over its limit"
+                      : stance_slips > 0 ? "slipped in the stance"
+                                         : "missed the planned apex";
+    std::cerr << "replay: " << table->name << " " << why << " (apex " << apex_tip << " m vs planned " << planned
+              << " m, " << stance_slips << " slips before lift-off)\n";
     return 1;
   }
   return 0;
@@ -178,7 +201,9 @@ Command add_replay_command(CLI::App& app) {
   c->add_option("--kd", o->kd, "joint damping 'hip,knee' [Nm s/rad]")->capture_default_str();
   c->add_option("--json", o->json_path, "summary JSON");
   c->add_option("--csv", o->csv_path, "simulator log CSV");
-  c->add_flag("--check", o->check, "exit 1 unless the apex is within 5 % of the plan and no drive exceeded its limit");
+  c->add_flag("--check", o->check,
+              "exit 1 unless the apex is within 5 % of the plan, the foot did not slip before the lift-off tick and no "
+              "drive exceeded its limit");
   return [o, c]() { return c->parsed() ? run_replay(*o) : -1; };
 }
 

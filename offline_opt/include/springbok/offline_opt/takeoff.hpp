@@ -19,6 +19,17 @@
 
 namespace springbok::offline_opt {
 
+/// How the table is played: joint impedance around a set-point the drive holds for a
+/// command period. Over each period the held set-point makes the impedance torque a
+/// sawtooth of amplitude (Kp v + Kd a) T / 2 per joint; with the foot stuck, the
+/// ground takes it as a ripple of the contact force (docs/takeoff.md). The plan keeps
+/// the friction cone and the normal-force margin for the force plus and minus it.
+struct TrackingRipple {
+  std::array<double, 2> kp_nm_per_rad{0, 0}, kd_nm_s_per_rad{0, 0};
+  double command_period_s = 0;
+  bool active() const { return command_period_s > 0 && (kp_nm_per_rad != std::array<double, 2>{0, 0} || kd_nm_s_per_rad != std::array<double, 2>{0, 0}); }
+};
+
 struct TakeoffSettings {
   std::string source;
   int stance_intervals = 60;
@@ -30,6 +41,10 @@ struct TakeoffSettings {
   double min_joint_height_m = 0.02;
   double apex_min_extension = 0.9;
   double min_normal_force_n = 0;
+  /// The friction cone the plan keeps (below the leg's real coefficient): the margin
+  /// absorbs the horizontal force the replay's tracking adds (config/takeoff.yaml).
+  double design_friction_coefficient = 0.6;
+  TrackingRipple tracking;
   double w_force = 0, w_yank = 0, w_velocity = 0, w_acceleration = 0, w_jerk = 0;
   std::array<double, 2> guess_pose_rad{0.6, 1.2};
   double guess_dt_s = 0.005;
@@ -107,7 +122,12 @@ enum NodeQuantity : int {
   kTorqueHip, kTorqueKnee,
   kCurrentHip, kCurrentKnee,
   kTipVelX, kTipVelZ,
+  kTipAccX, kTipAccZ,  ///< J_tip a + Jdot_tip v: held at the first node (no zig-zag mode)
   kConePlus, kConeMinus,  ///< +-f_x - mu f_z <= 0
+  /// The same for f +- the tracking ripple's contact force (TrackingRipple), and the
+  /// normal force of both: what the stuck foot sees at the ends of a command period.
+  kRippleConePlusHi, kRippleConeMinusHi, kRippleConePlusLo, kRippleConeMinusLo,
+  kRippleNormalHi, kRippleNormalLo,
   kKneeHeight, kTipHeight,
   kComVelZ,
   kHipAboveTip,  ///< hip height minus tip height: the leg extended below the hip
@@ -116,7 +136,8 @@ enum NodeQuantity : int {
 
 template <class S>
 Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, double mu,
-                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x);
+                                                          const Eigen::Matrix<S, kTakeoffNx, 1>& x,
+                                                          const TrackingRipple& ripple = {});
 
 /// Problem 21 as an optimal-control problem for the SQP (and, through OcpAsNlp, Ipopt).
 class TakeoffOcp final : public sqp::OcpProblem {
@@ -158,7 +179,7 @@ class TakeoffOcp final : public sqp::OcpProblem {
   TakeoffSettings s_;
   int n_stance_, n_flight_;
   double fixed_dt_;
-  std::vector<int> first_rows_, stance_rows_, flight_rows_, final_rows_;
+  std::vector<int> first_rows_, stance_rows_, liftoff_rows_, flight_rows_, final_rows_;
   Eigen::Matrix<double, kTakeoffNx, 1> guess_state_;
   const TakeoffTrajectory* guess_ = nullptr;
 };
