@@ -63,6 +63,22 @@ nlohmann::json summary_json(const sim::DropSummary& s) {
   return j;
 }
 
+/// What the issue calls a landing that succeeds: one touchdown, no slip (at the impact or
+/// after it), no lift-off, no end stop, neither knee nor hip on the ground, settled.
+void add_landing_outcome(const sim::RunResult& r, const sim::DropSummary& s, nlohmann::json& j) {
+  int slips = 0, liftoffs = 0, ground = 0;
+  for (const sim::Event& e : r.events) {
+    slips += e.kind == sim::EventKind::kSlip || e.kind == sim::EventKind::kSlideReversal;
+    liftoffs += e.kind == sim::EventKind::kLiftoff;
+    ground += e.kind == sim::EventKind::kKneeGround || e.kind == sim::EventKind::kHipGround;
+  }
+  j["slips"] = slips;
+  j["liftoffs"] = liftoffs;
+  j["knee_or_hip_on_ground"] = ground > 0;
+  j["landed"] = s.touchdowns == 1 && !s.sliding_at_impact && slips == 0 && liftoffs == 0 && s.end_stop_hits == 0 &&
+                ground == 0 && s.settled;
+}
+
 std::string temp_csv_path() {
   char tmpl[] = "/tmp/leg_sim_XXXXXX.csv";
   const int fd = mkstemps(tmpl, 4);
@@ -118,6 +134,7 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   if (r.termination == sim::Termination::kIntegratorFailure) throw std::runtime_error("integration failed: " + r.message);
   const sim::DropSummary s = sim::summarize_drop(simulator.model(), spec, r);
   nlohmann::json j = summary_json(s);
+  add_landing_outcome(r, s, j);
   j["config"] = common.config;
   j["sim_config"] = common.sim_config;
   j["height_m"] = spec.height_m;
@@ -218,6 +235,7 @@ int run_sweep_command(const Common& common, const std::string& height_s, const s
         series.stream() << line;
       }
       nlohmann::json j = summary_json(s);
+      add_landing_outcome(r, s, j);
       j["case"] = c.name;
       j["q_landing_rad"] = c.spec.q_landing_rad;
       j["kp_nm_per_rad"] = c.spec.kp_nm_per_rad;

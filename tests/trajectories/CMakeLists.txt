@@ -10,3 +10,7 @@ if(TARGET leg_sim)
   # pull on the ground at a tick's command change).
   set_tests_properties(thrust_table_replay_max_height PROPERTIES DISABLED TRUE)
 endif()
+# The landing table dropped in the simulator (not in the firmware-only tree: no simulator there).
+if(TARGET springbok::sim)
+  springbok_add_gtest(landing_sim_tests SOURCES landing_sim_test.cpp LIBS springbok::sim springbok::trajectories springbok::model)
+endif()
