@@ -505,7 +505,7 @@ TEST(RiccatiKkt, ConvexityTestOnTheNullSpaceOfPathEqualities) {
       sqp::RiccatiKkt riccati(e.layout, e.equality_mask());
       e.fill(riccati);
       sqp::SparseKkt sparse = sparse_kkt(q);
-      const std::vector<char> none(n, 0), no_rows(e.layout.num_constraints, 0);
+      const VectorXd none = VectorXd::Zero(n), no_rows = VectorXd::Zero(e.layout.num_constraints);
       const bool expected = lowest > 0.0;
       EXPECT_EQ(riccati.is_convex(none, no_rows), expected) << seed << " shift " << shift;
       EXPECT_EQ(sparse.is_convex(none, no_rows), expected) << seed << " shift " << shift;

@@ -6,7 +6,6 @@
 namespace springbok::offline_opt::sqp {
 
 namespace {
-constexpr double kFixedPenalty = 1e5;      // removes fixed variables from the convexity test
 constexpr double kConvexityMargin = 1e-8;  // curvature below this counts as singular
 // Pivots below this fraction of the largest constraint coefficient count as zero: rows
 // that are combinations of others to ~1e6 times the rounding of the elimination are
@@ -163,7 +162,7 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
       if (fixed_[s.x_offset + j]) w.fixed_columns.push_back(j < s.nx ? nu + j : j - s.nx), w.fixed_variables.push_back(s.x_offset + j);
     for (int j = 0; j < np && k == 0; ++j)
       if (fixed_[layout_.p_offset + j]) w.fixed_columns.push_back(nu + s.nx + j), w.fixed_variables.push_back(layout_.p_offset + j);
-    has_path_equalities_ = has_path_equalities_ || !w.equality_rows.empty() || !w.fixed_columns.empty();
+    has_path_equalities_ = has_path_equalities_ || !w.equality_rows.empty();
     const bool has_next = k + 1 < stages;
     // At most nz_{k+1} independent state constraints come back from the next stage.
     const int m_max = static_cast<int>(w.equality_rows.size() + w.fixed_columns.size()) + (has_next ? nz1 : 0);
@@ -480,10 +479,10 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
   dd.tail(np) = first.z.tail(np);
 }
 
-bool RiccatiKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {
-  // Exact fixed variables are rows of the elimination already: no penalty for them.
-  for (int i = 0; i < layout_.num_variables; ++i) check_variables_[i] = fixed[i] && !fixed_[i] ? kFixedPenalty : -kConvexityMargin;
-  for (int i = 0; i < layout_.num_constraints; ++i) check_rows_[i] = held[i] && !equality_[i] ? kFixedPenalty : 0.0;
+bool RiccatiKkt::is_convex(ConstVec w_variables, ConstVec w_rows) {
+  // Exact fixed variables and rows are constraints of the elimination already.
+  for (int i = 0; i < layout_.num_variables; ++i) check_variables_[i] = fixed_[i] ? 0.0 : w_variables[i] - kConvexityMargin;
+  for (int i = 0; i < layout_.num_constraints; ++i) check_rows_[i] = equality_[i] ? 0.0 : w_rows[i];
   return factor(check_variables_, check_rows_);
 }
 

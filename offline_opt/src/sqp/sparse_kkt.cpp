@@ -138,7 +138,6 @@ namespace {
 constexpr double kStaticPrimalRegularisation = 1e-9;  // keeps pivots of singular H away from 0
 constexpr double kEqualityRegularisation = 1e-9;      // -eps I: quasi-definite for any ordering
 constexpr double kTinySigma = 1e-20;                  // inequality rows without active barrier
-constexpr double kFixedPenalty = 1e8;                 // removes fixed variables from the inertia test
 constexpr double kConvexityMargin = 1e-8;             // curvature below this counts as singular
 }  // namespace
 
@@ -196,11 +195,11 @@ void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec /*r_fixed: no exac
   dz.setZero();
 }
 
-bool SparseKkt::is_convex(const std::vector<char>& fixed, const std::vector<char>& held) {
+bool SparseKkt::is_convex(ConstVec w_variables, ConstVec w_rows) {
   // Without the static regularisation and shifted by -margin: a singular reduced
   // Hessian must fail the test. Inertia does not depend on the pivot order.
-  for (int i = 0; i < n_; ++i) check_sigma_var_[i] = (fixed[i] ? kFixedPenalty : -kConvexityMargin) - kStaticPrimalRegularisation;
-  for (int i = 0; i < m_; ++i) check_sigma_row_[i] = held[i] ? kFixedPenalty : kTinySigma;
+  for (int i = 0; i < n_; ++i) check_sigma_var_[i] = w_variables[i] - kConvexityMargin - kStaticPrimalRegularisation;
+  for (int i = 0; i < m_; ++i) check_sigma_row_[i] = std::max(w_rows[i], kTinySigma);
   assemble(check_sigma_var_, check_sigma_row_);
   // Inertia (n, m): one negative pivot per constraint row, none for the variables.
   return ldl_.factor() && ldl_.negative_pivots() == m_;

@@ -26,6 +26,28 @@ constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-5, kSwitchDelta = 1.0, kSwit
                  kArmijoEta = 1e-4, kGammaAlpha = 0.05;
 // Inertia correction (Ipopt's defaults).
 constexpr double kActiveBoundTolerance = 1e-7, kActiveMultiplier = 1e-6;
+// Weights of the inertia test: fixed variables (for backends that relax them) and
+// strongly active constraints are held by a penalty far above any curvature of the
+// scaled problems (|H| <~ 1e3); nearly active ones get Ipopt's barrier weight
+// |multiplier| / slack, capped there. A bound counts as nearly active within 1e-3
+// (relative) only: the QP step lands on its bounds exactly, so a larger bound slack
+// means the step was cut or the bound released (weighting those too sent the
+// pendulum swing-up N = 100 to another local optimum). Inequality rows count at any
+// slack: the linearisation error leaves a row the QP held at a slack of O(|d|^2).
+constexpr double kFixedWeight = 1e8, kHeldWeight = 1e5, kNearlyActiveBound = 1e-3;
+
+// Ipopt's barrier weight of a bound or row at `value` with multiplier `mult` (> 0 at
+// the upper side): |mult| / slack on the multiplier's side, kHeldWeight when active,
+// 0 beyond `near` (relative slack).
+double curvature_weight(double value, double lo, double hi, double mult, double near) {
+  if (std::abs(mult) <= kActiveMultiplier) return 0.0;
+  const double bound = mult > 0.0 ? hi : lo;
+  if (!is_finite_bound(bound)) return 0.0;
+  const double slack = std::abs(bound - value);
+  if (slack <= kActiveBoundTolerance * (1.0 + std::abs(value))) return kHeldWeight;
+  if (slack > near * (1.0 + std::abs(value))) return 0.0;
+  return std::min(kHeldWeight, std::abs(mult) / slack);
+}
 // The restoration phase hands back a point once it has cut the violation by 10% and
 // the filter accepts it (Ipopt's rule).
 constexpr double kRestorationReduction = 0.9;
@@ -129,8 +151,8 @@ SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), optio
   if (!setup_error_.empty()) return;
   model.bounds(x_lo_, x_hi_, g_lo_, g_hi_);
   fixed_.assign(n_, 0);
-  curvature_fixed_.assign(n_, 0);
-  curvature_held_.assign(m_, 0);
+  curvature_w_variables_.setZero(n_);
+  curvature_w_rows_.setZero(m_);
   for (int i = 0; i < n_; ++i) fixed_[i] = x_lo_[i] == x_hi_[i];
   qp_.setup(n_, m_);
   filter_.reserve(kFilterCapacity);
@@ -190,33 +212,25 @@ void SqpSolver::add_to_filter(double theta, double phi) {
 }
 
 bool SqpSolver::regularise() {
-  // Curvature is tested on the null space of the equalities and of the bounds that are
-  // fixed or strongly active (at the bound with a multiplier): the second-order
-  // conditions do not ask for positive curvature along saturated controls.
-  for (int i = 0; i < n_; ++i) {
-    const double tol = kActiveBoundTolerance * (1.0 + std::abs(x_[i]));
-    const bool at_lower = x_[i] - x_lo_[i] <= tol && z_[i] < -kActiveMultiplier;
-    const bool at_upper = x_hi_[i] - x_[i] <= tol && z_[i] > kActiveMultiplier;
-    curvature_fixed_[i] = fixed_[i] || at_lower || at_upper;
-  }
-  // The same for the inequality rows: an active row with a multiplier blocks the
-  // directions that leave it, as the barrier weight of a nearly active constraint
-  // does in Ipopt's inertia test (otherwise delta never returns to 0 when the Hessian
-  // is indefinite only along such directions).
-  for (int i = 0; i < m_; ++i) {
-    const double tol = kActiveBoundTolerance * (1.0 + std::abs(g_[i]));
-    const bool at_lower = is_finite_bound(g_lo_[i]) && g_[i] - g_lo_[i] <= tol && lambda_[i] < -kActiveMultiplier;
-    const bool at_upper = is_finite_bound(g_hi_[i]) && g_hi_[i] - g_[i] <= tol && lambda_[i] > kActiveMultiplier;
-    curvature_held_[i] = g_lo_[i] != g_hi_[i] && (at_lower || at_upper);
-  }
+  // Curvature is tested as Ipopt tests its barrier KKT matrix: the fixed and strongly
+  // active bounds and inequality rows hold their directions, nearly active ones carry
+  // their barrier weight |multiplier| / slack. The second-order conditions do not ask
+  // for positive curvature along directions that leave active constraints, and
+  // without the weights of the nearly active rows (slacks 1e-6..1e-4 at the late
+  // take-off iterates, weights ~10..1e3) the test demands curvature the QP's own
+  // barrier terms provide (delta then never returns to 0).
+  for (int i = 0; i < n_; ++i)
+    curvature_w_variables_[i] = fixed_[i] ? kFixedWeight : curvature_weight(x_[i], x_lo_[i], x_hi_[i], z_[i], kNearlyActiveBound);
+  for (int i = 0; i < m_; ++i)
+    curvature_w_rows_[i] = g_lo_[i] == g_hi_[i] ? 0.0 : curvature_weight(g_[i], g_lo_[i], g_hi_[i], lambda_[i], kInfinity);
   QpKktSystem& kkt = model_.kkt();
   kkt.set_regularisation(0.0);
-  if (kkt.is_convex(curvature_fixed_, curvature_held_)) return true;
+  if (kkt.is_convex(curvature_w_variables_, curvature_w_rows_)) return true;
   double delta = delta_last_ == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDecrease * delta_last_);
   const double increase = delta_last_ == 0.0 ? kDeltaIncreaseFirst : kDeltaIncrease;
   for (; delta <= kDeltaMax; delta *= increase) {
     kkt.set_regularisation(delta);
-    if (kkt.is_convex(curvature_fixed_, curvature_held_)) {
+    if (kkt.is_convex(curvature_w_variables_, curvature_w_rows_)) {
       delta_last_ = delta;
       return true;
     }

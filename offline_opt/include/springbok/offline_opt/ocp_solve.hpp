@@ -14,8 +14,8 @@ enum class SolverChoice { kSqp, kIpopt };
 
 /// Which linear algebra our SQP solves its QPs with.
 enum class SqpBackend {
-  kRiccati,  ///< stage-wise; path equalities relaxed to 1e-8-wide ranges
-  kSparse,   ///< sparse LDL' on the whole KKT system; path equalities exact
+  kRiccati,  ///< stage-wise; path equalities and fixed variables exact (stage elimination)
+  kSparse,   ///< sparse LDL' on the whole KKT system; path equalities exact, fixed variables relaxed by 1e-8
 };
 
 struct OcpSolveOptions {

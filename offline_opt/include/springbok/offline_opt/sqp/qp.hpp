@@ -38,10 +38,11 @@ class QpKktSystem {
   /// Solves with the last factorisation; dy is set for equality rows, zero elsewhere;
   /// dz for the fixed variables (r_fixed their prescribed steps), zero elsewhere.
   virtual void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) = 0;
-  /// Is H + delta I positive definite on the null space of the equality rows, of the
-  /// variables flagged in `fixed` and of the inequality rows flagged in `held` (both
-  /// 1 = treated as active)? The SQP's inertia test.
-  virtual bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) = 0;
+  /// Is H + delta I + diag(w_variables) + A_I' diag(w_rows) A_I positive definite on the
+  /// null space of the equality rows (and of the exact fixed variables)? The SQP's
+  /// inertia test: the weights play the role of the barrier terms of the nearly active
+  /// bounds and rows in Ipopt's test on its barrier KKT matrix (0: free).
+  virtual bool is_convex(ConstVec w_variables, ConstVec w_rows) = 0;
 };
 
 enum class QpStatus { solved, infeasible, iteration_limit, numerical_failure };
@@ -139,7 +140,7 @@ class SparseKkt final : public QpKktSystem {
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
   void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) override;
-  bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
+  bool is_convex(ConstVec w_variables, ConstVec w_rows) override;
 
  private:
   void assemble(ConstVec sigma_variables, ConstVec sigma_rows);
@@ -214,7 +215,7 @@ class RiccatiKkt final : public QpKktSystem {
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
   void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) override;
-  bool is_convex(const std::vector<char>& fixed, const std::vector<char>& held) override;
+  bool is_convex(ConstVec w_variables, ConstVec w_rows) override;
 
  private:
   struct Work {  // z = (x, p) augmented state, nz = nx + np; v: free control directions
@@ -241,7 +242,9 @@ class RiccatiKkt final : public QpKktSystem {
   Eigen::VectorXd check_variables_, check_rows_;
   // Iterative refinement (only with path equalities): the last factor()'s barrier weights.
   void solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz);
-  bool has_path_equalities_ = false;  ///< or fixed variables
+  // Fixed variables alone need no refinement: their rows are unit vectors, and their
+  // multipliers agree with the sparse backend's to 1e-9 without it (tests/sqp).
+  bool has_path_equalities_ = false;
   Eigen::VectorXd sigma_variables_, sigma_rows_, ref_d_, ref_rows_, ref_fixed_, ref_dd_, ref_dy_, ref_dz_, ref_mult_, ref_work_;
 };
 

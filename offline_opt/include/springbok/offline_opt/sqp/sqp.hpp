@@ -148,8 +148,8 @@ class SqpSolver {
   SqpResult result_;
   std::string setup_error_;
   Eigen::VectorXd x_lo_, x_hi_, g_lo_, g_hi_, x_, lambda_, z_, g_, grad_, d_, x_trial_, g_trial_, g_soc_, dual_residual_,
-      qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, jd_, qp_lambda_, qp_z_;
-  std::vector<char> fixed_, curvature_fixed_, curvature_held_;
+      qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, jd_, qp_lambda_, qp_z_, curvature_w_variables_, curvature_w_rows_;
+  std::vector<char> fixed_;
   std::vector<FilterEntry> filter_;
   InteriorPointQp qp_;
   double f_ = 0.0, current_error_ = 0.0, delta_last_ = 0.0, theta_max_ = 0.0, theta_min_ = 0.0;
