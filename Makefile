@@ -77,10 +77,10 @@ landing-table:
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
 # then the index of every table. Deterministic: the same commit gives the same bytes.
-# --no-refine: the refined 1 kHz re-solve does not converge yet (docs/takeoff.md), so
-# the tables are the coarse optima re-sampled at 1 kHz (their provenance says so).
+# Coarse and refined 1 kHz solves by Ipopt: our SQP does not yet solve this problem
+# (docs/takeoff.md); each table's provenance names the solver.
 TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
-	  --solver ipopt --no-refine --quiet --commit $$(git rev-parse HEAD)
+	  --solver ipopt --refine-solver ipopt --quiet --commit $$(git rev-parse HEAD)
 .PHONY: thrust-tables
 thrust-tables:
 	@mkdir -p $(OUT_DIR)/takeoff/max_height

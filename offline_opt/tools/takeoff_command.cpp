@@ -46,7 +46,8 @@ std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffS
     t << "NOT re-solved at " << s.refined_dt_s << " s: the coarse optimum re-sampled (its interval defects at the "
       << "phase stretch are not repaired)";
   else
-    t << "re-solved on the fixed " << s.refined_dt_s << " s grid, warm-started";
+    t << "re-solved by " << (o.refine_solver.empty() ? o.solver : o.refine_solver) << " on the fixed " << s.refined_dt_s
+      << " s grid, warm-started";
   return t.str();
 }
 

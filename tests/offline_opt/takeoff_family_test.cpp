@@ -37,8 +37,11 @@ fs::path fresh_dir(const std::string& name) {
 }
 
 // One run of `offline_opt takeoff` on the small problem into `dir`, as `make tables`
-// runs it: --no-refine, because the refined re-solve does not converge yet
-// (docs/takeoff.md), so the tables are the re-sampled coarse optima.
+// runs it but --no-refine: on this coarse 20 + 14 grid the refined 5 ms re-solve of
+// the highest jump ends locally infeasible (the family's 0.2 m converges: 90 + 45
+// iterations), so these checks of the table path use the re-sampled coarse optima.
+// The full problem's refined tables are checked by `make thrust-tables` run twice
+// (docs/takeoff.md).
 testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, const std::string& problem = kCiProblem) {
   return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
                            "/awesome_leg.yaml --problem " + problem + " --out " + dir.string() + " --json " +
