@@ -14,3 +14,10 @@ endif()
 if(COMMAND springbok_add_gtest)
   springbok_add_gtest(counting_allocator_tests SOURCES counting_allocator_test.cpp LIBS springbok_counting_allocator)
 endif()
+
+# A socketcand server for one client in a thread (the firmware_app transport and binary tests).
+if(TARGET springbok::firmware_app)
+  add_library(springbok_socketcand_server STATIC socketcand_server.cpp)
+  target_include_directories(springbok_socketcand_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(springbok_socketcand_server PUBLIC springbok::firmware_app)  # and its Threads
+endif()
