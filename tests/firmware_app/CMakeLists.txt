@@ -1,6 +1,6 @@
 springbok_add_gtest(firmware_app_tests
   SOURCES mit_codec_test.cpp controller_test.cpp startup_log_test.cpp transport_test.cpp config_test.cpp fuzz_test.cpp allocation_test.cpp
-  LIBS springbok::firmware_app springbok::fsm springbok_counting_allocator)
+  LIBS springbok::firmware_app springbok::fsm springbok_counting_allocator springbok_socketcand_server)
 
 # The binary's command line (exit codes and messages, docs/firmware.md).
 if(TARGET firmware_app)
@@ -46,10 +46,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
 
-# The binary's signal path, end to end against an in-test socketcand server.
+# The binary's signal path, end to end against the support socketcand server.
 if(TARGET firmware_app)
   add_executable(firmware_app_binary_tests binary_signal_test.cpp)
-  target_link_libraries(firmware_app_binary_tests PRIVATE springbok::firmware_app GTest::gtest GTest::gtest_main)
+  target_link_libraries(firmware_app_binary_tests PRIVATE springbok::firmware_app springbok_socketcand_server GTest::gtest GTest::gtest_main)
   add_dependencies(firmware_app_binary_tests firmware_app)
   target_compile_definitions(firmware_app_binary_tests PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}"
                                                                FIRMWARE_APP_EXE="$<TARGET_FILE:firmware_app>")

@@ -1,12 +1,8 @@
 // The real firmware_app binary, its signal path end to end: against a socketcand server
 // whose two drives answer every command (standing still), SIGTERM mid-run makes it damp
 // every drive, wait for rest, exit motor mode and exit 0, and the candump log shows it.
-#include <arpa/inet.h>
 #include <dirent.h>
-#include <netinet/in.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +15,7 @@
 
 #include "fake_drives.hpp"
 #include "springbok/firmware_app/socketcand.hpp"
+#include "socketcand_server.hpp"
 
 namespace springbok::firmware_app {
 namespace {
@@ -29,65 +26,24 @@ using testing::test_config;
 // socketcand server with two standing drives (the thrust table's start pose).
 class StandingDrives {
  public:
-  StandingDrives() {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::listen(fd_, 1);
-    socklen_t len = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port = ntohs(a.sin_port);
-    thread_ = std::thread([this] { serve(); });
-  }
-  ~StandingDrives() {
-    stop_ = true;
-    thread_.join();
-    ::close(fd_);
-  }
-  int port = 0;
-  std::atomic<int> commands{0};
+  StandingDrives()
+      : server_({}, [this](const CanFrame& f, const auto& reply) {
+          const FirmwareConfig& cfg = test_config();
+          for (int j = 0; j < 2; ++j)
+            if (f.id == cfg.drives[j].id) {
+              ++commands;
+              DriveReply r{static_cast<std::uint8_t>(cfg.drives[j].id), j == 0 ? 0.05 : -0.39, 0.0, 0.0, true, 51.0};
+              reply(format_socketcand_frame(encode_reply(r.drive_id, r, cfg.drives[j].ranges, cfg.host_id), 1));
+            }
+        }),
+        port(server_.port()) {}
+  std::atomic<int> commands{0};  // before server_: its thread may count at once
 
  private:
-  static void put(int fd, const std::string& s) { ::send(fd, s.data(), s.size(), MSG_NOSIGNAL); }
-  void serve() {
-    pollfd p{fd_, POLLIN, 0};
-    while (!stop_ && poll(&p, 1, 20) <= 0) {
-    }
-    if (stop_) return;
-    const int c = ::accept(fd_, nullptr, nullptr);
-    put(c, "< hi >");
-    SocketcandFramer framer;
-    char buf[4096];
-    const FirmwareConfig& cfg = test_config();
-    while (!stop_) {
-      pollfd q{c, POLLIN, 0};
-      if (poll(&q, 1, 5) <= 0) continue;
-      const ssize_t n = ::recv(c, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      std::string_view rest(buf, static_cast<std::size_t>(n));
-      while (!rest.empty()) {
-        rest.remove_prefix(framer.feed(rest));
-        if (framer.message().empty()) continue;
-        const auto m = parse_socketcand_message(framer.message());
-        framer.clear_message();
-        if (!m) continue;
-        if (m->kind == SocketcandMessage::Kind::kOpen || m->kind == SocketcandMessage::Kind::kRawMode) put(c, "< ok >");
-        if (m->kind != SocketcandMessage::Kind::kSend) continue;
-        for (int j = 0; j < 2; ++j)
-          if (m->frame.id == cfg.drives[j].id) {
-            ++commands;
-            DriveReply r{static_cast<std::uint8_t>(cfg.drives[j].id), j == 0 ? 0.05 : -0.39, 0.0, 0.0, true, 51.0};
-            put(c, format_socketcand_frame(encode_reply(r.drive_id, r, cfg.drives[j].ranges, cfg.host_id), 1));
-          }
-      }
-    }
-    ::close(c);
-  }
-  int fd_ = -1;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  springbok::testing::SocketcandServer server_;
+
+ public:
+  const int port;
 };
 
 std::string only_file(const std::string& dir, const std::string& suffix) {

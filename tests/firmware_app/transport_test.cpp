@@ -2,15 +2,8 @@
 // socketcand server in a thread (handshake, frames both ways, errors, a server that
 // starts late, one that never does), SocketCAN where the kernel has AF_CAN (skipped
 // with its reason here) with its twin over the loopback bus, and the loopback itself.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <string>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -18,6 +11,7 @@
 #include "springbok/firmware_app/mit_codec.hpp"
 #include "springbok/firmware_app/socketcan_transport.hpp"
 #include "springbok/firmware_app/socketcand.hpp"
+#include "socketcand_server.hpp"
 
 namespace springbok::firmware_app {
 namespace {
@@ -94,89 +88,22 @@ TEST(Socketcand, FramerSplitsAStreamAndDropsOversizedMessages) {
   EXPECT_EQ(f.oversized(), 1u);
 }
 
-// A socketcand server for one client: the handshake (or a refusal), then it answers
-// every `< send >` with a drive-style reply frame, and can push an error frame.
+// The support server answering every `< send >` with a drive-style reply frame; it can
+// push an error frame.
 class TinyServer {
  public:
-  explicit TinyServer(int port = 0, std::string open_answer = "< ok >", int delay_ms = 0) : answer_(std::move(open_answer)) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    const int one = 1;
-    setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    port_ = port;
-    if (delay_ms == 0) bind_and_listen(a);
-    thread_ = std::thread([this, a, delay_ms]() mutable {
-      if (delay_ms > 0) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-        bind_and_listen(a);
-      }
-      serve();
-    });
-  }
-  ~TinyServer() {
-    stop_ = true;
-    thread_.join();
-    ::close(listen_fd_);
-  }
-  int port() const { return port_; }
-  std::atomic<bool> push_bus_off{false};
-  std::atomic<int> sends{0};
+  explicit TinyServer(int port = 0, std::string open_answer = "< ok >", int delay_ms = 0)
+      : server_({port, std::move(open_answer), delay_ms}, [this](const CanFrame& f, const auto& reply) {
+          ++sends;
+          const DriveReply r{static_cast<std::uint8_t>(f.id), 0.25, -1.5, 3.0};
+          reply(format_socketcand_frame(encode_reply(r.drive_id, r, DriveRanges{}), 1000000 + sends));
+        }) {}
+  int port() const { return server_.port(); }
+  void push_bus_off() { server_.push("< frame 20000040 1.000000 0000000000000000 >"); }
+  std::atomic<int> sends{0};  // before server_: its thread may count at once
 
  private:
-  void bind_and_listen(sockaddr_in a) {
-    ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::listen(listen_fd_, 1);
-    socklen_t len = sizeof a;
-    getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    if (port_ == 0) port_ = ntohs(a.sin_port);  // only before the thread starts
-  }
-  void put(int fd, const std::string& s) { ::send(fd, s.data(), s.size(), MSG_NOSIGNAL); }
-  void serve() {
-    pollfd p{listen_fd_, POLLIN, 0};
-    while (!stop_ && poll(&p, 1, 20) <= 0) {
-    }
-    if (stop_) return;
-    const int fd = ::accept(listen_fd_, nullptr, nullptr);
-    put(fd, "< hi >");
-    SocketcandFramer framer;
-    char buf[512];
-    int stage = 0;
-    while (!stop_) {
-      if (push_bus_off.exchange(false)) put(fd, "< frame 20000040 1.000000 0000000000000000 >");
-      pollfd q{fd, POLLIN, 0};
-      if (poll(&q, 1, 5) <= 0) continue;
-      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      std::string_view rest(buf, static_cast<std::size_t>(n));
-      while (!rest.empty()) {
-        rest.remove_prefix(framer.feed(rest));
-        if (framer.message().empty()) continue;
-        const auto m = parse_socketcand_message(framer.message());
-        framer.clear_message();
-        if (!m) continue;
-        if (stage == 0 && m->kind == SocketcandMessage::Kind::kOpen) {
-          put(fd, answer_);
-          stage = 1;
-        } else if (stage == 1 && m->kind == SocketcandMessage::Kind::kRawMode) {
-          put(fd, "< ok >");
-          stage = 2;
-        } else if (stage == 2 && m->kind == SocketcandMessage::Kind::kSend) {
-          ++sends;
-          const DriveReply r{static_cast<std::uint8_t>(m->frame.id), 0.25, -1.5, 3.0};
-          put(fd, format_socketcand_frame(encode_reply(r.drive_id, r, DriveRanges{}), 1000000 + sends));
-        }
-      }
-    }
-    ::close(fd);
-  }
-  std::string answer_;
-  int listen_fd_ = -1;
-  int port_ = 0;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  springbok::testing::SocketcandServer server_;
 };
 
 std::size_t receive_some(Transport& t, std::vector<RxFrame>& out, std::size_t want) {
@@ -205,7 +132,7 @@ TEST(SocketcandClient, HandshakeThenFramesBothWaysAndErrorFrames) {
     EXPECT_EQ(r->drive_id, i + 1);
     EXPECT_NEAR(r->position_rad, 0.25, 25.0 / 65535);
   }
-  server.push_bus_off = true;
+  server.push_bus_off();
   got.clear();
   ASSERT_EQ(receive_some(*t, got, 1), 1u);
   EXPECT_TRUE(got[0].is_error);
