@@ -54,11 +54,10 @@ TEST(ThrustTable, ShippedTablesAreForTheShippedLeg) {
   EXPECT_EQ(find_thrust_table("no-such-table"), nullptr);
 }
 
-// Disabled while the shipped max_height is the interim table (the coarse optimum
-// re-sampled at 1 kHz, not re-solved): between the coarse nodes it asks up to 50.38 A
-// of the 50 A drives. The refined 1 ms solve (issue 5) puts the limits on every
-// sample; enable this test with it.
-TEST(ThrustTable, DISABLED_ShippedTablesStayWithinTheDriveLimits) {
+// Every sample of a shipped table within the drive limits: the refined 1 ms solve puts
+// them on every sample (the re-sampled coarse optimum asked 50.4-51.5 A between its
+// nodes). 1e-6 relative: the refined solve meets its bounds to Ipopt's tolerance.
+TEST(ThrustTable, ShippedTablesStayWithinTheDriveLimits) {
   const model::LegConfig leg = model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml");
   for (const ThrustTable* t : thrust_tables()) {
     SCOPED_TRACE(t->name);
