@@ -5,8 +5,8 @@
 
 TABLE_SUMMARY.json is `offline_opt landing-table --json`. Each entry's gains (not
 re-interpolated) are dropped from h = (f v)^2 / 2g, f in {0.9, 1, 1.1}; a landing
-succeeds with one touchdown, no slip at impact or after, no end-stop hit, no knee or
-hip on the ground. Writes OUT_DIR/landing_robustness.{csv,json,png}.
+succeeds with one touchdown, no slip at impact or after, no lift-off, no end-stop hit,
+no knee or hip on the ground, and the leg settled (leg_sim drop's "landed"). Writes OUT_DIR/landing_robustness.{csv,json,png}.
 """
 import json
 import os
@@ -40,15 +40,15 @@ def main():
                    "--kp", f"{g['kp'][0]!r},{g['kp'][1]!r}", "--kd", f"{g['kd'][0]!r},{g['kd'][1]!r}"]
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             j = json.load(open(tmp))
-            slips = j.get("slips", None)
-            ok = (j["touchdowns"] == 1 and not j["sliding_at_impact"] and j["end_stop_hits"] == 0
-                  and j["termination"] in ("settled", "duration"))
+            # leg_sim's own verdict: one touchdown, no slip or lift-off, no end stop, knee
+            # and hip clear of the ground, settled.
+            ok = j["landed"]
             rows.append({"design_velocity_mps": e["impact_velocity_mps"], "factor": f, "impact_velocity_mps": v,
                          "height_m": h, "regen_energy_j": j["regen_energy_j"],
                          "predicted_regen_energy_j": e["predicted_regen_energy_j"] if f == 1.0 else None,
                          "ok": ok, "settled": j["settled"], "termination": j["termination"],
                          "end_stop_hits": j["end_stop_hits"], "sliding_at_impact": j["sliding_at_impact"],
-                         "touchdowns": j["touchdowns"], "max_abs_iq_a": j["max_abs_iq_a"], "slips": slips})
+                         "touchdowns": j["touchdowns"], "max_abs_iq_a": j["max_abs_iq_a"], "slips": j["slips"], "liftoffs": j["liftoffs"]})
     os.remove(tmp)
     with open(os.path.join(out, "landing_robustness.json"), "w") as f:
         json.dump(rows, f, indent=2)
