@@ -84,3 +84,37 @@ TEST(TakeoffCoarse, IpoptReachesTheHeightWithTheCurrentLimitActive) {
 
 }  // namespace
 }  // namespace springbok::offline_opt
+
+namespace springbok::offline_opt {
+namespace {
+
+// One TakeoffOcp solved again after other solves (as sqp_bench's rows and the pipeline
+// do) repeats its first answer bit for bit: the problem object keeps no state between
+// solves. Small instance (tests/offline_opt/takeoff_ci.yaml): seconds per solve.
+TEST(TakeoffOcp, ASolveRepeatsBitForBitAfterOtherSolvesOfTheSameObject) {
+  const model::Model m = testing::shipped_leg();
+  const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_SOURCE_DIR "/tests/offline_opt/takeoff_ci.yaml");
+  TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
+  auto solve = [&](SolverChoice solver, SqpBackend backend) {
+    OcpSolveOptions o;
+    o.tolerance = s.tolerance;
+    o.max_iterations = s.max_iterations;
+    o.backend = backend;
+    return solve_ocp(ocp, solver, o);
+  };
+  const OcpSolveReport sparse = solve(SolverChoice::kSqp, SqpBackend::kSparse);
+  const OcpSolveReport ipopt = solve(SolverChoice::kIpopt, SqpBackend::kSparse);
+  solve(SolverChoice::kSqp, SqpBackend::kRiccati);  // whatever it reaches, it must leave nothing behind
+  for (const auto& [first, again] : {std::pair{sparse, solve(SolverChoice::kSqp, SqpBackend::kSparse)},
+                                     std::pair{ipopt, solve(SolverChoice::kIpopt, SqpBackend::kSparse)}}) {
+    SCOPED_TRACE(first.status + " / " + again.status);
+    EXPECT_EQ(first.status, again.status);
+    EXPECT_EQ(first.iterations, again.iterations);
+    EXPECT_EQ(first.objective, again.objective);  // the same arithmetic from the same start
+    ASSERT_EQ(first.z.size(), again.z.size());
+    EXPECT_EQ((first.z - again.z).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt

@@ -7,6 +7,7 @@
 // cubic (q) / linear (f) the re-sampling uses. The inverse dynamics at every node
 // gives the joint torques and, for the unactuated guide, a residual held at zero.
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -162,7 +163,8 @@ class TakeoffOcp final : public sqp::OcpProblem {
                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override;
 
   /// Use `guess` (same grid) as the initial point instead of the crouched pose.
-  void set_initial_trajectory(const TakeoffTrajectory& guess) { guess_ = &guess; }
+  /// Kept as a copy: the problem refers to nothing of the caller's after this call.
+  void set_initial_trajectory(const TakeoffTrajectory& guess) { guess_ = guess; }
   /// The node values of a flat solution vector in OcpLayout order.
   TakeoffTrajectory unpack(const Eigen::VectorXd& z) const;
   /// The inverse of unpack: `t` (on this problem's grid) as a flat scaled vector.
@@ -181,7 +183,7 @@ class TakeoffOcp final : public sqp::OcpProblem {
   double fixed_dt_;
   std::vector<int> first_rows_, stance_rows_, liftoff_rows_, flight_rows_, final_rows_;
   Eigen::Matrix<double, kTakeoffNx, 1> guess_state_;
-  const TakeoffTrajectory* guess_ = nullptr;
+  std::optional<TakeoffTrajectory> guess_;
 };
 
 }  // namespace springbok::offline_opt
