@@ -53,6 +53,15 @@ void InteriorPointQp::initialise(Sides& s) const {
   }
 }
 
+void InteriorPointQp::warm_start(Sides& s, double push) const {
+  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+    s.s_lo[i] = s.has_lo[i] ? std::max(s.s_lo[i], push) : 0.0;
+    s.s_hi[i] = s.has_hi[i] ? std::max(s.s_hi[i], push) : 0.0;
+    s.z_lo[i] = s.has_lo[i] ? std::max(s.z_lo[i], push) : 0.0;
+    s.z_hi[i] = s.has_hi[i] ? std::max(s.z_hi[i], push) : 0.0;
+  }
+}
+
 double InteriorPointQp::complementarity_sum(const Sides& s, int& count) const {
   double sum = 0.0;
   for (Eigen::Index i = 0; i < s.value.size(); ++i) {
@@ -193,12 +202,19 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
   g_ = g;
   const double g_scale = 1.0 + g_.lpNorm<Eigen::Infinity>();
   d_.setZero();
-  y_.setZero();
-  zf_.setZero();
   var_.value.setZero();
   row_.value.setZero();
-  initialise(var_);
-  initialise(row_);
+  if (options.warm_start_push > 0.0) {
+    // The previous QP's slacks are the distances of its solution to its bounds, which
+    // after a full SQP step are the new QP's distances at d = 0.
+    warm_start(var_, options.warm_start_push);
+    warm_start(row_, options.warm_start_push);
+  } else {
+    y_.setZero();
+    zf_.setZero();
+    initialise(var_);
+    initialise(row_);
+  }
   int count = 0;
   complementarity_sum(var_, count);
   complementarity_sum(row_, count);

@@ -51,6 +51,10 @@ double curvature_weight(double value, double lo, double hi, double mult, double 
 // The restoration phase hands back a point once it has cut the violation by 10% and
 // the filter accepts it (Ipopt's rule).
 constexpr double kRestorationReduction = 0.9;
+// Measured on the OCP suite (QP iterations, cold 16/15/130/126/37/45 for DI 200/1000,
+// pendulum 100/200, min-time 100/500): push 0.1 gives 10/9/114/110/32/32; 1e-2 about
+// the same; 1e-3 and below start too close to the boundary (pendulum 200: 211).
+constexpr double kQpWarmStartPush = 0.1;
 constexpr double kDeltaFirst = 1e-4, kDeltaMin = 1e-20, kDeltaMax = 1e20, kDeltaDecrease = 1.0 / 3.0, kDeltaIncreaseFirst = 100.0,
                  kDeltaIncrease = 8.0;
 
@@ -251,7 +255,18 @@ QpStatus SqpSolver::solve_qp(ConstVec g_linearised) {
   // (saves interior-point iterations); near it, the QP tolerance is the configured one.
   QpOptions qp_options = options_.qp;
   qp_options.tolerance = std::max(options_.qp.tolerance, std::min(1e-6, 1e-4 * current_error_));
-  const QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, qp_options);
+  // After a full step the last QP's slacks and multipliers start the next one (pushed
+  // off the boundary by the current KKT error, at most kQpWarmStartPush); a failed warm
+  // start is retried cold.
+  if (warm_qp_) qp_options.warm_start_push = std::max(kDeltaMin, std::min(kQpWarmStartPush, current_error_));
+  QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, qp_options);
+  if (qp_options.warm_start_push > 0.0 && status != QpStatus::solved) {
+    qp_iterations_total_ += qp_.iterations();
+    iteration_qp_ += qp_.iterations();
+    qp_options.warm_start_push = 0.0;
+    warm_qp_ = false;
+    status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, qp_options);
+  }
   qp_iterations_total_ += qp_.iterations();
   iteration_qp_ += qp_.iterations();
   return status;
@@ -382,6 +397,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
   theta_min_ = 1e-4 * std::max(1.0, theta0);
   filter_.clear();
   delta_last_ = 0.0;
+  warm_qp_ = false;
   int acceptable_count = 0;
   double step_norm = 0.0, alpha = 0.0;
   char kind = ' ';
@@ -443,6 +459,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
           // Second-order correction: re-linearise the constraints at the trial point.
           model_.kkt().jacobian_times(d_, jd_);
           g_soc_ = g_trial_ - jd_;
+          warm_qp_ = false;  // the last QP's slacks belong to x + d, not to x
           if (solve_qp(g_soc_) == QpStatus::solved) {
             x_trial_ = x_ + qp_.primal();
             project_to_bounds(x_trial_);
@@ -468,6 +485,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
         x_ = x_trial_;
         f_ = f_trial;
         g_ = g_trial_;
+        warm_qp_ = alpha == 1.0;
       }
     }
     if (!accepted) {
@@ -475,6 +493,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
       const char* message;
       if (!restore(theta, phi, status, message)) return finish(status, message, iteration);
       kind = 'r';
+      warm_qp_ = false;
       alpha = 1.0;
       step_norm = 0.0;
       continue;

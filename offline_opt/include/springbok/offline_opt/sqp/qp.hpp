@@ -52,6 +52,9 @@ struct QpOptions {
   double tolerance = 1e-9;
   int max_iterations = 100;
   double equality_relaxation = 1e-8;  ///< relative half-width for r_lo == r_hi inequality rows
+  /// > 0: start from the previous solve's slacks and multipliers (same problem shape,
+  /// bounds shifted by the SQP step), each pushed to at least this value.
+  double warm_start_push = 0.0;
 };
 
 class InteriorPointQp {
@@ -76,6 +79,7 @@ class InteriorPointQp {
     void resize(int n);
   };
   void initialise(Sides& s) const;
+  void warm_start(Sides& s, double push) const;
   double complementarity_sum(const Sides& s, int& count) const;
   void residuals(Sides& s) const;
   void condense(Sides& s) const;

@@ -155,6 +155,7 @@ class SqpSolver {
   double f_ = 0.0, current_error_ = 0.0, delta_last_ = 0.0, theta_max_ = 0.0, theta_min_ = 0.0;
   int qp_iterations_total_ = 0, iteration_qp_ = 0;
   bool stopped_early_ = false;
+  bool warm_qp_ = false;  ///< the last QP was solved and its full step taken: warm-start the next
   double restoration_theta_ = 0.0;
   Eigen::VectorXd restoration_start_;
   // Restoration phase: created on first use.
