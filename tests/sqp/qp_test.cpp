@@ -24,7 +24,7 @@ struct DenseQp {
   VectorXd g, d_lo, d_hi, r_lo, r_hi;
 };
 
-sqp::SparseKkt sparse_kkt(const DenseQp& qp) {
+sqp::SparseKkt sparse_kkt(const DenseQp& qp, std::vector<char> fixed_variables = {}) {
   const int n = static_cast<int>(qp.H.rows()), m = static_cast<int>(qp.A.rows());
   std::vector<int> hr, hc, jr, jc;
   for (int j = 0; j < n; ++j)
@@ -33,7 +33,7 @@ sqp::SparseKkt sparse_kkt(const DenseQp& qp) {
     for (int i = 0; i < m; ++i) jr.push_back(i), jc.push_back(j);
   std::vector<char> eq(m);
   for (int i = 0; i < m; ++i) eq[i] = qp.r_lo[i] == qp.r_hi[i];
-  sqp::SparseKkt kkt(n, m, hr, hc, jr, jc, eq);
+  sqp::SparseKkt kkt(n, m, hr, hc, jr, jc, eq, std::move(fixed_variables));
   int e = 0;
   for (int j = 0; j < n; ++j)
     for (int i = j; i < n; ++i) kkt.hessian_values()[e++] = qp.H(i, j);
@@ -552,7 +552,7 @@ struct FixedOcpQp {
   }
 };
 
-TEST(RiccatiKkt, FixedVariablesAreExactRowsMatchingSparseBackend) {
+TEST(RiccatiKkt, FixedVariablesAreExactRowsOnBothBackends) {
   // Fixed states at stage 0 (all of x_0 and the parameter: the start at rest and a
   // fixed duration, so z_0 is determined; or one state next to a state-only equality),
   // fixed controls in the middle, a fixed state at stage 3 that travels back to stage 2,
@@ -627,6 +627,15 @@ TEST(RiccatiKkt, FixedVariablesAreExactRowsMatchingSparseBackend) {
       EXPECT_LE(stationarity.lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + ip_riccati.variable_multipliers().lpNorm<Eigen::Infinity>())) << seed;
       // The fixed multipliers are not all zero: the rows bind.
       EXPECT_GT(z_ref(f.fixed).lpNorm<Eigen::Infinity>(), 1e-3) << seed;
+
+      // The sparse backend keeps fixed variables exact as well (GeneralModel builds it so).
+      sqp::SparseKkt sparse_fixed = sparse_kkt(rq, f.fixed_mask);
+      for (int i = 0; i < n; ++i) ASSERT_EQ(sparse_fixed.variable_is_fixed(i), f.fixed_mask[i] != 0);
+      sqp::InteriorPointQp ip_sparse_fixed(n, m);
+      ASSERT_EQ(ip_sparse_fixed.solve(sparse_fixed, rq.g, rq.d_lo, rq.d_hi, rq.r_lo, rq.r_hi, o), sqp::QpStatus::solved) << seed;
+      EXPECT_LE((ip_sparse.primal() - ip_sparse_fixed.primal()).lpNorm<Eigen::Infinity>(), 1e-9) << seed;
+      EXPECT_LE((z_ref - ip_sparse_fixed.variable_multipliers()).lpNorm<Eigen::Infinity>(), 1e-8) << seed;
+      for (int i : f.fixed) EXPECT_NEAR(ip_sparse_fixed.primal()[i], rq.d_lo[i], 1e-12) << seed << " variable " << i;
       ++cases;
     }
   }

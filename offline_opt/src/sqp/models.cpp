@@ -11,9 +11,10 @@ GeneralModel::GeneralModel(Nlp& nlp) : nlp_(nlp), error_(validate_nlp(nlp)) {
   nlp.jacobian_structure(jr, jc);
   Eigen::VectorXd xl(n_), xu(n_), gl(m_), gu(m_);
   nlp.bounds(xl, xu, gl, gu);
-  std::vector<char> equality(m_);
+  std::vector<char> equality(m_), fixed(n_);
   for (int i = 0; i < m_; ++i) equality[i] = gl[i] == gu[i];
-  kkt_ = std::make_unique<SparseKkt>(n_, m_, hr, hc, jr, jc, std::move(equality));
+  for (int i = 0; i < n_; ++i) fixed[i] = xl[i] == xu[i];  // exact, as on the Riccati path
+  kkt_ = std::make_unique<SparseKkt>(n_, m_, hr, hc, jr, jc, std::move(equality), std::move(fixed));
 }
 
 bool GeneralModel::evaluate_values(ConstVec x, double& f, Vec g) {

@@ -142,25 +142,34 @@ constexpr double kConvexityMargin = 1e-8;             // curvature below this co
 }  // namespace
 
 SparseKkt::SparseKkt(int n, int m, const std::vector<int>& hess_rows, const std::vector<int>& hess_cols,
-                     const std::vector<int>& jac_rows, const std::vector<int>& jac_cols, std::vector<char> equality_rows)
+                     const std::vector<int>& jac_rows, const std::vector<int>& jac_cols, std::vector<char> equality_rows,
+                     std::vector<char> fixed_variables)
     : n_(n), m_(m), hess_rows_(hess_rows), hess_cols_(hess_cols), jac_rows_(jac_rows), jac_cols_(jac_cols),
-      equality_(std::move(equality_rows)) {
+      equality_(std::move(equality_rows)), fixed_(std::move(fixed_variables)) {
+  if (fixed_.empty()) fixed_.assign(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (fixed_[i]) fixed_index_.push_back(i);
+  nf_ = static_cast<int>(fixed_index_.size());
+  const int size = n + m + nf_;
   std::vector<int> rows, cols;
   for (std::size_t k = 0; k < hess_rows.size(); ++k) rows.push_back(hess_rows[k]), cols.push_back(hess_cols[k]);
-  for (int i = 0; i < n + m; ++i) rows.push_back(i), cols.push_back(i);
+  for (int i = 0; i < size; ++i) rows.push_back(i), cols.push_back(i);
   for (std::size_t k = 0; k < jac_rows.size(); ++k) rows.push_back(n + jac_rows[k]), cols.push_back(jac_cols[k]);
-  const std::vector<int> slot = ldl_.analyse(n + m, rows, cols);
-  const auto nh = hess_rows.size();
+  for (int j = 0; j < nf_; ++j) rows.push_back(n + m + j), cols.push_back(fixed_index_[j]);
+  const std::vector<int> slot = ldl_.analyse(size, rows, cols);
+  const auto nh = hess_rows.size(), nj = jac_rows.size();
   hess_slot_.assign(slot.begin(), slot.begin() + static_cast<long>(nh));
-  diag_slot_.assign(slot.begin() + static_cast<long>(nh), slot.begin() + static_cast<long>(nh) + n + m);
-  jac_slot_.assign(slot.begin() + static_cast<long>(nh) + n + m, slot.end());
+  diag_slot_.assign(slot.begin() + static_cast<long>(nh), slot.begin() + static_cast<long>(nh) + size);
+  jac_slot_.assign(slot.begin() + static_cast<long>(nh) + size, slot.begin() + static_cast<long>(nh + nj) + size);
+  fixed_slot_.assign(slot.begin() + static_cast<long>(nh + nj) + size, slot.end());
   hess_values_.setZero(static_cast<Eigen::Index>(nh));
-  jac_values_.setZero(static_cast<Eigen::Index>(jac_rows.size()));
-  for (Eigen::VectorXd* v : {&regularisation_diff_, &rhs_, &sol_, &residual_, &check_sigma_var_}) v->setZero(n + m);
-  check_sigma_var_.resize(n);
+  jac_values_.setZero(static_cast<Eigen::Index>(nj));
+  for (Eigen::VectorXd* v : {&regularisation_diff_, &rhs_, &sol_, &residual_}) v->setZero(size);
+  check_sigma_var_.setZero(n);
   check_sigma_row_.setConstant(m, kTinySigma);
   for (int i = 0; i < n; ++i) regularisation_diff_[i] = kStaticPrimalRegularisation;
   for (int i = 0; i < m; ++i) regularisation_diff_[n + i] = equality_[i] ? -kEqualityRegularisation : 0.0;
+  for (int j = 0; j < nf_; ++j) regularisation_diff_[n + m + j] = -kEqualityRegularisation;
 }
 
 void SparseKkt::assemble(ConstVec sigma_variables, ConstVec sigma_rows) {
@@ -171,6 +180,10 @@ void SparseKkt::assemble(ConstVec sigma_variables, ConstVec sigma_rows) {
   for (int i = 0; i < n_; ++i) v[diag_slot_[i]] += delta_ + sigma_variables[i] + regularisation_diff_[i];
   for (int i = 0; i < m_; ++i)
     v[diag_slot_[n_ + i]] += equality_[i] ? regularisation_diff_[n_ + i] : -1.0 / std::max(sigma_rows[i], kTinySigma);
+  for (int j = 0; j < nf_; ++j) {
+    v[fixed_slot_[j]] += 1.0;
+    v[diag_slot_[n_ + m_ + j]] += regularisation_diff_[n_ + m_ + j];
+  }
 }
 
 bool SparseKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
@@ -178,9 +191,10 @@ bool SparseKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   return ldl_.factor();
 }
 
-void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec /*r_fixed: no exact fixed variables here*/, Vec dd, Vec dy, Vec dz) {
+void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
   rhs_.head(n_) = r_d;
   for (int i = 0; i < m_; ++i) rhs_[n_ + i] = equality_[i] ? r_rows[i] : 0.0;
+  for (int j = 0; j < nf_; ++j) rhs_[n_ + m_ + j] = r_fixed[fixed_index_[j]];
   sol_ = rhs_;
   ldl_.solve(sol_);
   // Iterative refinement against the unregularised matrix.
@@ -193,16 +207,18 @@ void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec /*r_fixed: no exac
   dd = sol_.head(n_);
   for (int i = 0; i < m_; ++i) dy[i] = equality_[i] ? sol_[n_ + i] : 0.0;
   dz.setZero();
+  for (int j = 0; j < nf_; ++j) dz[fixed_index_[j]] = sol_[n_ + m_ + j];
 }
 
 bool SparseKkt::is_convex(ConstVec w_variables, ConstVec w_rows) {
   // Without the static regularisation and shifted by -margin: a singular reduced
   // Hessian must fail the test. Inertia does not depend on the pivot order.
-  for (int i = 0; i < n_; ++i) check_sigma_var_[i] = w_variables[i] - kConvexityMargin - kStaticPrimalRegularisation;
+  // Exact fixed variables are rows of the system already: no weight for them.
+  for (int i = 0; i < n_; ++i) check_sigma_var_[i] = (fixed_[i] ? 0.0 : w_variables[i]) - kConvexityMargin - kStaticPrimalRegularisation;
   for (int i = 0; i < m_; ++i) check_sigma_row_[i] = std::max(w_rows[i], kTinySigma);
   assemble(check_sigma_var_, check_sigma_row_);
-  // Inertia (n, m): one negative pivot per constraint row, none for the variables.
-  return ldl_.factor() && ldl_.negative_pivots() == m_;
+  // Inertia (n, m + nf): one negative pivot per constraint row, none for the variables.
+  return ldl_.factor() && ldl_.negative_pivots() == m_ + nf_;
 }
 
 void SparseKkt::hessian_times(ConstVec d, Vec out) const {

@@ -124,19 +124,22 @@ class SparseLdl {
 };
 
 /// KKT backend for general sparse QPs: the augmented system
-///   [H + delta I + Sigma_d   A_E'    A_I'       ] [dd]   [r_d]
-///   [A_E                    -eps I              ] [dy] = [r_E]
-///   [A_I                            -Sigma_r^-1 ] [dv]   [ 0 ]
-/// by SparseLdl with iterative refinement. Rows with row_is_equality are A_E.
+///   [H + delta I + Sigma_d   A_E'    A_I'          E_F'  ] [dd]   [r_d]
+///   [A_E                    -eps I                       ] [dy] = [r_E]
+///   [A_I                            -Sigma_r^-1          ] [dv]   [ 0 ]
+///   [E_F                                         -eps I  ] [dz]   [r_F]
+/// by SparseLdl with iterative refinement. Rows with row_is_equality are A_E; E_F
+/// selects the fixed variables (their rows e_i' dd = r_F,i, multipliers dz_i).
 class SparseKkt final : public QpKktSystem {
  public:
   SparseKkt(int n, int m, const std::vector<int>& hess_rows, const std::vector<int>& hess_cols, const std::vector<int>& jac_rows,
-            const std::vector<int>& jac_cols, std::vector<char> equality_rows);
+            const std::vector<int>& jac_cols, std::vector<char> equality_rows, std::vector<char> fixed_variables = {});
   Eigen::VectorXd& hessian_values() { return hess_values_; }
   Eigen::VectorXd& jacobian_values() { return jac_values_; }
   int num_variables() const override { return n_; }
   int num_rows() const override { return m_; }
   bool row_is_equality(int row) const override { return equality_[row] != 0; }
+  bool variable_is_fixed(int variable) const override { return fixed_[variable] != 0; }
   void set_regularisation(double delta) override { delta_ = delta; }
   double regularisation() const override { return delta_; }
   void hessian_times(ConstVec d, Vec out) const override;
@@ -148,10 +151,10 @@ class SparseKkt final : public QpKktSystem {
 
  private:
   void assemble(ConstVec sigma_variables, ConstVec sigma_rows);
-  int n_, m_;
+  int n_, m_, nf_ = 0;  // nf_: fixed variables, rows n + m + j of the augmented matrix
   double delta_ = 0.0;
-  std::vector<int> hess_rows_, hess_cols_, jac_rows_, jac_cols_, hess_slot_, jac_slot_, diag_slot_;
-  std::vector<char> equality_;
+  std::vector<int> hess_rows_, hess_cols_, jac_rows_, jac_cols_, hess_slot_, jac_slot_, diag_slot_, fixed_index_, fixed_slot_;
+  std::vector<char> equality_, fixed_;
   // regularisation_diff_: what factor() adds to the diagonal beyond delta and Sigma.
   Eigen::VectorXd hess_values_, jac_values_, regularisation_diff_, rhs_, sol_, residual_, check_sigma_var_, check_sigma_row_;
   SparseLdl ldl_;
