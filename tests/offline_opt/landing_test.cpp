@@ -11,10 +11,12 @@
 #include <gtest/gtest.h>
 
 #include "run_tool.hpp"
+#include "springbok/model/config_hash.hpp"
 #include "springbok/model/impact.hpp"
 #include "springbok/offline_opt/landing.hpp"
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/trajectories/landing_table.hpp"
 #include "ocp_stage_check.hpp"
 #include "test_leg.hpp"
 
@@ -100,6 +102,15 @@ TEST(LandingProvenance, SourceCommitIsHeadOrSaysDirty) {
   EXPECT_EQ(source_commit(dir, {"docs", "model"}), head + "-dirty") << "a modified file";
   EXPECT_EQ(source_commit(dir + "/model", {"model"}), head + "-dirty") << "paths are from the repository's top";
   std::system(("rm -rf " + dir).c_str());
+}
+
+// The shipped table was made from the shipped landing.yaml and leg: a change to either
+// without `make landing-table` shows here (the run time refuses another leg itself).
+TEST(LandingProvenance, ShippedTableMatchesTheShippedProblem) {
+  const trajectories::LandingTable& t = trajectories::landing_table();
+  EXPECT_EQ(t.provenance.problem_hash, landing_settings_hash(settings())) << "regenerate with `make landing-table`";
+  EXPECT_EQ(t.provenance.leg_config_hash,
+            model::leg_config_hash(model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml")));
 }
 
 TEST(LandingSettings, BaselineIsTheIssuesHandChosenLanding) {
