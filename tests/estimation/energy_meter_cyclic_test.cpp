@@ -54,11 +54,12 @@ void check_meter(fsm::LandingMode mode, const char* what) {
     if (j.touchdown_detected_s < 0 || j.braking_end_s < 0) continue;
     ++landings;
     const double same_window_j = ledger_at(r.run, j.braking_end_s) - ledger_at(r.run, j.touchdown_detected_s);
+    // From the last tick at or before the true touchdown (the leg is in flight until then).
     const double before_detection_j = ledger_at(r.run, j.touchdown_detected_s) - ledger_at(r.run, j.touchdown_true_s);
     std::printf("[ %s ] landing %d: metered %.4f J, ledger same window %.4f J (%+.2f %%); ledger from the true "
                 "touchdown %.4f J, of which %.4f J in the %.2f ms before the detection\n",
                 what, j.index, j.metered_landing_regen_j, same_window_j, 100.0 * (j.metered_landing_regen_j / same_window_j - 1.0),
-                j.regen_energy_j, before_detection_j, 1e3 * j.detection_delay_s);
+                same_window_j + before_detection_j, before_detection_j, 1e3 * j.detection_delay_s);
     // The bound, per landing.
     EXPECT_NEAR(j.metered_landing_regen_j, same_window_j, 0.05 * same_window_j) << "landing " << j.index;
     metered_j += j.metered_landing_regen_j;
