@@ -4,12 +4,12 @@
 // energy spans the executive's landing window, from the tick it DETECTS the touchdown
 // to the tick it leaves Braking, so the ledger is read over those same ticks.
 //
-// Why that matters (measured, 4 jumps): the ledger from the TRUE touchdown also holds
-// what the drives regenerate in the 0.4-0.9 ms before the detection, right after the
-// impact when the joint speeds and the damping torque peak: 0.16-0.30 J of the
-// baseline's 3.7-3.8 J per landing (4-8 %), 0.43-0.65 J of the optimised 31.3 J (2 %).
-// That energy is real but is outside the window the executive meters; over the same
-// window the meter reads 0.7 % (baseline) and 0.4 % (optimised) low.
+// Why that matters (measured at d4a67ee, 3 jumps): the ledger from the TRUE touchdown
+// also holds what the drives regenerate in the 0.2-0.8 ms before the detection, right
+// after the impact when the joint speeds and the damping torque peak: 0.13-0.27 J of the
+// baseline's 2.9-3.1 J per landing (4-9 %), 0.10-0.46 J of the optimised 31.4 J (0.3-1.5 %).
+// That energy is real but outside the window the executive meters; over the same window
+// the meter reads 0.7 % (baseline) and 0.35 % (optimised) low.
 #include <cmath>
 #include <cstdio>
 
