@@ -2,7 +2,8 @@
 // resolved after every tick's command): every entry lands at its design impact velocity
 // and at +-10 %, its regenerated energy matches the optimiser's prediction, and at the
 // paper's 2.7 m/s it beats the baseline landing 4x and the best of a practitioner's
-// 3 x 3 x 3 hand grid. A drop takes ~50 ms to simulate, so all 67 run in a few seconds.
+// 3 x 3 x 3 hand grid; the gains interpolated between entries land too. A drop takes
+// ~10-50 ms to simulate, so all 79 run in about a second.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -85,6 +86,19 @@ TEST_F(LandingInSim, EveryEntryLandsAtItsDesignVelocityAndTenPercentOff) {
             << "entry " << e.impact_velocity_mps << " m/s";
       }
     }
+  }
+}
+
+// What the executive lands with: the gains interpolated at the predicted impact velocity.
+// Midway between entries (the farthest from both) the interpolated landing lands too.
+TEST_F(LandingInSim, InterpolatedGainsMidwayBetweenEntriesLand) {
+  const LandingTable& t = landing_table();
+  const std::uint64_t hash = model::leg_config_hash(leg_);
+  for (int i = 0; i + 1 < t.num_entries; ++i) {
+    const double v = 0.5 * (t.entries[i].impact_velocity_mps + t.entries[i + 1].impact_velocity_mps);
+    LandingGains g{};
+    ASSERT_EQ(lookup_landing(t, hash, v, g), LandingLookup::kOk);
+    EXPECT_EQ(failure(drop(g, v)), "") << v << " m/s";
   }
 }
 
