@@ -130,16 +130,14 @@ int main(int argc, char** argv) {
   }
 
   if (takeoff && selected("takeoff_coarse")) {
-    // The take-off coarse problem (docs/takeoff.md) on both SQP backends, timed once.
+    // The take-off coarse problem (docs/takeoff.md) on the Riccati backend (solve_ocp's
+    // default), timed once. (The sparse backend on it: docs/sqp.md, Take-off.)
     const springbok::model::Model leg = springbok::model::Model::from_config(springbok::model::load_leg_config(leg_config));
     const springbok::offline_opt::TakeoffSettings settings = springbok::offline_opt::load_takeoff_settings(takeoff_config);
-    for (const bool riccati : {false, true}) {  // a fresh problem for each row
-      springbok::offline_opt::TakeoffOcp ocp(leg, settings, settings.stance_intervals, settings.flight_intervals);
-      sqp::OcpAsNlp nlp(ocp);
-      rows.push_back(bench(riccati ? "takeoff_coarse_riccati" : "takeoff_coarse_sparse", ocp.num_stages(), nlp,
-                           [&](const sqp::SqpOptions& o) { return riccati ? sqp::solve_sqp(ocp, o) : sqp::solve_sqp(nlp, o); }, 0.0,
-                           log, 1));
-    }
+    springbok::offline_opt::TakeoffOcp ocp(leg, settings, settings.stance_intervals, settings.flight_intervals);
+    sqp::OcpAsNlp nlp(ocp);
+    rows.push_back(bench("takeoff_coarse_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
+                         0.0, log, 1));
   }
 
   if (takeoff && selected("landing_2p7")) {
