@@ -33,6 +33,11 @@ thrust:
   # Lift-off accepted from this long before the plan's lift-off sample on (no false
   # release in the counter-movement); a fault if none by the table's last (apex) sample.
   liftoff_window_s: 0.04
+  # The stance holds the start pose only as well as the stuck foot allows (a landing
+  # elsewhere leaves 0.03-0.15 rad): that error is added to the plan's set point at the
+  # start and faded out by a minimum-jerk over this time, instead of a 100 Nm step at
+  # 3000 Nm/rad on the first tick (the counter-movement's first ~0.1 s).
+  start_blend_s: 0.1
 
 flight:
   # The earliest plausible touchdown: the ballistic prediction minus this. A ground 2 cm
@@ -50,10 +55,22 @@ braking:
   rest_hold_s: 0.1               # ...for this long
   min_duration_s: 0.3
   max_duration_s: 1.5            # then Recover anyway
+  # Soft end stops in Touchdown/Braking: the landing tables fold the knee to ~2.2 of its
+  # 2.4 rad; a leg 10 % heavier, or landing 2 cm early, reaches the stop at ~2.5 rad/s.
+  # Inside the zone a joint moving outward gets -kp x depth - kd x speed (feed-forward,
+  # within the torque limit): ~0.5 J of the knee's ~1-2 J there taken in the first 0.1 rad.
+  soft_stop_zone_rad: 0.3
+  soft_stop_kp_nm_per_rad: [400.0, 400.0]
+  soft_stop_kd_nm_s_per_rad: [15.0, 15.0]
 
 recover:
-  duration_s: 1.0
+  duration_s: 1.0                # at least; longer if the motion would unload the foot (next)
   hold_s: 0.2
+  # The minimum-jerk move may accelerate the CoM down by at most this fraction of g (the
+  # ground then still carries that much less than the weight). A landing folded the
+  # other way recovers through the straight leg, where the CoM's deceleration grows with
+  # the joint speed squared: in 1 s that lifted the foot off (base rising at 1.5 m/s).
+  max_unloading: 0.5
 
 safety:
   position_margin_rad: 0.01      # the tables keep 0.04 rad from the end stops

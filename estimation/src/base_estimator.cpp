@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace springbok::estimation {
 
@@ -76,6 +77,15 @@ void BaseEstimator::update_flight(double time_s, const model::Vec2& q, const mod
   z_base_ = z_com_ - com_rel;
   vz_base_ = vz_com_ - vcom_rel;
   z_tip_ = z_base_ + tip_rel;
+  // The ground is impenetrable: early in the flight, a ballistic estimate that puts the
+  // tip below it means the foot is still on the ground (released below the detector's
+  // threshold, the leg sliding out on a few N: up to 15 ms seen, 31 mm of apex error).
+  // The flight starts again from the stance kinematics of this tick.
+  if (z_tip_ < -kRelaunchDepthM && time_s - t_lo_ <= kRelaunchWindowS) {
+    mode_ = BaseMode::kStance;  // keeps the stance history of before the release
+    update_stance(time_s, q, v);
+    start_flight(time_s, std::numeric_limits<double>::infinity());  // from this tick
+  }
 }
 
 BallisticPrediction BaseEstimator::predict(const model::Vec2& q_landing) const {

@@ -84,11 +84,13 @@ void Executive::reset() {
   meter_.reset();
   base_.reset();
   cmd_ = {};
+  start_error_.setZero();
   stop_pending_ = false;
   prediction_ = estimation::BallisticPrediction{};
   landing_ = trajectories::LandingGains{};
   move_from_q_.setZero();
   thrust_start_s_ = earliest_touchdown_s_ = ramp_start_s_ = ramp_end_s_ = rest_s_ = 0;
+  recover_duration_s_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
   enter_passive();
   phase_entry_s_ = 0;
@@ -177,9 +179,12 @@ FaultCode Executive::check_before() const {
 }
 
 void Executive::estimate() {
-  if (phase_ == Phase::kFlight)
+  if (phase_ == Phase::kFlight) {
     base_.update_flight(time_s_, q_, v_);
-  else
+    // The base estimator restarted the flight (the foot was still on the ground): the
+    // apex, the touchdown window and the landing lookup follow the new lift-off.
+    if (base_.liftoff_time_s() != out_.last_liftoff_time_s) plan_landing();
+  } else
     base_.update_stance(time_s_, q_, v_);
   observer_.update(base_.q(), base_.v(), i_, dt_s_);
   if (base_.mode() == estimation::BaseMode::kStance) base_.note_stance_force(observer_.tick_mean_residual()[0]);
@@ -326,6 +331,7 @@ Event Executive::check_stance() {
 
 void Executive::enter_thrust() {
   thrust_start_s_ = time_s_;
+  start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
   out_.jump_regen_energy_j = 0;
   out_.landing_regen_energy_j = 0;
@@ -343,10 +349,13 @@ void Executive::run_thrust() {
   const trajectories::ThrustSample& a = thrust_.samples[k0];
   const trajectories::ThrustSample& b = thrust_.samples[k1];
   const Gains& g = config_.thrust.gains;
+  double fade, dfade;  // the start error's share of the set point: 1 -> 0
+  min_jerk(time_s_ + 0.5 * config_.tick_s - thrust_start_s_, config_.thrust.start_blend_s, fade, dfade);
   for (int j = 0; j < 2; ++j) {
     auto mix = [w](double x, double y) { return w == 0.0 ? x : x + w * (y - x); };
-    cmd_[j] = JointCommand{mix(a.q_rad[j], b.q_rad[j]), mix(a.v_rad_per_s[j], b.v_rad_per_s[j]), g.kp_nm_per_rad[j],
-                           g.kd_nm_s_per_rad[j], mix(thrust_feedforward(a, j), thrust_feedforward(b, j))};
+    cmd_[j] = JointCommand{mix(a.q_rad[j], b.q_rad[j]) + (1.0 - fade) * start_error_[j],
+                           mix(a.v_rad_per_s[j], b.v_rad_per_s[j]) - dfade * start_error_[j],
+                           g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], mix(thrust_feedforward(a, j), thrust_feedforward(b, j))};
   }
 }
 Event Executive::check_thrust() {
@@ -358,6 +367,10 @@ Event Executive::check_thrust() {
 }
 void Executive::enter_flight() {
   base_.start_flight(time_s_, config_.estimation.contact.release_n);  // back-dated to the force's end
+  plan_landing();
+}
+
+void Executive::plan_landing() {
   out_.last_liftoff_time_s = base_.liftoff_time_s();
   // The impact velocity depends on the landing pose (it sets the CoM height at
   // touchdown) and the pose on the velocity: two passes from the table's last pose.
@@ -430,8 +443,21 @@ void Executive::enter_touchdown() {
   detector_.reset(true);
 }
 void Executive::run_landing_impedance() {
-  for (int j = 0; j < 2; ++j)
-    cmd_[j] = JointCommand{landing_.q_landing_rad[j], 0.0, landing_.kp_nm_per_rad[j], landing_.kd_nm_s_per_rad[j], 0.0};
+  const auto& b = config_.braking;
+  for (int j = 0; j < 2; ++j) {
+    // The soft stop: depth into the zone next to the nearer end stop, outward positive.
+    const model::JointConfig& lim = model_.config.joints[j];
+    const double out_sign = q_[j] >= 0.5 * (lim.position_min_rad + lim.position_max_rad) ? 1.0 : -1.0;
+    const double edge = (out_sign > 0 ? lim.position_max_rad : -lim.position_min_rad) - config_.safety.position_margin_rad -
+                        b.soft_stop_zone_rad;
+    const double depth = out_sign * q_[j] - edge, speed_out = out_sign * v_[j];
+    double ff = 0;
+    if (depth > 0 && speed_out > 0) {
+      const double tmax = model::torque_limit_nm(model_, j);
+      ff = -out_sign * std::min(tmax, b.soft_stop_kp_nm_per_rad[j] * depth + b.soft_stop_kd_nm_s_per_rad[j] * speed_out);
+    }
+    cmd_[j] = JointCommand{landing_.q_landing_rad[j], 0.0, landing_.kp_nm_per_rad[j], landing_.kd_nm_s_per_rad[j], ff};
+  }
 }
 Event Executive::check_touchdown() { return Event::kTouchdownDone; }
 
@@ -449,12 +475,38 @@ void Executive::exit_braking() {
   if (last_event_ != Event::kFaultDetected) ++out_.jumps_completed;
 }
 
-void Executive::enter_recover() { move_from_q_ = q_; }
-void Executive::run_recover() {
-  move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.recover.duration_s);
+void Executive::enter_recover() {
+  move_from_q_ = q_;
+  recover_duration_s_ = std::max(config_.recover.duration_s, unloading_duration_s(move_from_q_));
 }
+void Executive::run_recover() { move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, recover_duration_s_); }
 Event Executive::check_recover() {
-  return elapsed() >= config_.recover.duration_s + config_.recover.hold_s ? Event::kRecovered : Event::kNone;
+  return elapsed() >= recover_duration_s_ + config_.recover.hold_s ? Event::kRecovered : Event::kNone;
+}
+
+double Executive::unloading_duration_s(const Vec2& from) {
+  // With the tip on the ground the CoM's height above it is h(q); along the minimum-jerk
+  // path q(x) = from + s(x) dq, x = t / T, its acceleration is (J_h dq s'' + dq' H dq s'^2) / T^2
+  // (J_h, H: gradient and Hessian of h). The foot carries M (g + a_com): the shortest T
+  // keeps a_com >= -max_unloading g. The path's largest downward acceleration at T = 1 s
+  // from 33 samples (the min-jerk s'' and s'^2 are smooth quartics: 1/32 resolves them).
+  const Vec2 dq = start_q_ - from;
+  double worst = 0;  // largest downward CoM acceleration at T = 1 s [m/s^2]
+  constexpr int kSamples = 32;
+  for (int i = 0; i <= kSamples; ++i) {
+    const double x = static_cast<double>(i) / kSamples;
+    const double s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+    const double ds = 30.0 * x * x * (1.0 - x) * (1.0 - x);
+    const double dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
+    const Vec2 q = from + s * dq;
+    const Vec2 v = ds * dq;
+    model::forward_kinematics<double>(model_, Vec3(0.0, q[0], q[1]), Vec3(0.0, v[0], v[1]), data_.kin);
+    const auto& k = data_.kin;
+    const double a = (k.J_com(1, 1) - k.J_tip(1, 1)) * dq[0] * dds + (k.J_com(1, 2) - k.J_tip(1, 2)) * dq[1] * dds +
+                     (k.Jdot_v_com[1] - k.Jdot_v_tip[1]);
+    worst = std::max(worst, -a);
+  }
+  return std::sqrt(worst / (config_.recover.max_unloading * model_.gravity_mps2));
 }
 
 void Executive::enter_fault() { damped(config_.fault_damping_nm_s_per_rad); }

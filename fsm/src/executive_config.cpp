@@ -38,6 +38,7 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
                              ? ThrustFeedforward::kPlanCurrent
                              : ThrustFeedforward::kPlanLinkTorque;
   c.thrust.liftoff_window_s = thrust.number("liftoff_window_s", Bound::kPositive);
+  c.thrust.start_blend_s = thrust.number("start_blend_s", Bound::kPositive);
 
   const StrictNode flight = root.child("flight");
   c.flight.touchdown_window_s = flight.number("touchdown_window_s", Bound::kPositive);
@@ -52,12 +53,16 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.braking.rest_hold_s = braking.number("rest_hold_s", Bound::kNonNegative);
   c.braking.min_duration_s = braking.number("min_duration_s", Bound::kNonNegative);
   c.braking.max_duration_s = braking.number("max_duration_s", Bound::kPositive);
+  c.braking.soft_stop_zone_rad = braking.number_in("soft_stop_zone_rad", 0.0, 1.0);
+  c.braking.soft_stop_kp_nm_per_rad = braking.numbers<2>("soft_stop_kp_nm_per_rad", Bound::kNonNegative);
+  c.braking.soft_stop_kd_nm_s_per_rad = braking.numbers<2>("soft_stop_kd_nm_s_per_rad", Bound::kNonNegative);
   if (c.braking.max_duration_s < c.braking.min_duration_s)
     braking.fail("max_duration_s", "expected at least min_duration_s (" + std::to_string(c.braking.min_duration_s) + ")");
 
   const StrictNode recover = root.child("recover");
   c.recover.duration_s = recover.number("duration_s", Bound::kPositive);
   c.recover.hold_s = recover.number("hold_s", Bound::kNonNegative);
+  c.recover.max_unloading = recover.number_in("max_unloading", 0.05, 0.95);
 
   const StrictNode safety = root.child("safety");
   c.safety.position_margin_rad = safety.number_in("position_margin_rad", 0.0, 0.5);

@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "springbok/fsm/transitions.hpp"
+#include "springbok/model/actuator.hpp"
 
 namespace springbok::sim {
 
@@ -65,7 +66,8 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
   res.simulated_s = r.end_time_s;
   res.end_stop_hits = r.end_stop_hits;
   res.run_regen_energy_j = r.energy.regen_j;
-  if (r.termination == Termination::kIntegratorFailure) res.faults.push_back("simulator: " + r.message);
+  // The simulator's own failure ends the run; it is no fault of the executive's.
+  if (r.termination == Termination::kIntegratorFailure) res.simulator_failure = r.message;
 
   // Tick rows of the log, one per controller step, in order.
   std::vector<const LogRow*> tick_rows;
@@ -206,7 +208,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     bool over = false;
     for (int q = 0; q < 2; ++q) {
       res.max_joint_speed_rad_per_s = std::max(res.max_joint_speed_rad_per_s, std::abs(w.v[q + 1]));
-      over |= std::abs(w.v[q + 1]) > plant_leg.joints[q].velocity_limit_rad_per_s;
+      over |= std::abs(w.v[q + 1]) > model::speed_limit_rad_per_s(m, q);  // the leg config's rating
     }
     res.speed_limit_violations += over ? 1 : 0;
   }

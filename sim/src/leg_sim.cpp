@@ -763,6 +763,9 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       if (s.phase == Phase::kStick && r.events.size() == n_events) add_event(t, EventKind::kStick, before, p);
     }
     if (changed) make_row(t, n_events_before);
+    // A root that made no event (a grazing touch) leaves no row naming an event: the
+    // row made above would name the next event still to come.
+    if (options.record_log && static_cast<int>(r.events.size()) == n_events_before) r.log.pop_back();
     if (static_cast<int>(r.events.size()) > s.cfg.max_events) {
       r.termination = Termination::kTooManyEvents;
       return false;

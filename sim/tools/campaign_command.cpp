@@ -3,10 +3,14 @@
 // +-10 %, friction off by +-30 %, sensor noise doubled, one missed drive reply in 100.
 // The executive keeps the nominal leg; only the simulated plant is perturbed.
 //   leg_sim campaign --config config/awesome_leg.yaml --runs 200 [--jumps 5] [--seed S] [--json F]
+//                    [--only-run N --log-dir DIR]   (one run of the campaign again, with its logs)
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <random>
+
+#include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
 
@@ -23,7 +27,7 @@ using springbok::cli::UsageError;
 struct CampaignOptions {
   Common common;
   ExecutiveFlags executive;
-  std::string runs = "200", jumps = "5", landing = "optimized", json_path;
+  std::string runs = "200", jumps = "5", landing = "optimized", json_path, only_run, log_dir;
 };
 
 /// One run's perturbation, drawn from its own seeded stream.
@@ -69,13 +73,14 @@ model::LegConfig perturbed_leg(model::LegConfig leg, const Perturbation& p) {
 
 struct Tally {
   int runs = 0, falls = 0, limit_violations = 0, faults = 0, faults_latched_damped = 0, jumps = 0, jumps_target = 0;
-  int false_detections = 0, missed_touchdowns = 0, runs_all_jumps = 0;
+  int false_detections = 0, missed_touchdowns = 0, runs_all_jumps = 0, simulator_failures = 0;
   double regen_sum = 0, regen_min = 1e300, regen_max = 0, max_delay_ms = 0, max_apex_error = 0;
   void add(const sim::CyclicResult& r, int target) {
     ++runs;
     falls += r.fell ? 1 : 0;
     limit_violations += r.end_stop_hits + r.speed_limit_violations;
     faults += static_cast<int>(r.faults.size());
+    simulator_failures += r.simulator_failure.empty() ? 0 : 1;
     if (!r.faults.empty() && r.fault_latched_and_damped) faults_latched_damped += static_cast<int>(r.faults.size());
     jumps += static_cast<int>(r.jumps_completed);
     jumps_target += target;
@@ -97,6 +102,7 @@ struct Tally {
             {"limit_violations", limit_violations},
             {"faults", faults},
             {"faults_latched_and_damped", faults_latched_damped},
+            {"simulator_failures", simulator_failures},
             {"jumps_completed", jumps},
             {"jumps_target", jumps_target},
             {"runs_with_all_jumps", runs_all_jumps},
@@ -111,8 +117,9 @@ struct Tally {
 };
 
 void print_row(const char* name, const Tally& t) {
-  std::printf("%-14s %5d %6d %7d %7d/%-7d %6d/%-6d %8d %8.2f %8.2f %8.2f %7.2f %6.1f\n", name, t.runs, t.falls,
-              t.limit_violations, t.faults_latched_damped, t.faults, t.jumps, t.jumps_target, t.false_detections,
+  std::printf("%-14s %5d %6d %7d %7d/%-7d %6d %6d/%-6d %8d %8.2f %8.2f %8.2f %7.2f %6.1f\n", name, t.runs, t.falls,
+              t.limit_violations, t.faults_latched_damped, t.faults, t.simulator_failures, t.jumps, t.jumps_target,
+              t.false_detections,
               t.runs ? t.regen_sum / t.runs : 0.0, t.runs ? t.regen_min : 0.0, t.regen_max, t.max_delay_ms,
               100 * t.max_apex_error);
 }
@@ -123,6 +130,18 @@ int run_campaign(const CampaignOptions& o) {
   if (std::to_string(runs) != o.runs) throw UsageError("--runs: expected a whole number in [1, 100000], got " + o.runs);
   const int jumps = static_cast<int>(number_flag("--jumps", o.jumps, 1, 100, false, "jumps per run"));
   if (std::to_string(jumps) != o.jumps) throw UsageError("--jumps: expected a whole number in [1, 100], got " + o.jumps);
+  int only_run = -1;
+  if (!o.only_run.empty()) {
+    only_run = static_cast<int>(number_flag("--only-run", o.only_run, 0, runs - 1, false, "run index"));
+    if (std::to_string(only_run) != o.only_run)
+      throw UsageError("--only-run: expected a run index in [0, " + std::to_string(runs - 1) + "], got " + o.only_run);
+  }
+  if (!o.log_dir.empty()) {
+    struct stat st{};
+    if (stat(o.log_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      throw UsageError("--log-dir: expected an existing directory, got '" + o.log_dir + "'");
+    if (only_run < 0) throw UsageError("--log-dir: needs --only-run (the logs of one run)");
+  }
   const Loaded l = load(o.common);  // --seed, when given, seeds the campaign's draws
   springbok::cli::require_input_file("--executive-config", o.executive.config);
   const fsm::ExecutiveConfig ecfg = fsm::load_executive_config(o.executive.config);
@@ -143,6 +162,7 @@ int run_campaign(const CampaignOptions& o) {
   std::printf("leg_sim campaign: %d runs x %d jumps, table '%s', landing %s, campaign seed %llu\n", runs, jumps,
               table.name, o.landing.c_str(), static_cast<unsigned long long>(seed));
   for (int i = 0; i < runs; ++i) {
+    if (only_run >= 0 && i != only_run) continue;
     const Perturbation p = draw(seed, i);
     sim::SimConfig c = sim_cfg;
     c.ground_height_m = p.ground_m;
@@ -150,7 +170,17 @@ int run_campaign(const CampaignOptions& o) {
     sim::CyclicSpec spec;
     spec.jumps = jumps;
     spec.landing = o.landing == "optimized" ? fsm::LandingMode::kOptimized : fsm::LandingMode::kBaseline;
+    spec.keep_logs = !o.log_dir.empty();
     const sim::CyclicResult r = sim::run_cyclic(perturbed_leg(l.leg, p), c, l.leg, ecfg, table, trajectories::landing_table(), spec);
+    if (!o.log_dir.empty()) {
+      const std::string stem = o.log_dir + "/campaign_run" + std::to_string(i);
+      springbok::cli::OutputFile sim_log("--log-dir", stem + "_sim.csv");
+      sim::write_csv(sim_log.stream(), r.run);
+      sim_log.commit();
+      springbok::cli::OutputFile exec_log("--log-dir", stem + "_executive.csv");
+      sim::write_executive_csv(exec_log.stream(), r.ticks);
+      exec_log.commit();
+    }
     wall += r.wall_time_s;
     all.add(r, jumps);
     (p.ground_m > 0 ? higher : lower).add(r, jumps);
@@ -165,6 +195,7 @@ int run_campaign(const CampaignOptions& o) {
     j["faults"] = r.faults;
     j["fault_latched_and_damped"] = r.fault_latched_and_damped;
     j["fell"] = r.fell;
+    j["simulator_failure"] = r.simulator_failure;
     j["collapsed_after_fault"] = r.collapsed_after_fault;
     j["end_stop_hits"] = r.end_stop_hits;
     j["speed_limit_violations"] = r.speed_limit_violations;
@@ -173,18 +204,20 @@ int run_campaign(const CampaignOptions& o) {
     j["termination"] = r.termination;
     j["wall_time_s"] = r.wall_time_s;
     run_list.push_back(j);
-    if (!r.faults.empty() || r.fell)
-      std::printf("  run %d: %u/%d jumps, %s%s\n", i, r.jumps_completed, jumps, r.fell ? "FELL " : "",
-                  r.faults.empty() ? "" : r.faults[0].c_str());
+    if (!r.faults.empty() || r.fell || !r.simulator_failure.empty())
+      std::printf("  run %d: %u/%d jumps, %s%s%s\n", i, r.jumps_completed, jumps,
+                  r.fell ? ("FELL (" + r.termination + ") ").c_str() : "", r.faults.empty() ? "" : r.faults[0].c_str(),
+                  r.simulator_failure.empty() ? "" : (" simulator: " + r.simulator_failure).c_str());
   }
-  std::printf("\n%-14s %5s %6s %7s %15s %13s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
-              "faults damped", "jumps", "false_det", "regen_J", "min_J", "max_J", "td_ms", "apex%");
+  std::printf("\n%-14s %5s %6s %7s %15s %6s %13s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
+              "faults damped", "sim", "jumps", "false_det", "regen_J", "min_J", "max_J", "td_ms", "apex%");
   print_row("2 cm higher", higher);
   print_row("2 cm lower", lower);
   print_row("all", all);
-  std::printf("(limits: end-stop hits + log rows above a joint's speed limit; faults damped: latched to the end with "
-              "kp = 0, no feed-forward; td_ms: worst touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
-              wall, wall / runs);
+  std::printf("(limits: end-stop hits + log rows above a joint's rated speed; faults damped: the executive's faults "
+              "latched to the end with kp = 0, no feed-forward; sim: runs the simulator ended (integrator); td_ms: worst "
+              "touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
+              wall, wall / std::max(1, all.runs));
 
   nlohmann::ordered_json j;
   j["config"] = o.common.config;
@@ -224,6 +257,8 @@ Command add_campaign_command(CLI::App& app) {
       ->check(CLI::IsMember({"optimized", "baseline"}))
       ->capture_default_str();
   c->add_option("--json", o->json_path, "summary and per-run JSON");
+  c->add_option("--only-run", o->only_run, "run only this run index of the campaign (same draws as in the full one)");
+  c->add_option("--log-dir", o->log_dir, "with --only-run: write its simulator and executive logs (CSV) here");
   return [o, c]() -> int { return c->parsed() ? run_campaign(*o) : -1; };
 }
 

@@ -63,6 +63,7 @@ nlohmann::ordered_json run_json(const sim::CyclicResult& r) {
   j["speed_limit_violations"] = r.speed_limit_violations;
   j["max_joint_speed_rad_per_s"] = r.max_joint_speed_rad_per_s;
   j["fell"] = r.fell;
+  j["simulator_failure"] = r.simulator_failure;
   j["fault_latched_and_damped"] = r.fault_latched_and_damped;
   j["termination"] = r.termination;
   j["run_regen_energy_j"] = r.run_regen_energy_j;
@@ -81,12 +82,15 @@ void print_run(const sim::CyclicResult& r, int jumps) {
   }
   if (min_delay > max_delay) min_delay = 0;
   std::printf("%-9s  jumps %2u/%-2d  regen %7.3f J  touchdown delay %.1f-%.1f ms  apex error max %4.1f %%  "
-              "faults %zu  false detections %d  end stops %d  (%.1f s simulated in %.1f s)\n",
+              "faults %zu  false detections %d  end stops %d  rows above the rated speed %d (max %.2f rad/s)  "
+              "(%.1f s simulated in %.1f s)\n",
               r.landing.c_str(), r.jumps_completed, jumps, r.total_regen_energy_j, 1e3 * min_delay, 1e3 * max_delay,
               100 * max_apex_err,
-              r.faults.size(), r.false_touchdown_detections + r.false_liftoff_detections, r.end_stop_hits, r.simulated_s,
-              r.wall_time_s);
+              r.faults.size(), r.false_touchdown_detections + r.false_liftoff_detections, r.end_stop_hits,
+              r.speed_limit_violations, r.max_joint_speed_rad_per_s, r.simulated_s, r.wall_time_s);
   for (const std::string& f : r.faults) std::printf("           fault: %s\n", f.c_str());
+  if (r.fell) std::printf("           FELL (%s) with the executive not in Fault\n", r.termination.c_str());
+  if (!r.simulator_failure.empty()) std::printf("           simulator failure: %s\n", r.simulator_failure.c_str());
 }
 
 int run_cyclic_command(const CyclicOptions& o) {

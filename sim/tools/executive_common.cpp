@@ -9,7 +9,7 @@ using springbok::cli::UsageError;
 
 void add_executive_flags(CLI::App* app, ExecutiveFlags& f) {
   app->add_option("--executive-config", f.config, "executive settings")->capture_default_str();
-  app->add_option("--table", f.table, "compiled thrust table by name (default: the only one compiled in)");
+  app->add_option("--table", f.table, "compiled thrust table by name (default: max_height, else the only one compiled in)");
 }
 
 const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, const model::LegConfig& leg) {
@@ -19,9 +19,11 @@ const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, cons
   if (names.empty()) names = "none";
   const trajectories::ThrustTable* t = nullptr;
   if (f.table.empty()) {
-    if (tables.size() != 1)
-      throw UsageError("--table: give the thrust table by name (compiled in: " + names + ")");
-    t = tables[0];
+    // The cyclic test jumps the highest jump (the paper's Sec. IV-D); a build with one
+    // other table plays that one.
+    t = trajectories::find_thrust_table("max_height");
+    if (!t && tables.size() == 1) t = tables[0];
+    if (!t) throw UsageError("--table: give the thrust table by name (compiled in: " + names + ")");
   } else {
     t = trajectories::find_thrust_table(f.table);
     if (!t) throw UsageError("--table: no thrust table named '" + f.table + "' (compiled in: " + names + ")");

@@ -54,7 +54,13 @@ class BaseEstimator {
   /// `time_s` is the detection's (the start when no stance tick was seen).
   void start_flight(double time_s, double release_n);
   static constexpr int kMaxBackdateTicks = 4;
+  /// Flight: a ballistic tip this far below the ground (encoder quantisation ~10 um,
+  /// the back-dated lift-off's velocity error ~2 mm/s over the window ~60 um) within
+  /// kRelaunchWindowS of the lift-off restarts the flight from the kinematics there.
+  static constexpr double kRelaunchDepthM = 1e-4;
+  static constexpr double kRelaunchWindowS = 0.03;
   /// Flight: the CoM falls freely since start_flight; the base follows from the joints.
+  /// Early in the flight a tip estimated below the ground restarts it (see the .cpp).
   void update_flight(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
 
   BaseMode mode() const { return mode_; }

@@ -114,6 +114,12 @@ class Executive {
   void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s);
   int table_index() const;
   double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
+  /// The shortest minimum-jerk move from `from` to the start pose that keeps the foot
+  /// loaded with at least (1 - recover.max_unloading) of the weight.
+  double unloading_duration_s(const model::Vec2& from);
+  /// From the base estimator's lift-off state: apex and touchdown prediction, landing
+  /// gains, ramp timing (at Flight entry, and again if the estimator restarts the flight).
+  void plan_landing();
   double elapsed() const { return time_s_ - phase_entry_s_; }
 
   model::Model model_;
@@ -150,6 +156,8 @@ class Executive {
   bool stop_pending_ = false;
   model::Vec2 move_from_q_ = model::Vec2::Zero();  ///< Settle / Recover start
   double thrust_start_s_ = 0;
+  model::Vec2 start_error_ = model::Vec2::Zero();  ///< pose minus the table's start at Thrust entry
+  double recover_duration_s_ = 0;
   estimation::BallisticPrediction prediction_;
   trajectories::LandingGains landing_{};
   bool landing_refused_ = false;

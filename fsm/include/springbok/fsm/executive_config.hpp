@@ -39,6 +39,7 @@ struct ExecutiveConfig {
     Gains gains;
     ThrustFeedforward feedforward = ThrustFeedforward::kPlanCurrent;
     double liftoff_window_s = 0;          ///< lift-off accepted from this long before the plan's on
+    double start_blend_s = 0;             ///< the start pose's error fades out of the set point over this
   } thrust;
   struct {
     double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this
@@ -53,10 +54,17 @@ struct ExecutiveConfig {
     double rest_hold_s = 0;
     double min_duration_s = 0;
     double max_duration_s = 0;
+    /// Touchdown/Braking: within this of an end stop (before the safety margin) a joint
+    /// moving outward gets a spring-damper torque against it on top of the landing
+    /// impedance (a landing tuned for the nominal leg folds a heavier one onto the stop).
+    double soft_stop_zone_rad = 0;
+    std::array<double, 2> soft_stop_kp_nm_per_rad{};
+    std::array<double, 2> soft_stop_kd_nm_s_per_rad{};
   } braking;
   struct {
-    double duration_s = 0;
+    double duration_s = 0;                ///< at least; longer when max_unloading asks
     double hold_s = 0;
+    double max_unloading = 0;             ///< fraction of the weight the motion may take off the foot
   } recover;
   struct {
     double position_margin_rad = 0;       ///< fault this close to an end stop

@@ -16,7 +16,8 @@
 //   the plan's apex pose (the landing ramp changes the pose, not the CoM's ballistic);
 // - a fall: the knee or hip on the ground or the base at the guide's end while the
 //   executive is not in its latched Fault (a damped collapse after a fault is counted
-//   apart); a limit violation: an end-stop hit or a joint above its speed limit.
+//   apart); a limit violation: an end-stop hit or a joint above its speed limit (the
+//   leg config's rating, model::speed_limit_rad_per_s).
 #include <string>
 #include <vector>
 
@@ -59,7 +60,8 @@ struct CyclicResult {
   std::string landing;                ///< optimized | baseline
   std::vector<JumpRecord> jumps;
   std::uint32_t jumps_completed = 0;  ///< the executive's count
-  std::vector<std::string> faults;    ///< "t = ... s: <fault code> in <phase>", empty when none
+  std::vector<std::string> faults;    ///< the executive's: "t = ... s: <fault code> in <phase>", empty when none
+  std::string simulator_failure;      ///< the simulator ended the run (integrator), empty when not
   bool fault_latched_and_damped = true;  ///< after every fault: Fault to the end, kp = 0, no feed-forward
   int false_touchdown_detections = 0, false_liftoff_detections = 0, missed_touchdowns = 0;
   int end_stop_hits = 0;
