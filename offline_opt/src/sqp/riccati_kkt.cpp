@@ -31,6 +31,30 @@ bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> A) {
   }
   return true;
 }
+
+// B <- L^-1 B and B <- L^-T B for the lower Cholesky factor L (n x n) and B (n x k):
+// own loops, like cholesky_in_place, instead of Eigen's blocked triangular solvers,
+// whose dispatch dominates at stage sizes 1..20 (~4% of a pendulum solve).
+template <class LMat, class BMat>
+void lower_solve(const LMat& L, BMat&& B) {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double v = B(i, c);
+      for (Eigen::Index p = 0; p < i; ++p) v -= L(i, p) * B(p, c);
+      B(i, c) = v / L(i, i);
+    }
+}
+template <class LMat, class BMat>
+void lower_transpose_solve(const LMat& L, BMat&& B) {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c)
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      double v = B(i, c);
+      for (Eigen::Index p = i + 1; p < n; ++p) v -= L(p, i) * B(p, c);
+      B(i, c) = v / L(i, i);
+    }
+}
 }  // namespace
 
 void StageElimination::resize(int m_max, int num_u, int num_z) {
@@ -273,7 +297,7 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
         w.L = w.R;
         if (!cholesky_in_place(w.L)) return false;
         w.M = w.S;
-        w.L.triangularView<Eigen::Lower>().solveInPlace(w.M);
+        lower_solve(w.L, w.M);
         w.P.noalias() -= w.M.transpose().lazyProduct(w.M);
       }
       continue;
@@ -295,7 +319,7 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       L.noalias() = N.transpose().lazyProduct(RN);
       if (!cholesky_in_place(L)) return false;
       M.noalias() = N.transpose().lazyProduct(w.RT);
-      L.triangularView<Eigen::Lower>().solveInPlace(M);
+      lower_solve(L, M);
       w.P.noalias() -= M.transpose().lazyProduct(M);
     }
     w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
@@ -375,7 +399,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     if (e.m == 0) {
       if (nv > 0) {
         w.t = w.r;
-        w.L.triangularView<Eigen::Lower>().solveInPlace(w.t);
+        lower_solve(w.L, w.t);
         w.s.noalias() -= w.M.transpose().lazyProduct(w.t);
       }
       continue;
@@ -398,7 +422,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     if (nv > 0) {
       auto t = w.t.head(nv);
       t.noalias() = e.N.leftCols(nv).transpose().lazyProduct(w.rt);
-      w.L.topLeftCorner(nv, nv).triangularView<Eigen::Lower>().solveInPlace(t);
+      lower_solve(w.L.topLeftCorner(nv, nv), t);
       w.s.noalias() -= w.M.topRows(nv).transpose().lazyProduct(t);
     }
     w.gamma.head(e.rank_z).noalias() = e.w().lazyProduct(g);
@@ -407,8 +431,8 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
   Work& first = work_.front();
   if (elim0_.m == 0) {
     first.z = -first.s;
-    L0_.triangularView<Eigen::Lower>().solveInPlace(first.z);
-    L0_.triangularView<Eigen::Lower>().transpose().solveInPlace(first.z);
+    lower_solve(L0_, first.z);
+    lower_transpose_solve(L0_, first.z);
   } else {
     z0_t_.noalias() = elim0_.Tg.leftCols(elim0_.m).lazyProduct(first.gamma.head(elim0_.m));
     first.z = z0_t_;
@@ -418,8 +442,8 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
       auto v = z0_v_.head(nv0_);
       v.noalias() = -elim0_.N.leftCols(nv0_).transpose().lazyProduct(z0_r_);
       const auto L0 = L0_.topLeftCorner(nv0_, nv0_);
-      L0.triangularView<Eigen::Lower>().solveInPlace(v);
-      L0.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+      lower_solve(L0, v);
+      lower_transpose_solve(L0, v);
       first.z.noalias() += elim0_.N.leftCols(nv0_).lazyProduct(v);
     }
     z0_rho_ = -first.s;
@@ -435,7 +459,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
       if (nv > 0) {
         w.u = -w.t;
         w.u.noalias() -= w.M.lazyProduct(w.z);
-        w.L.triangularView<Eigen::Lower>().transpose().solveInPlace(w.u);
+        lower_transpose_solve(w.L, w.u);
       }
     } else {
       w.u = w.t0;
@@ -444,7 +468,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
         auto v = w.v.head(nv);
         v = -w.t.head(nv);
         v.noalias() -= w.M.topRows(nv).lazyProduct(w.z);
-        w.L.topLeftCorner(nv, nv).triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+        lower_transpose_solve(w.L.topLeftCorner(nv, nv), v);
         w.u.noalias() += e.N.leftCols(nv).lazyProduct(v);
       }
       // Multipliers of this stage's rows from its control stationarity.
