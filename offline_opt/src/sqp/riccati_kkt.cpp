@@ -32,6 +32,20 @@ bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> A) {
   return true;
 }
 
+// C = alpha op(A) B (+ C when accumulating), op(A) = A or A': coefficient loops for
+// the stage sizes (1..20), where Eigen's product dispatch (lazyProduct included) costs
+// more than the flops.
+template <bool TransposeA, class AMat, class BMat, class CMat>
+void small_product(const AMat& A, const BMat& B, CMat&& C, double alpha, bool accumulate) {
+  const Eigen::Index rows = TransposeA ? A.cols() : A.rows(), inner = TransposeA ? A.rows() : A.cols();
+  for (Eigen::Index j = 0; j < B.cols(); ++j)
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      double v = 0.0;
+      for (Eigen::Index p = 0; p < inner; ++p) v += (TransposeA ? A(p, i) : A(i, p)) * B(p, j);
+      C(i, j) = accumulate ? C(i, j) + alpha * v : alpha * v;
+    }
+}
+
 // B <- L^-1 B and B <- L^-T B for the lower Cholesky factor L (n x n) and B (n x k):
 // own loops, like cholesky_in_place, instead of Eigen's blocked triangular solvers,
 // whose dispatch dominates at stage sizes 1..20 (~4% of a pendulum solve).
@@ -225,8 +239,8 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
   for (Eigen::VectorXd* v : {&sigma_rows_, &ref_rows_, &ref_dy_, &ref_mult_}) v->setZero(layout_.num_constraints);
 }
 
-// Stage matrices are small (nz, nu ~ 1..20): products use lazyProduct, coefficient-based
-// evaluation without the blocked GEMM/GEMV dispatch that dominates at these sizes.
+// Stage matrices are small (nz, nu ~ 1..20): products use small_product, coefficient
+// loops without the blocked GEMM/GEMV dispatch that dominates at these sizes.
 bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   const int np = layout_.num_parameters;
   if (has_path_equalities_) sigma_variables_ = sigma_variables, sigma_rows_ = sigma_rows;
@@ -276,16 +290,16 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
       w.A.topLeftCorner(s.nx_next, nx) = F.leftCols(nx);
       w.A.topRightCorner(s.nx_next, np) = F.rightCols(np);
       w.B.topRows(s.nx_next) = F.middleCols(nx, nu);
-      w.PA.noalias() = next.P.lazyProduct(w.A);
-      w.PB.noalias() = next.P.lazyProduct(w.B);
-      w.Q.noalias() += w.A.transpose().lazyProduct(w.PA);
-      w.S.noalias() += w.B.transpose().lazyProduct(w.PA);
-      w.R.noalias() += w.B.transpose().lazyProduct(w.PB);
+      small_product<false>(next.P, w.A, w.PA, 1.0, false);
+      small_product<false>(next.P, w.B, w.PB, 1.0, false);
+      small_product<true>(w.A, w.PA, w.Q, 1.0, true);
+      small_product<true>(w.B, w.PA, w.S, 1.0, true);
+      small_product<true>(w.B, w.PB, w.R, 1.0, true);
       // State constraints of the next stage, Gamma_{k+1} (A z + B u + b) = gamma_{k+1}.
       const int q1 = next.elim.rank_z;
       if (q1 > 0) {
-        e.G.block(e.m, 0, q1, nu).noalias() = next.elim.gamma().lazyProduct(w.B);
-        e.G.block(e.m, nu, q1, w.A.cols()).noalias() = next.elim.gamma().lazyProduct(w.A);
+        small_product<false>(next.elim.gamma(), w.B, e.G.block(e.m, 0, q1, nu), 1.0, false);
+        small_product<false>(next.elim.gamma(), w.A, e.G.block(e.m, nu, q1, w.A.cols()), 1.0, false);
         e.m += q1;
       }
     }
@@ -298,7 +312,7 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
         if (!cholesky_in_place(w.L)) return false;
         w.M = w.S;
         lower_solve(w.L, w.M);
-        w.P.noalias() -= w.M.transpose().lazyProduct(w.M);
+        small_product<true>(w.M, w.M, w.P, -1.0, true);
       }
       continue;
     }
@@ -306,21 +320,21 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
     for (int j = 0; j < nu; ++j) w.work[j] = 1.0 / std::sqrt(std::max(std::abs(w.R(j, j)), 1e-12));
     e.run(w.work);
     const int nv = w.nv = nu - e.rank_u;
-    w.RT.noalias() = w.R.lazyProduct(e.T);
+    small_product<false>(w.R, e.T, w.RT, 1.0, false);
     w.RT += w.S;  // S + R T
-    w.P.noalias() += e.T.transpose().lazyProduct(w.RT);
-    w.P.noalias() += w.S.transpose().lazyProduct(e.T);
+    small_product<true>(e.T, w.RT, w.P, 1.0, true);
+    small_product<true>(w.S, e.T, w.P, 1.0, true);
     if (nv > 0) {
       const auto N = e.N.leftCols(nv);
       auto RN = w.RN.leftCols(nv);
       auto L = w.L.topLeftCorner(nv, nv);
       auto M = w.M.topRows(nv);
-      RN.noalias() = w.R.lazyProduct(N);
-      L.noalias() = N.transpose().lazyProduct(RN);
+      small_product<false>(w.R, N, RN, 1.0, false);
+      small_product<true>(N, RN, L, 1.0, false);
       if (!cholesky_in_place(L)) return false;
-      M.noalias() = N.transpose().lazyProduct(w.RT);
+      small_product<true>(N, w.RT, M, 1.0, false);
       lower_solve(L, M);
-      w.P.noalias() -= M.transpose().lazyProduct(M);
+      small_product<true>(M, M, w.P, -1.0, true);
     }
     w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
   }
@@ -338,9 +352,9 @@ bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   nv0_ = elim0_.nu - elim0_.rank_u;
   if (nv0_ == 0) return true;
   const auto N0 = elim0_.N.leftCols(nv0_);
-  PN0_.leftCols(nv0_).noalias() = first.P.lazyProduct(N0);
+  small_product<false>(first.P, N0, PN0_.leftCols(nv0_), 1.0, false);
   auto L0 = L0_.topLeftCorner(nv0_, nv0_);
-  L0.noalias() = N0.transpose().lazyProduct(PN0_.leftCols(nv0_));
+  small_product<true>(N0, PN0_.leftCols(nv0_), L0, 1.0, false);
   return cholesky_in_place(L0);
 }
 
@@ -390,9 +404,9 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
       const Work& next = work_[k + 1];
       w.b.head(s.nx_next) = r_rows.segment(s.d_offset, s.nx_next);
       w.h = next.s;
-      w.h.noalias() += next.P.lazyProduct(w.b);
-      w.q.noalias() += w.A.transpose().lazyProduct(w.h);
-      w.r.noalias() += w.B.transpose().lazyProduct(w.h);
+      small_product<false>(next.P, w.b, w.h, 1.0, true);
+      small_product<true>(w.A, w.h, w.q, 1.0, true);
+      small_product<true>(w.B, w.h, w.r, 1.0, true);
     }
     w.s = w.q;
     const int nv = w.nv;
@@ -400,7 +414,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
       if (nv > 0) {
         w.t = w.r;
         lower_solve(w.L, w.t);
-        w.s.noalias() -= w.M.transpose().lazyProduct(w.t);
+        small_product<true>(w.M, w.t, w.s, -1.0, true);
       }
       continue;
     }
@@ -411,21 +425,21 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
       const Work& next = work_[k + 1];
       const int q1 = next.elim.rank_z;
       w.g.segment(row, q1) = next.gamma.head(q1);
-      w.g.segment(row, q1).noalias() -= next.elim.gamma().lazyProduct(w.b);
+      small_product<false>(next.elim.gamma(), w.b, w.g.segment(row, q1), -1.0, true);
     }
     const auto g = w.g.head(e.m);
-    w.t0.noalias() = e.Tg.leftCols(e.m).lazyProduct(g);
+    small_product<false>(e.Tg.leftCols(e.m), g, w.t0, 1.0, false);
     w.rt = w.r;
-    w.rt.noalias() += w.R.lazyProduct(w.t0);
-    w.s.noalias() += e.T.transpose().lazyProduct(w.rt);
-    w.s.noalias() += w.S.transpose().lazyProduct(w.t0);
+    small_product<false>(w.R, w.t0, w.rt, 1.0, true);
+    small_product<true>(e.T, w.rt, w.s, 1.0, true);
+    small_product<true>(w.S, w.t0, w.s, 1.0, true);
     if (nv > 0) {
       auto t = w.t.head(nv);
-      t.noalias() = e.N.leftCols(nv).transpose().lazyProduct(w.rt);
+      small_product<true>(e.N.leftCols(nv), w.rt, t, 1.0, false);
       lower_solve(w.L.topLeftCorner(nv, nv), t);
-      w.s.noalias() -= w.M.topRows(nv).transpose().lazyProduct(t);
+      small_product<true>(w.M.topRows(nv), t, w.s, -1.0, true);
     }
-    w.gamma.head(e.rank_z).noalias() = e.w().lazyProduct(g);
+    small_product<false>(e.w(), g, w.gamma.head(e.rank_z), 1.0, false);
   }
   // Forward: z_0 minimises the cost-to-go on its constraints, then the controls.
   Work& first = work_.front();
@@ -434,20 +448,20 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     lower_solve(L0_, first.z);
     lower_transpose_solve(L0_, first.z);
   } else {
-    z0_t_.noalias() = elim0_.Tg.leftCols(elim0_.m).lazyProduct(first.gamma.head(elim0_.m));
+    small_product<false>(elim0_.Tg.leftCols(elim0_.m), first.gamma.head(elim0_.m), z0_t_, 1.0, false);
     first.z = z0_t_;
     if (nv0_ > 0) {
       z0_r_ = first.s;
-      z0_r_.noalias() += first.P.lazyProduct(z0_t_);
+      small_product<false>(first.P, z0_t_, z0_r_, 1.0, true);
       auto v = z0_v_.head(nv0_);
-      v.noalias() = -elim0_.N.leftCols(nv0_).transpose().lazyProduct(z0_r_);
+      small_product<true>(elim0_.N.leftCols(nv0_), z0_r_, v, -1.0, false);
       const auto L0 = L0_.topLeftCorner(nv0_, nv0_);
       lower_solve(L0, v);
       lower_transpose_solve(L0, v);
-      first.z.noalias() += elim0_.N.leftCols(nv0_).lazyProduct(v);
+      small_product<false>(elim0_.N.leftCols(nv0_), v, first.z, 1.0, true);
     }
     z0_rho_ = -first.s;
-    z0_rho_.noalias() -= first.P.lazyProduct(first.z);
+    small_product<false>(first.P, first.z, z0_rho_, -1.0, true);
     elim0_.multipliers(z0_rho_, z0_v_.head(0), first.mu, z0_work_);
   }
   for (int k = 0; k <= last; ++k) {
@@ -458,23 +472,23 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     if (e.m == 0) {
       if (nv > 0) {
         w.u = -w.t;
-        w.u.noalias() -= w.M.lazyProduct(w.z);
+        small_product<false>(w.M, w.z, w.u, -1.0, true);
         lower_transpose_solve(w.L, w.u);
       }
     } else {
       w.u = w.t0;
-      w.u.noalias() += e.T.lazyProduct(w.z);
+      small_product<false>(e.T, w.z, w.u, 1.0, true);
       if (nv > 0) {
         auto v = w.v.head(nv);
         v = -w.t.head(nv);
-        v.noalias() -= w.M.topRows(nv).lazyProduct(w.z);
+        small_product<false>(w.M.topRows(nv), w.z, v, -1.0, true);
         lower_transpose_solve(w.L.topLeftCorner(nv, nv), v);
-        w.u.noalias() += e.N.leftCols(nv).lazyProduct(v);
+        small_product<false>(e.N.leftCols(nv), v, w.u, 1.0, true);
       }
       // Multipliers of this stage's rows from its control stationarity.
       w.rho = -w.r;
-      w.rho.noalias() -= w.R.lazyProduct(w.u);
-      w.rho.noalias() -= w.S.lazyProduct(w.z);
+      small_product<false>(w.R, w.u, w.rho, -1.0, true);
+      small_product<false>(w.S, w.z, w.rho, -1.0, true);
       e.multipliers(w.rho, w.mu, w.nu_rows, w.work);
     }
     dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
@@ -486,16 +500,16 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     if (k < last) {
       Work& next = work_[k + 1];
       next.z = w.b;
-      next.z.noalias() += w.A.lazyProduct(w.z);
-      next.z.noalias() += w.B.lazyProduct(w.u);
+      small_product<false>(w.A, w.z, next.z, 1.0, true);
+      small_product<false>(w.B, w.u, next.z, 1.0, true);
       // The defect multiplier is minus the costate of x_{k+1}: the cost-to-go gradient
       // plus the next stage's state constraints weighted by their multipliers.
       w.h = next.s;
-      w.h.noalias() += next.P.lazyProduct(next.z);
+      small_product<false>(next.P, next.z, w.h, 1.0, true);
       const int q1 = next.elim.rank_z;
       if (q1 > 0) {
         next.mu.head(q1) = w.nu_rows.segment(n_eq + n_fix, q1);
-        w.h.noalias() += next.elim.gamma().transpose().lazyProduct(next.mu.head(q1));
+        small_product<true>(next.elim.gamma(), next.mu.head(q1), w.h, 1.0, true);
       }
       dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
     }
@@ -518,7 +532,7 @@ void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {
     const int nxu = s.nx + s.nu, nw = nxu + np;
     w_.head(nxu) = d.segment(s.x_offset, nxu);
     w_.segment(nxu, np) = d.tail(np);
-    hw_.head(nw).noalias() = data_[k].hessian.lazyProduct(w_.head(nw));
+    small_product<false>(data_[k].hessian, w_.head(nw), hw_.head(nw), 1.0, false);
     out.segment(s.x_offset, nxu) += hw_.head(nxu);
     out.tail(np) += hw_.segment(nxu, np);
   }
@@ -531,10 +545,10 @@ void RiccatiKkt::jacobian_times(ConstVec d, Vec out) const {
     const int nxu = s.nx + s.nu, nw = nxu + np;
     w_.head(nxu) = d.segment(s.x_offset, nxu);
     w_.segment(nxu, np) = d.tail(np);
-    out.segment(s.g_offset, s.ng).noalias() = data_[k].path_jacobian.lazyProduct(w_.head(nw));
+    small_product<false>(data_[k].path_jacobian, w_.head(nw), out.segment(s.g_offset, s.ng), 1.0, false);
     if (s.nx_next > 0) {
       out.segment(s.d_offset, s.nx_next) = d.segment(layout_.stages[k + 1].x_offset, s.nx_next);
-      out.segment(s.d_offset, s.nx_next).noalias() -= data_[k].dynamics_jacobian.lazyProduct(w_.head(nw));
+      small_product<false>(data_[k].dynamics_jacobian, w_.head(nw), out.segment(s.d_offset, s.nx_next), -1.0, true);
     }
   }
 }
@@ -545,9 +559,9 @@ void RiccatiKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
     const int nxu = s.nx + s.nu, nw = nxu + np;
-    hw_.head(nw).noalias() = data_[k].path_jacobian.transpose().lazyProduct(v.segment(s.g_offset, s.ng));
+    small_product<true>(data_[k].path_jacobian, v.segment(s.g_offset, s.ng), hw_.head(nw), 1.0, false);
     if (s.nx_next > 0) {
-      hw_.head(nw).noalias() -= data_[k].dynamics_jacobian.transpose().lazyProduct(v.segment(s.d_offset, s.nx_next));
+      small_product<true>(data_[k].dynamics_jacobian, v.segment(s.d_offset, s.nx_next), hw_.head(nw), -1.0, true);
       out.segment(layout_.stages[k + 1].x_offset, s.nx_next) += v.segment(s.d_offset, s.nx_next);
     }
     out.segment(s.x_offset, nxu) += hw_.head(nxu);
