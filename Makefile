@@ -66,7 +66,7 @@ tables: build
 
 # The landing table (docs/landing.md) by our SQP, ~2 min on one core (`--solver ipopt`
 # for comparison: ~15 min). Its provenance records HEAD, with "-dirty" when model/,
-# offline_opt/ or config/ has uncommitted changes.
+# offline_opt/, cli/ or the two config files have uncommitted changes.
 .PHONY: landing-table
 landing-table:
 	@mkdir -p $(OUT_DIR)

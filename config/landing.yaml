@@ -14,6 +14,10 @@ limits:
   min_joint_height_m: 0.08            # hip and knee above the ground
   design_current_limit_a: 45.0        # of the 50 A peak
   rest_velocity_si: 0.02              # |v| at the last node [m/s, rad/s]
+  # The knee bent the take-off's way (its tables start at q_knee ~ +2.1 rad), so that
+  # Recover never passes the loaded leg through straight; the other way's optimum is
+  # its mirror image, 0.0005 J better at 2.7 m/s (docs/landing.md).
+  knee_bend: positive                 # positive | negative | either
   kp_bounds_nm_per_rad: [0.0, 4000.0]
   kd_bounds_nm_s_per_rad: [0.0, 100.0]
 
@@ -25,13 +29,11 @@ cost:
   kd: 1.0e-5                          # per (Nm s/rad)^2
   terminal_velocity: 1.0              # per (m/s)^2 at the last node (paper's l_v,f)
 
-# Multiple starts: both knee-bend directions (the problem's two families of local
-# optima). Starts from shin-vertical [0.6, 0.6] / Kp 150 / Kd 8 and deep [1.3, 1.3] /
-# Kp 40 / Kd 4 reached the same optimum as crouched_soft at 2.7 m/s (docs/landing.md),
-# so they are left out to keep `make tables` short.
+# Multiple starts within the knee-bend direction above: crouched and deep. (Shin-
+# vertical [0.6, 0.6] / Kp 150 / Kd 8 reached crouched_soft's optimum at 2.7 m/s.)
 starts:
   crouched_soft:   {q_landing_rad: [1.0, 1.0], kp_nm_per_rad: [60.0, 60.0], kd_nm_s_per_rad: [5.0, 5.0]}
-  knee_other_way:  {q_landing_rad: [-0.8, -0.8], kp_nm_per_rad: [80.0, 80.0], kd_nm_s_per_rad: [6.0, 6.0]}
+  deep:            {q_landing_rad: [1.3, 1.3], kp_nm_per_rad: [40.0, 40.0], kd_nm_s_per_rad: [4.0, 4.0]}
 
 table:
   impact_velocity_range_mps: [0.5, 3.5]

@@ -73,6 +73,8 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.design_current_limit_a = lim.number("design_current_limit_a", model::Bound::kPositive);
   s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive);
+  const std::string bend = lim.string("knee_bend", {"positive", "negative", "either"});
+  s.knee_bend_sign = bend == "positive" ? 1 : bend == "negative" ? -1 : 0;
   s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   const auto c = root.child("cost");
@@ -110,7 +112,7 @@ std::uint64_t landing_settings_hash(const LandingSettings& s) {
     for (int j = 0; j < 2; ++j) f.add(g.q_landing_rad[j]).add(g.kp_nm_per_rad[j]).add(g.kd_nm_s_per_rad[j]);
   };
   f.add(s.intervals).add(s.duration_s).add(s.design_friction_coefficient).add(s.position_margin_rad);
-  f.add(s.min_joint_height_m).add(s.design_current_limit_a).add(s.rest_velocity_si);
+  f.add(s.min_joint_height_m).add(s.design_current_limit_a).add(s.rest_velocity_si).add(s.knee_bend_sign);
   f.add(s.kp_bounds[0]).add(s.kp_bounds[1]).add(s.kd_bounds[0]).add(s.kd_bounds[1]);
   f.add(s.positive_part_smoothing_w).add(s.w_impact_loss).add(s.w_kp).add(s.w_kd).add(s.w_terminal_velocity);
   for (const auto& st : s.starts) f.add(st.name), gains(st.gains);
@@ -265,6 +267,10 @@ void LandingOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec,
   x_lo.setConstant(-kInf);
   x_hi.setConstant(kInf);
   set_configuration_bounds(model_, s_.min_joint_height_m, s_.position_margin_rad, x_lo, x_hi);
+  // The knee bent one way throughout (the take-off's way: Recover then never straightens
+  // the loaded leg), the position margin also from straight.
+  if (s_.knee_bend_sign > 0) x_lo[2] = s_.position_margin_rad;
+  if (s_.knee_bend_sign < 0) x_hi[2] = -s_.position_margin_rad;
   if (stage == num_stages()) {  // at rest at the end
     x_lo.segment<3>(3).setConstant(-s_.rest_velocity_si);
     x_hi.segment<3>(3).setConstant(s_.rest_velocity_si);
@@ -296,6 +302,8 @@ void LandingOcp::parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const {
     const auto& joint = model_.config.joints[j];
     p_lo[j] = joint.position_min_rad + s_.position_margin_rad;
     p_hi[j] = joint.position_max_rad - s_.position_margin_rad;
+    if (j == 1 && s_.knee_bend_sign > 0) p_lo[j] = s_.position_margin_rad;
+    if (j == 1 && s_.knee_bend_sign < 0) p_hi[j] = -s_.position_margin_rad;
     p_lo[2 + j] = s_.kp_bounds[0] / kLandingScale[8 + j];
     p_hi[2 + j] = s_.kp_bounds[1] / kLandingScale[8 + j];
     p_lo[4 + j] = s_.kd_bounds[0] / kLandingScale[10 + j];

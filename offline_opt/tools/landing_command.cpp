@@ -262,8 +262,10 @@ int run_landing_table(const TableOptions& o) {
                        {"design", eval_json(r.predicted)}, {"minus", eval_json(minus)}, {"plus", eval_json(plus)}});
     rows.push_back({v, std::move(r)});
   }
-  // The sources the table is computed from (the solver, the physics, the inputs).
-  const std::string commit = o.commit.empty() ? offline_opt::source_commit(".", {"model", "offline_opt", "config"}) : o.commit;
+  // The sources the table is computed from: the solver, the physics, this tool's file
+  // handling, and the two input files (paths from the repository's top, as make runs it).
+  const std::string commit =
+      o.commit.empty() ? offline_opt::source_commit(".", {"model", "offline_opt", "cli", o.config, o.problem}) : o.commit;
   table.stream() << offline_opt::landing_table_source(rows, s, model::leg_config_hash(leg), o.solver, commit);
   nlohmann::ordered_json j;
   j["solver"] = o.solver;
@@ -307,7 +309,7 @@ Command add_landing_command(CLI::App& app) {
   tc->add_option("--json", t->json, "Summary JSON of every entry");
   tc->add_option("--solver", t->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}))->capture_default_str();
   tc->add_option("--commit", t->commit, "Source commit recorded in the provenance (default: HEAD of the current directory's repository, '-dirty' appended "
-                 "when model/, offline_opt/ or config/ has uncommitted changes)");
+                 "when model/, offline_opt/, cli/ or the --config/--problem file has uncommitted changes)");
   tc->add_flag("--quiet", t->quiet, "No progress lines");
   return [o, c, t, tc]() {
     if (c->parsed()) return run_landing(*o);

@@ -51,6 +51,9 @@ struct LandingSettings {
   double min_joint_height_m = 0.05;
   double design_current_limit_a = 45.0;
   double rest_velocity_si = 0.02;
+  /// +1: the knee stays bent positively (q_knee >= position margin) from touchdown to
+  /// rest, -1: negatively, 0: either (limits.knee_bend: positive | negative | either).
+  int knee_bend_sign = 0;
   std::array<double, 2> kp_bounds{0.0, 4000.0};
   std::array<double, 2> kd_bounds{0.0, 100.0};
   double positive_part_smoothing_w = 1.0;
