@@ -55,6 +55,7 @@ constexpr double kRestorationReduction = 0.9;
 // pendulum 100/200, min-time 100/500): push 0.1 gives 10/9/114/110/32/32; 1e-2 about
 // the same; 1e-3 and below start too close to the boundary (pendulum 200: 211).
 constexpr double kQpWarmStartPush = 0.1;
+constexpr double kQpWarmStartPushMin = 1e-9;  // the QP tolerance's floor
 constexpr double kDeltaFirst = 1e-4, kDeltaMin = 1e-20, kDeltaMax = 1e20, kDeltaDecrease = 1.0 / 3.0, kDeltaIncreaseFirst = 100.0,
                  kDeltaIncrease = 8.0;
 
@@ -258,7 +259,7 @@ QpStatus SqpSolver::solve_qp(ConstVec g_linearised) {
   // After a full step the last QP's slacks and multipliers start the next one (pushed
   // off the boundary by the current KKT error, at most kQpWarmStartPush); a failed warm
   // start is retried cold.
-  if (warm_qp_) qp_options.warm_start_push = std::max(kDeltaMin, std::min(kQpWarmStartPush, current_error_));
+  if (warm_qp_) qp_options.warm_start_push = std::max(kQpWarmStartPushMin, std::min(kQpWarmStartPush, current_error_));
   QpStatus status = qp_.solve(model_.kkt(), grad_, qp_d_lo_, qp_d_hi_, qp_r_lo_, qp_r_hi_, qp_options);
   if (qp_options.warm_start_push > 0.0 && status != QpStatus::solved) {
     qp_iterations_total_ += qp_.iterations();
