@@ -77,14 +77,18 @@ landing-table:
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
 # then the index of every table. Deterministic: the same commit gives the same bytes.
-# Coarse and refined 1 kHz solves by Ipopt: our SQP does not yet solve this problem
-# (docs/takeoff.md); each table's provenance names the solver.
+# The highest jump: coarse problem by our SQP (Riccati backend), the refined 1 kHz
+# re-solve by Ipopt (ours does not converge on it yet); the family: both by Ipopt (our
+# SQP fails on some heights). docs/takeoff.md; each table's provenance names the
+# solvers. The generating commit is read once, so that every table of a run names it.
+TABLES_COMMIT := $(shell git rev-parse HEAD)
 TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
-	  --solver ipopt --refine-solver ipopt --quiet --commit $$(git rev-parse HEAD)
+	  --solver ipopt --refine-solver ipopt --quiet --commit $(TABLES_COMMIT)
 .PHONY: thrust-tables
 thrust-tables:
 	@mkdir -p $(OUT_DIR)/takeoff/max_height
-	$(TAKEOFF) --out $(OUT_DIR)/takeoff/max_height --json $(OUT_DIR)/takeoff/max_height/summary.json --table max_height
+	$(subst --solver ipopt,--solver sqp,$(TAKEOFF)) --out $(OUT_DIR)/takeoff/max_height \
+	  --json $(OUT_DIR)/takeoff/max_height/summary.json --table max_height
 	python3 scripts/plot_takeoff_family.py heights $(OUT_DIR)/takeoff/max_height/summary.json 0.10 0.05 | \
 	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --apex-tip-height $$(echo {} | tr p .) \
 	    --out $(OUT_DIR)/takeoff/apex_{} --json $(OUT_DIR)/takeoff/apex_{}/summary.json --table apex_{}'

@@ -34,11 +34,9 @@ TakeoffSolveReport solve_takeoff_problem(TakeoffOcp& ocp, SolverChoice solver, c
   OcpSolveOptions options;
   options.tolerance = settings.tolerance;
   options.max_iterations = settings.max_iterations;
-  // The sparse LDL' backend keeps the path equalities (guide force, tip velocity in
-  // stance, apex CoM velocity) exact. The Riccati backend relaxes them to 1e-8-wide
-  // ranges whose barrier terms (Sigma ~1e8 at the start, 1e14..1e17 after one step
-  // from this infeasible start) make its first QP fail (docs/sqp.md).
-  options.backend = SqpBackend::kSparse;
+  // Our SQP on its Riccati backend (solve_ocp's default): path equalities and fixed
+  // variables exact in the stage elimination; it converges on this problem where the
+  // sparse backend stalls (docs/sqp.md).
   options.log = log;
   options.warm_lambda = warm_lambda;
   options.warm_bound_multipliers = warm_bound_multipliers;
