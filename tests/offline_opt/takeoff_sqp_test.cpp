@@ -11,19 +11,22 @@
 namespace springbok::offline_opt {
 namespace {
 
-// Disabled: on the problem of commit f7d1aab (lift-off tip hold, tracking-ripple cone)
-// our SQP (sparse backend) stops with "numerical_failure: QP solver failed" after 8
-// iterations (749 QP iterations), where Ipopt converges in 324 (objective -0.506826,
-// docs/takeoff.md). Enable when the SQP solves it (issue 4 / docs/sqp.md).
-TEST(TakeoffCoarse, DISABLED_SqpReachesIpoptsOptimum) {
+// Our SQP on its Riccati backend (the pipeline's): 74 iterations where Ipopt takes 165
+// (docs/takeoff.md).
+TEST(TakeoffCoarse, SqpReachesIpoptsOptimum) {
   const model::Model m = testing::shipped_leg();
   const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_CONFIG_DIR "/takeoff.yaml");
   TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
-  const TakeoffSolveReport ipopt = solve_takeoff_problem(ocp, SolverChoice::kIpopt, s, nullptr);
+  // The reference at tol 1e-8: at Ipopt's 1e-6 its objective is still 1.1e-5 relative
+  // above the optimum (measured -0.4942115 vs -0.4942171), ours at 1e-6 is within 3e-7.
+  TakeoffSettings reference = s;
+  reference.tolerance = 1e-8;
+  const TakeoffSolveReport ipopt = solve_takeoff_problem(ocp, SolverChoice::kIpopt, reference, nullptr);
   ASSERT_TRUE(ipopt.converged) << ipopt.status;
   const TakeoffSolveReport r = solve_takeoff_problem(ocp, SolverChoice::kSqp, s, nullptr);
   ASSERT_TRUE(r.converged) << r.status;
-  // Both stop at a KKT error of 1e-6 (scaled): their objectives agree to about that.
+  EXPECT_LE(r.iterations, 79);  // the paper's coarse budget
+  // The issue's agreement: the same optimum, 1e-6 relative.
   EXPECT_NEAR(r.objective, ipopt.objective, 1e-6 * std::abs(ipopt.objective));
   const TakeoffAnalysis a = analyse_takeoff(m, ocp, r);
   EXPECT_GE(a.apex_tip_height_m, 0.40);
