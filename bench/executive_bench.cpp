@@ -1,8 +1,9 @@
 // The executive's tick over a recorded jump: per-tick time (median, 99.9th percentile,
 // max) and the allocations inside step(). The inputs are recorded once from the
 // simulator (sensor noise on: settle, thrust, flight, touchdown, braking, recover) on
-// the first compiled thrust table, or on a push table recorded from the simulator when
-// none is compiled; the benchmark then replays them into the executive, tick by tick.
+// the max_height thrust table (else the first compiled one), or on a push table
+// recorded from the simulator when none is compiled; the benchmark then replays them
+// into the executive, tick by tick.
 // Targets (issue 7): median <= 5 us, p99.9 <= 20 us, 0 allocations. median/p99/p99.9/
 // max are over every tick of every replay (wall time, preemptions included);
 // tick_cost_* over the per-tick medians across replays (the code's own cost).
@@ -30,7 +31,9 @@ struct Recording {
     const sim::SimConfig sc = sim::load_sim_config(SPRINGBOK_CONFIG_DIR "/sim.yaml");
     config.stance.mode = fsm::StanceMode::kCyclic;
     if (!trajectories::thrust_tables().empty()) {
-      table = trajectories::thrust_tables()[0];
+      // The cyclic test's jump (max_height), else the first compiled one.
+      table = trajectories::find_thrust_table("max_height");
+      if (!table) table = trajectories::thrust_tables()[0];
     } else {
       push = testing::record_push_table(leg, sc);
       table = &push->table;

@@ -38,6 +38,13 @@ thrust:
   # start and faded out by a minimum-jerk over this time, instead of a 100 Nm step at
   # 3000 Nm/rad on the first tick (the counter-movement's first ~0.1 s).
   start_blend_s: 0.1
+  # The rated speed (the leg config's velocity limit) is not to be exceeded: a plan at up
+  # to 0.96 of it is tracked with ~1 rad/s of overshoot after the lift-off, and a leg that
+  # lags it (heavier, more friction, current clamped) catches up at up to 22 rad/s pulled
+  # by the position gain. Above this fraction of the rating, the feed-forward and the
+  # set point's lead that push a joint faster taper linearly to zero at the rating (the
+  # jump is degraded a little, the joint stays within its rating).
+  speed_guard_fraction: 0.9
 
 flight:
   # The earliest plausible touchdown: the ballistic prediction minus this. A ground 2 cm

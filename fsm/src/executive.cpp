@@ -91,6 +91,8 @@ void Executive::reset() {
   move_from_q_.setZero();
   thrust_start_s_ = earliest_touchdown_s_ = ramp_start_s_ = ramp_end_s_ = rest_s_ = 0;
   recover_duration_s_ = 0;
+  observer_dt_s_ = 0;
+  ramp_from_index_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
   enter_passive();
   phase_entry_s_ = 0;
@@ -186,7 +188,15 @@ void Executive::estimate() {
     if (base_.liftoff_time_s() != out_.last_liftoff_time_s) plan_landing();
   } else
     base_.update_stance(time_s_, q_, v_);
-  observer_.update(base_.q(), base_.v(), i_, dt_s_);
+  // A missed reply holds the joint's speed: the momentum B v would then miss a tick of
+  // acceleration (at 300 rad/s^2 on the knee the guide row lost 320 N and released a
+  // thrust at 358 N). The observer waits for the next full reading and integrates the
+  // whole span then; meanwhile the residual is held.
+  observer_dt_s_ += dt_s_;
+  if (stale_ticks_[0] == 0 && stale_ticks_[1] == 0) {
+    observer_.update(base_.q(), base_.v(), i_, observer_dt_s_);
+    observer_dt_s_ = 0;
+  }
   if (base_.mode() == estimation::BaseMode::kStance) base_.note_stance_force(observer_.tick_mean_residual()[0]);
   {
     // cmd_ still holds the command of the last tick: what the drives applied until now.
@@ -356,6 +366,26 @@ void Executive::run_thrust() {
     cmd_[j] = JointCommand{mix(a.q_rad[j], b.q_rad[j]) + (1.0 - fade) * start_error_[j],
                            mix(a.v_rad_per_s[j], b.v_rad_per_s[j]) - dfade * start_error_[j],
                            g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], mix(thrust_feedforward(a, j), thrust_feedforward(b, j))};
+    guard_speed(j);
+  }
+}
+
+void Executive::guard_speed(int j) {
+  // Above the guard speed, the parts of the command that drive the joint faster (the
+  // feed-forward, and the set point's lead over the joint at the coming tick's middle)
+  // taper linearly to zero at the rating; the damping about the plan's speed stays.
+  // A leg that lags the plan (heavier, more friction, the current at its clamp) would
+  // otherwise catch up at the rating plus 2 rad/s, pulled by 3000 Nm/rad.
+  const double rated = model::speed_limit_rad_per_s(model_, j), guard = config_.thrust.speed_guard_fraction * rated;
+  const double speed = std::abs(v_[j]);
+  if (speed <= guard) return;
+  const double taper = std::max(0.0, (rated - speed) / (rated - guard));
+  JointCommand& c = cmd_[j];
+  if (c.torque_ff_nm * v_[j] > 0) c.torque_ff_nm *= taper;
+  const double q_mid = q_[j] + 0.5 * config_.tick_s * v_[j];
+  if ((c.position_rad - q_mid) * v_[j] > 0) {
+    const model::JointConfig& lim = model_.config.joints[j];
+    c.position_rad = std::clamp(q_mid + taper * (c.position_rad - q_mid), lim.position_min_rad, lim.position_max_rad);
   }
 }
 Event Executive::check_thrust() {
@@ -406,16 +436,28 @@ void Executive::plan_landing() {
   out_.predicted_touchdown_time_s = prediction_.touchdown_time_s;
   out_.predicted_impact_velocity_mps = prediction_.impact_velocity_mps;
   earliest_touchdown_s_ = prediction_.touchdown_time_s - config_.flight.touchdown_window_s;
-  // The table plays to its end (the apex), then the ramp to the landing starts.
-  ramp_start_s_ = std::max(time_s_, thrust_start_s_ + (thrust_.num_samples - 1) * thrust_.dt_s);
-  ramp_end_s_ = std::max(earliest_touchdown_s_ - config_.flight.ramp_margin_s, ramp_start_s_ + config_.flight.min_ramp_s);
+  // The table plays to its end (the apex), then the ramp to the landing starts. The ramp
+  // lasts at least what keeps every joint below the speed guard (the min-jerk's peak
+  // speed is 1.875 |dq| / T); when the table's end leaves less than that before the
+  // earliest touchdown (a jump lower than the plan), the ramp starts earlier, from the
+  // table's sample there (a 0.05 s ramp of 2 rad asked 75 rad/s: speed fault in flight).
+  double ramp_s = config_.flight.min_ramp_s;
+  for (int j = 0; j < 2; ++j)
+    ramp_s = std::max(ramp_s, 1.875 * std::abs(landing_.q_landing_rad[j] - last.q_rad[j]) /
+                                  (config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, j)));
+  const double table_end_s = thrust_start_s_ + (thrust_.num_samples - 1) * thrust_.dt_s;
+  const double ramp_end_wanted_s = earliest_touchdown_s_ - config_.flight.ramp_margin_s;
+  ramp_start_s_ = std::max(time_s_, std::min(table_end_s, ramp_end_wanted_s - ramp_s));
+  ramp_end_s_ = std::max(ramp_end_wanted_s, ramp_start_s_ + ramp_s);
+  ramp_from_index_ = static_cast<int>(
+      std::clamp<long>(std::lround((ramp_start_s_ - thrust_start_s_) / thrust_.dt_s), 0, thrust_.num_samples - 1));
 }
 void Executive::run_flight() {
   if (time_s_ + 0.5 * config_.tick_s < ramp_start_s_) {
     run_thrust();
     return;
   }
-  const trajectories::ThrustSample& from = thrust_.samples[thrust_.num_samples - 1];
+  const trajectories::ThrustSample& from = thrust_.samples[ramp_from_index_];
   const Gains& g = config_.thrust.gains;
   double s, ds;
   min_jerk(time_s_ + 0.5 * config_.tick_s - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);

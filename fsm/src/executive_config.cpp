@@ -39,6 +39,7 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
                              : ThrustFeedforward::kPlanLinkTorque;
   c.thrust.liftoff_window_s = thrust.number("liftoff_window_s", Bound::kPositive);
   c.thrust.start_blend_s = thrust.number("start_blend_s", Bound::kPositive);
+  c.thrust.speed_guard_fraction = thrust.number_in("speed_guard_fraction", 0.5, 0.999);
 
   const StrictNode flight = root.child("flight");
   c.flight.touchdown_window_s = flight.number("touchdown_window_s", Bound::kPositive);

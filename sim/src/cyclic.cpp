@@ -104,11 +104,25 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
       if (e.kind == kind && e.time_s <= t + 1e-12 && e.time_s >= t - kMatchWindowS) return true;
     return false;
   };
+  auto true_event_within = [&](EventKind kind, double from_s, double to_s) {
+    for (const Event& e : r.events)
+      if (e.kind == kind && e.time_s >= from_s && e.time_s <= to_s + 1e-12) return true;
+    return false;
+  };
   for (std::size_t k = 0; k < n; ++k) {
     if (entered(k, fsm::Phase::kTouchdown) && !true_event_before(EventKind::kTouchdown, ticks[k].time_s))
       ++res.false_touchdown_detections;
-    if (entered(k, fsm::Phase::kFlight) && !true_event_before(EventKind::kLiftoff, ticks[k].time_s))
-      ++res.false_liftoff_detections;
+    // A lift-off detection claims the ground force fell below the release threshold: it
+    // is false if the true force is above it, or if no true lift-off comes within
+    // kMatchWindowS before or kEarlyReleaseWindowS after (an extended leg slides out on
+    // a few N, up to 15 ms seen, before it leaves).
+    if (entered(k, fsm::Phase::kFlight)) {
+      const double t = ticks[k].time_s;
+      const bool force_above = tick_rows[k]->phase != Phase::kFlight &&
+                               tick_rows[k]->contact_force_n.y() > ecfg.estimation.contact.release_n;
+      if (force_above || !true_event_within(EventKind::kLiftoff, t - kMatchWindowS, t + kEarlyReleaseWindowS))
+        ++res.false_liftoff_detections;
+    }
   }
 
   // Jumps: from each entry into Thrust to the next.

@@ -200,6 +200,11 @@ int run_campaign(const CampaignOptions& o) {
     j["end_stop_hits"] = r.end_stop_hits;
     j["speed_limit_violations"] = r.speed_limit_violations;
     j["false_detections"] = r.false_touchdown_detections + r.false_liftoff_detections;
+    double worst_delay_ms = 0;
+    for (const sim::JumpRecord& jr : r.jumps) worst_delay_ms = std::max(worst_delay_ms, 1e3 * jr.detection_delay_s);
+    j["max_touchdown_delay_ms"] = worst_delay_ms;
+    j["false_touchdown_detections"] = r.false_touchdown_detections;
+    j["false_liftoff_detections"] = r.false_liftoff_detections;
     j["total_regen_energy_j"] = r.total_regen_energy_j;
     j["termination"] = r.termination;
     j["wall_time_s"] = r.wall_time_s;

@@ -1,6 +1,7 @@
 // The phase machine on a synthetic table and synthetic drive readings (no simulator):
 // start-up, the safety checks and their reason codes, the latched Fault and its reset,
 // missed replies, stop requests, a lift-off that never comes.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -229,6 +230,76 @@ TEST_F(Machine, MissedRepliesAreToleratedUpToTheConfiguredRun) {
   ex->step(in);
   EXPECT_EQ(ex->phase(), Phase::kFault);
   EXPECT_EQ(ex->outputs().fault, FaultCode::kDriveStale);
+}
+
+// The stance holds the start pose only as well as the stuck foot allows: the thrust's
+// first set point is where the leg is, not a step to the table (0.05 rad at 3000 Nm/rad
+// would be a 150 Nm step); the error fades out by thrust.start_blend_s.
+TEST_F(Machine, ThrustStartsFromTheStancesPoseAndBlendsIntoThePlan) {
+  auto ex = make(table_.table);
+  double t = 0;
+  const double off[2] = {kCrouch[0] + 0.05, kCrouch[1] - 0.04};
+  ex->step(standing(t, off, Request::kStart));
+  t += 0.001;
+  while (ex->phase() != Phase::kStance) {
+    ASSERT_LT(t, 5.0);
+    ex->step(standing(t, off));
+    t += 0.001;
+  }
+  ex->step(standing(t, off, Request::kJump));
+  t += 0.001;
+  ASSERT_EQ(ex->phase(), Phase::kThrust);
+  // The first command samples the blend at the tick's middle, half a tick into 0.1 s:
+  // the plan's share there is the min-jerk 10 x^3 at x = 0.005, 1.25e-6.
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(ex->outputs().joints[j].position_rad, off[j], 2e-6 * 0.05);
+  const int blend_ticks = static_cast<int>(std::ceil(config_.thrust.start_blend_s / 0.001));
+  for (int k = 0; k < blend_ticks; ++k) {
+    ex->step(standing(t, off));
+    t += 0.001;
+  }
+  ASSERT_EQ(ex->phase(), Phase::kThrust);
+  for (int j = 0; j < 2; ++j) EXPECT_EQ(ex->outputs().joints[j].position_rad, kCrouch[j]);
+}
+
+// Above the guard speed, what drives a joint faster (the set point's lead over the joint
+// at the coming tick's middle) tapers linearly to zero at the rated speed.
+TEST_F(Machine, SpeedGuardTapersTheLeadThatDrivesAJointPastItsRating) {
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  run(*ex, t, 1, Request::kJump);
+  ASSERT_EQ(ex->phase(), Phase::kThrust);
+  run(*ex, t, static_cast<int>(config_.thrust.start_blend_s / 0.001) + 2);  // the blend is over
+  const double rated = model::speed_limit_rad_per_s(model_, 1), guard = config_.thrust.speed_guard_fraction * rated;
+  for (const double speed : {0.5 * (guard + rated), rated + 0.5}) {
+    Inputs in = standing(t, kCrouch);
+    in.joints[1].position_rad = kCrouch[1] - 0.05;  // behind the plan, moving towards it
+    in.joints[1].velocity_rad_per_s = speed;
+    const Outputs& o = ex->step(in);
+    t += 0.001;
+    ASSERT_EQ(o.fault, FaultCode::kNone) << to_string(o.fault);
+    const double q_mid = in.joints[1].position_rad + 0.5 * 0.001 * speed;
+    const double taper = std::max(0.0, (rated - speed) / (rated - guard));
+    EXPECT_NEAR(o.joints[1].position_rad, q_mid + taper * (kCrouch[1] - q_mid), 1e-12) << speed;
+    EXPECT_EQ(o.joints[0].position_rad, kCrouch[0]);  // the hip is slow: untouched
+  }
+}
+
+// A missed reply holds the joint's speed, so the momentum would miss a tick of
+// acceleration: the observer waits for the next full reading and its estimate holds.
+TEST_F(Machine, AMissedReplyHoldsTheForceEstimate) {
+  auto ex = make(table_.table);
+  double t = 0;
+  to_stance(*ex, t);
+  const double before = ex->outputs().normal_force_n;
+  Inputs in = standing(t, kCrouch);
+  in.joints[1].fresh = false;
+  in.joints[1].current_a += 10.0;  // what a stale reply might say: not used
+  ex->step(in);
+  t += 0.001;
+  EXPECT_EQ(ex->outputs().normal_force_n, before);
+  run(*ex, t, 1);  // the next full reading, over two ticks: the weight again
+  EXPECT_NEAR(ex->outputs().normal_force_n, model_.total_mass_kg * model_.gravity_mps2, 0.5);
 }
 
 TEST_F(Machine, ATableForAnotherLegIsRefusedAtStart) {

@@ -89,13 +89,19 @@ TEST_F(CyclicCli, SmallCampaignIsSafeAndReproducible) {
   }
 }
 
-// Disabled with a real finding (issue 7): the thrust table plans the knee up to 0.95 of
-// its 20.3 rad/s rating and the tracking overshoots it (21.9 rad/s in the nominal run;
-// 125 rows over the rating in this campaign). Enable when the table keeps a tracking
-// margin below the rating.
-TEST_F(CyclicCli, DISABLED_SmallCampaignStaysWithinTheJointRatings) {
+// The joints' ratings hold on perturbed legs: no end stop, no log row above the leg
+// config's rated speed (the executive's speed guard and soft stops; the thrust table
+// plans the knee up to 0.96 of the rating and a lagging leg used to catch up at 22 rad/s).
+// Every run completes its jumps and there are no false detections.
+TEST_F(CyclicCli, SmallCampaignStaysWithinTheJointRatings) {
   ASSERT_EQ(leg_sim("campaign" + leg() + " --runs 3 --jumps 2 --seed 11 --json " + dir_ + "/a.json").exit_code, 0);
-  EXPECT_EQ(read_json("a.json")["all"]["limit_violations"].get<int>(), 0);
+  const auto all = read_json("a.json")["all"];
+  EXPECT_EQ(all["limit_violations"].get<int>(), 0);
+  EXPECT_EQ(all["falls"].get<int>(), 0);
+  EXPECT_EQ(all["faults"].get<int>(), 0);
+  EXPECT_EQ(all["simulator_failures"].get<int>(), 0);
+  EXPECT_EQ(all["jumps_completed"].get<int>(), all["jumps_target"].get<int>());
+  EXPECT_EQ(all["false_detections"].get<int>(), 0);
 }
 
 // The friction calibration: an excitation log from a leg whose friction is not the

@@ -120,6 +120,8 @@ class Executive {
   /// From the base estimator's lift-off state: apex and touchdown prediction, landing
   /// gains, ramp timing (at Flight entry, and again if the estimator restarts the flight).
   void plan_landing();
+  /// Thrust (and the table's flight part): keeps joint j within its rated speed.
+  void guard_speed(int j);
   double elapsed() const { return time_s_ - phase_entry_s_; }
 
   model::Model model_;
@@ -158,10 +160,12 @@ class Executive {
   double thrust_start_s_ = 0;
   model::Vec2 start_error_ = model::Vec2::Zero();  ///< pose minus the table's start at Thrust entry
   double recover_duration_s_ = 0;
+  double observer_dt_s_ = 0;  ///< time since the observer's last update (it skips missed replies)
   estimation::BallisticPrediction prediction_;
   trajectories::LandingGains landing_{};
   bool landing_refused_ = false;
   double earliest_touchdown_s_ = 0, ramp_start_s_ = 0, ramp_end_s_ = 0;
+  int ramp_from_index_ = 0;  ///< the table sample the landing ramp starts from
   double rest_s_ = 0;
   double jump_energy_start_j_ = 0, landing_energy_start_j_ = 0;
 };

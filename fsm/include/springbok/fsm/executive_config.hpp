@@ -40,6 +40,9 @@ struct ExecutiveConfig {
     ThrustFeedforward feedforward = ThrustFeedforward::kPlanCurrent;
     double liftoff_window_s = 0;          ///< lift-off accepted from this long before the plan's on
     double start_blend_s = 0;             ///< the start pose's error fades out of the set point over this
+    /// Above this fraction of a joint's rated speed (model::speed_limit_rad_per_s), the
+    /// feed-forward that drives it faster tapers to zero at the rating.
+    double speed_guard_fraction = 0;
   } thrust;
   struct {
     double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this

@@ -7,8 +7,9 @@
 //   landing that interval's touchdown (shorter intervals are hops or bounces);
 // - detection delay: the tick at which the executive enters Touchdown minus the true
 //   touchdown time (>= 0 by causality; one tick quantises it);
-// - a detection (entering Touchdown, or Flight for a lift-off) is false when no true
-//   event of its kind happened in the kMatchWindowS before it;
+// - a touchdown detection is false when no true touchdown happened in the kMatchWindowS
+//   before it; a lift-off detection when the true force is above the release threshold
+//   or no true lift-off comes from kMatchWindowS before to kEarlyReleaseWindowS after;
 // - regenerated energy of a jump: the simulator's battery ledger (the positive part of
 //   the power into the battery, the paper's e_reg) from the true touchdown to the tick
 //   the executive leaves Braking; the whole cycle's (Thrust to the next Thrust) too;
@@ -31,6 +32,9 @@ namespace springbok::sim {
 /// beyond the 5 ms the issue allows, so a late detection is reported as late (its
 /// delay) and not as false.
 inline constexpr double kMatchWindowS = 0.05;
+/// A lift-off detection may also precede the true lift-off by this much when the true
+/// force was already below the release threshold (the leg sliding out on a few N).
+inline constexpr double kEarlyReleaseWindowS = 0.02;
 
 struct JumpRecord {
   int index = 0;                      ///< 0-based
