@@ -16,7 +16,7 @@ void BaseEstimator::relative_heights(const model::Vec2& q, const model::Vec2& v,
   vtip_rel = k.J_tip.row(1).tail<2>().dot(v);
 }
 
-void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const model::Vec2& v) {
+void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const model::Vec2& v, bool fresh) {
   if (mode_ != BaseMode::kStance) history_size_ = 0;  // a new stance: no history across the flight
   mode_ = BaseMode::kStance;
   q_ = q;
@@ -29,11 +29,11 @@ void BaseEstimator::update_stance(double time_s, const model::Vec2& q, const mod
   vz_com_ = vz_base_ + vcom_rel;
   z_tip_ = 0;
   if (history_size_ > 0 && !(time_s > history_[0].time_s)) {
-    history_[0] = {time_s, z_com_, 0.0};  // the same instant again: replace it
+    history_[0] = {time_s, z_com_, 0.0, fresh};  // the same instant again: replace it
     return;
   }
   for (int i = static_cast<int>(history_.size()) - 1; i > 0; --i) history_[i] = history_[i - 1];
-  history_[0] = {time_s, z_com_, 0.0};
+  history_[0] = {time_s, z_com_, 0.0, fresh};
   history_size_ = std::min(history_size_ + 1, static_cast<int>(history_.size()));
 }
 
@@ -43,13 +43,18 @@ void BaseEstimator::note_stance_force(double normal_force_n) {
 
 void BaseEstimator::start_flight(double time_s, double release_n) {
   mode_ = BaseMode::kFlight;
-  // The lift-off sample: the latest with the force still on, within the look-back.
-  int lo = 0;
-  for (int i = 0; i <= kMaxBackdateTicks && i + 1 < history_size_; ++i)
+  // The lift-off sample: the latest fresh one with the force still on, within the
+  // look-back; else the latest fresh one.
+  int lo = -1, latest_fresh = -1;
+  for (int i = 0; i <= kMaxBackdateTicks && i < history_size_; ++i) {
+    if (!history_[i].fresh) continue;
+    if (latest_fresh < 0) latest_fresh = i;
     if (history_[i].normal_force_n >= release_n) {
       lo = i;
       break;
     }
+  }
+  if (lo < 0) lo = latest_fresh < 0 ? 0 : latest_fresh;
   if (history_size_ == 0) {  // no stance tick seen: leave from the present estimate
     t_lo_ = time_s;
     z_com_lo_ = z_com_;
@@ -59,9 +64,11 @@ void BaseEstimator::start_flight(double time_s, double release_n) {
   t_lo_ = history_[lo].time_s;
   z_com_lo_ = history_[lo].z_com_m;
   vz_com_lo_ = vz_com_;
-  if (lo + 1 < history_size_) {
-    const double dt = history_[lo].time_s - history_[lo + 1].time_s;
-    vz_com_lo_ = (history_[lo].z_com_m - history_[lo + 1].z_com_m) / dt - 0.5 * m_.gravity_mps2 * dt;
+  int before = lo + 1;  // the previous fresh sample
+  while (before < history_size_ && !history_[before].fresh) ++before;
+  if (before < history_size_) {
+    const double dt = history_[lo].time_s - history_[before].time_s;
+    vz_com_lo_ = (history_[lo].z_com_m - history_[before].z_com_m) / dt - 0.5 * m_.gravity_mps2 * dt;
   }
 }
 

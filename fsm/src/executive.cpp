@@ -186,8 +186,9 @@ void Executive::estimate() {
     // The base estimator restarted the flight (the foot was still on the ground): the
     // apex, the touchdown window and the landing lookup follow the new lift-off.
     if (base_.liftoff_time_s() != out_.last_liftoff_time_s) plan_landing();
-  } else
-    base_.update_stance(time_s_, q_, v_);
+  } else {
+    base_.update_stance(time_s_, q_, v_, stale_ticks_[0] == 0 && stale_ticks_[1] == 0);
+  }
   // A missed reply holds the joint's speed: the momentum B v would then miss a tick of
   // acceleration (at 300 rad/s^2 on the knee the guide row lost 320 N and released a
   // thrust at 358 N). The observer waits for the next full reading and integrates the

@@ -189,6 +189,20 @@ TEST(BaseEstimator, LiftoffBackdatedToTheLastTickWithTheForceOn) {
   }
   c.start_flight(9 * dt, 50.0);
   EXPECT_EQ(c.liftoff_time_s(), 9 * dt);
+  // A missed reply's extrapolated tick is neither the lift-off sample nor differenced:
+  // the velocity spans it.
+  BaseEstimator e(m);
+  std::vector<double> ze;
+  const double fe[] = {300.0, 250.0, 200.0, 120.0, 10.0};
+  for (int k = 0; k < 5; ++k) {
+    e.update_stance(k * dt, model::Vec2(-0.40 + 0.02 * k, -0.80 + 0.04 * k), zero, k != 1 && k != 3);
+    e.note_stance_force(fe[k]);
+    ze.push_back(e.com_height_m());
+  }
+  e.start_flight(4 * dt, 50.0);
+  EXPECT_EQ(e.liftoff_time_s(), 2 * dt);
+  const double ve = (ze[2] - ze[0]) / (2 * dt) - 0.5 * g * 2 * dt;
+  EXPECT_NEAR(e.predict(model::Vec2(-0.36, -0.72)).apex_time_s, 2 * dt + ve / g, 1e-12);
 }
 
 }  // namespace

@@ -34,8 +34,11 @@ class BaseEstimator {
     history_size_ = 0;
   }
 
-  /// Tip on the ground: z_base and its rate from the joints alone.
-  void update_stance(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s);
+  /// Tip on the ground: z_base and its rate from the joints alone. `fresh`: both joints
+  /// measured this tick (a missed reply is extrapolated by the caller: its position is
+  /// off by the speed's filter lag x dt, ~1e-4 m of CoM at take-off, 0.1 m/s if differenced
+  /// over one tick, so start_flight never differences across it).
+  void update_stance(double time_s, const model::Vec2& q_rad, const model::Vec2& v_rad_per_s, bool fresh = true);
   /// The ground force of the last stance tick (the observer's lag-free tick mean,
   /// MomentumObserver::tick_mean_residual()[0]), after update_stance: for start_flight.
   void note_stance_force(double normal_force_n);
@@ -45,12 +48,13 @@ class BaseEstimator {
   /// the tip has left the ground and the stance kinematics (tip at z = 0) no longer give
   /// the CoM: 35 um of tip rise over the tick before a detection 2 ms late made 0.03 m/s
   /// of lift-off velocity error. So the flight starts at the latest of the last
-  /// kMaxBackdateTicks + 1 stance ticks whose mean ground force was still >= `release_n`
-  /// (the latest tick if none was: the tip was sliding on little force). The CoM's
-  /// velocity there is the difference of that tick's and the previous tick's CoM
-  /// heights (encoder positions carry no filter lag; the drives' velocities ~1 ms,
-  /// ~0.07 m/s at take-off), advanced half a tick at -g (the force left for the rest
-  /// of that tick is below the release threshold: < 0.5 ms x 50 N / 12 kg = 2 mm/s).
+  /// kMaxBackdateTicks + 1 fresh stance ticks whose mean ground force was still >=
+  /// `release_n` (the latest fresh tick if none was: the tip was sliding on little
+  /// force). The CoM's velocity there is the difference of that tick's and the previous
+  /// fresh tick's CoM heights (encoder positions carry no filter lag; the drives'
+  /// velocities ~1 ms, ~0.07 m/s at take-off), advanced half the span at -g (the force
+  /// left for the rest of that tick is below the release threshold: < 0.5 ms x 50 N /
+  /// 12 kg = 2 mm/s; over a two-tick span around a missed reply ~0.02 m/s).
   /// `time_s` is the detection's (the start when no stance tick was seen).
   void start_flight(double time_s, double release_n);
   static constexpr int kMaxBackdateTicks = 4;
@@ -91,8 +95,9 @@ class BaseEstimator {
   /// The last stance ticks, newest first: time, CoM height, mean ground force.
   struct StanceSample {
     double time_s = 0, z_com_m = 0, normal_force_n = 0;
+    bool fresh = false;
   };
-  std::array<StanceSample, kMaxBackdateTicks + 2> history_{};
+  std::array<StanceSample, kMaxBackdateTicks + 4> history_{};
   int history_size_ = 0;
 };
 
