@@ -81,7 +81,7 @@ recover:
 
 safety:
   position_margin_rad: 0.01      # the tables keep 0.04 rad from the end stops
-  speed_limit_factor: 1.25       # of the joints' 20 rad/s (the plan uses up to 0.95)
+  speed_limit_factor: 1.25       # of the rated 20 rad/s: a fault (the speed guard keeps below 1.0)
   current_margin_a: 2.0          # above the 50 A peak: the drive's clamp has failed
   bus_voltage_range_v: [40.0, 60.0]  # 16-cell LiFePO4: 40 V empty, 58.4 V full
   max_stale_ticks: 5             # missed drive replies in a row (the campaign drops 1 in 100)
