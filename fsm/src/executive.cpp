@@ -86,6 +86,7 @@ void Executive::reset() {
   cmd_ = {};
   start_error_.setZero();
   stop_pending_ = false;
+  start_pending_ = false;
   prediction_ = estimation::BallisticPrediction{};
   landing_ = trajectories::LandingGains{};
   move_from_q_.setZero();
@@ -151,6 +152,8 @@ void Executive::ingest(const Inputs& in) {
     }
   }
   if (request_ == Request::kStop && phase_ != Phase::kPassive && phase_ != Phase::kFault) stop_pending_ = true;
+  if (request_ == Request::kStart && phase_ == Phase::kPassive) start_pending_ = true;
+  if (request_ == Request::kStop) start_pending_ = false;
 }
 
 FaultCode Executive::check_before() const {
@@ -322,9 +325,17 @@ void Executive::enter_passive() {
   damped(config_.passive_damping_nm_s_per_rad);
 }
 void Executive::run_passive() { damped(config_.passive_damping_nm_s_per_rad); }
-Event Executive::check_passive() { return request_ == Request::kStart ? Event::kStart : Event::kNone; }
+// Settle moves from the pose it reads at entry: a Start that comes before both drives
+// have answered (the firmware asks at its first tick) waits for a fresh reading of both,
+// else the leg would be driven from a pose nobody measured.
+Event Executive::check_passive() {
+  return start_pending_ && stale_ticks_[0] == 0 && stale_ticks_[1] == 0 ? Event::kStart : Event::kNone;
+}
 
-void Executive::enter_settle() { move_from_q_ = q_; }
+void Executive::enter_settle() {
+  start_pending_ = false;
+  move_from_q_ = q_;
+}
 void Executive::run_settle() { move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.settle.duration_s); }
 Event Executive::check_settle() {
   if (stop_pending_) return Event::kStop;

@@ -171,16 +171,23 @@ class BusController final : public sim::Controller {
   // The damped safe state on the bus: every drive in motor mode, Kp 0, Kd > 0, no
   // feed-forward. "No feed-forward" is within one wire count of 0: a 12-bit torque field
   // over a symmetric range has no level at 0 (the nearest is half a count off).
+  // Counted once the leg has been under control (a stiffness or a feed-forward on a
+  // drive): the executive's Passive start, waiting for the drives' first replies, looks
+  // the same on the wire but is no safe-state reaction.
   void track_damping(double t, const sim::JointCommands& c) {
-    bool damped = true;
+    bool motor_mode = true, damped = true, controlling = false;
     for (int j = 0; j < 2; ++j) {
       const sim::DriveCommand& d = c[static_cast<std::size_t>(j)];
       const fw::ValueRange& tr = drives_.drive(j).spec().ranges.torque_nm;
       const double torque_count_nm = (tr.max - tr.min) / 4095.0;
-      damped = damped && drives_.drive(j).motor_mode() && d.kp_nm_per_rad == 0 && d.kd_nm_s_per_rad > 0 &&
-               std::abs(d.torque_ff_nm) <= torque_count_nm;
+      const bool no_feed_forward = std::abs(d.torque_ff_nm) <= torque_count_nm;
+      motor_mode = motor_mode && drives_.drive(j).motor_mode();
+      damped = damped && d.kp_nm_per_rad == 0 && d.kd_nm_s_per_rad > 0 && no_feed_forward;
+      controlling = controlling || d.kp_nm_per_rad > 0 || !no_feed_forward;
     }
-    if (!damped) return;
+    if (!motor_mode) return;
+    under_control_ = under_control_ || controlling;
+    if (!damped || !under_control_) return;
     ++damped_ticks_;
     if (!first_damped_s_) first_damped_s_ = t;
   }
@@ -199,6 +206,7 @@ class BusController final : public sim::Controller {
   Clock::time_point left_step_{};
   std::vector<double> integration_us_;
   std::optional<double> liftoff_s_, first_damped_s_;
+  bool under_control_ = false;  ///< a command that was not the damped state has been on the bus
   bool finished_ = false, timed_out_ = false;
   std::string end_reason_;
   long ticks_ = 0, damped_ticks_ = 0, unknown_id_frames_ = 0, replies_cut_ = 0, replies_missed_ = 0;

@@ -117,6 +117,44 @@ TEST_F(Machine, StartsPassiveDampedAndWaitsForStart) {
   EXPECT_EQ(ex->outputs().fault, FaultCode::kNonFiniteInput);
 }
 
+TEST_F(Machine, StartWaitsForAFreshReadingOfBothJoints) {
+  // The firmware asks for Start at its first tick, before any drive has answered: the
+  // readings are zeros marked not fresh. Settle must start from the measured pose.
+  auto ex = make(table_.table);
+  double t = 0;
+  Inputs unread{};
+  unread.time_s = t;
+  unread.bus_voltage_v = 51.2;
+  unread.request = Request::kStart;
+  ex->step(unread);
+  t += 0.001;
+  EXPECT_EQ(ex->phase(), Phase::kPassive);
+  const double measured[2] = {-0.7, -1.5};  // not the table's start pose, not zero
+  Inputs knee_only = standing(t, measured);
+  knee_only.joints[0] = JointReading{};  // the hip has not answered yet
+  ex->step(knee_only);
+  t += 0.001;
+  EXPECT_EQ(ex->phase(), Phase::kPassive) << "one joint unread";
+  const Outputs o = ex->step(standing(t, measured));
+  ASSERT_EQ(ex->phase(), Phase::kSettle);
+  // The minimum-jerk path starts at the measured pose: half a tick into it the set point
+  // has moved by s(0.5 ms / T) ~ 1e-9 of the way to the table's start.
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(o.joints[j].position_rad, measured[j], 1e-6) << "joint " << j;
+  // A Stop before the readings come cancels the pending Start.
+  auto ex2 = make(table_.table);
+  t = 0;
+  unread.time_s = t;
+  ex2->step(unread);
+  t += 0.001;
+  Inputs stop = unread;
+  stop.time_s = t;
+  stop.request = Request::kStop;
+  ex2->step(stop);
+  t += 0.001;
+  run(*ex2, t, 5);
+  EXPECT_EQ(ex2->phase(), Phase::kPassive);
+}
+
 TEST_F(Machine, SettleHoldsTheStartPoseWithTheStaticTorque) {
   auto ex = make(table_.table);
   double t = 0;

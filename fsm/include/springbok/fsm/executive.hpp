@@ -156,6 +156,7 @@ class Executive {
   // Phase state.
   double phase_entry_s_ = 0;
   bool stop_pending_ = false;
+  bool start_pending_ = false;  ///< Start asked in Passive, waiting for fresh readings of both joints
   model::Vec2 move_from_q_ = model::Vec2::Zero();  ///< Settle / Recover start
   double thrust_start_s_ = 0;
   model::Vec2 start_error_ = model::Vec2::Zero();  ///< pose minus the table's start at Thrust entry
