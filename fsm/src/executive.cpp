@@ -16,7 +16,17 @@ namespace {
 
 bool finite(double x) { return std::isfinite(x); }
 
-/// Minimum-jerk blend s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over [0, T] and ds/dt.
+/// The minimum-jerk blend s(x) = 10 x^3 - 15 x^4 + 6 x^5 on x in [0, 1] and its first
+/// two derivatives in x.
+struct MinJerkPoint {
+  double s, ds_dx, d2s_dx2;
+};
+MinJerkPoint min_jerk_unit(double x) {
+  return {x * x * x * (10.0 + x * (-15.0 + 6.0 * x)), 30.0 * x * x * (1.0 - x) * (1.0 - x),
+          60.0 * x * (1.0 - x) * (1.0 - 2.0 * x)};
+}
+
+/// The blend over [0, T] (held at its ends outside) and ds/dt.
 void min_jerk(double t, double T, double& s, double& ds_dt) {
   if (t <= 0) {
     s = 0;
@@ -28,9 +38,9 @@ void min_jerk(double t, double T, double& s, double& ds_dt) {
     ds_dt = 0;
     return;
   }
-  const double x = t / T;
-  s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
-  ds_dt = 30.0 * x * x * (1.0 - x) * (1.0 - x) / T;
+  const MinJerkPoint p = min_jerk_unit(t / T);
+  s = p.s;
+  ds_dt = p.ds_dx / T;
 }
 
 Vec2 sample_q(const trajectories::ThrustSample& s) { return {s.q_rad[0], s.q_rad[1]}; }
@@ -548,12 +558,10 @@ double Executive::unloading_duration_s(const Vec2& from) {
   double worst = 0;  // largest downward CoM acceleration at T = 1 s [m/s^2]
   constexpr int kSamples = 32;
   for (int i = 0; i <= kSamples; ++i) {
-    const double x = static_cast<double>(i) / kSamples;
-    const double s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
-    const double ds = 30.0 * x * x * (1.0 - x) * (1.0 - x);
-    const double dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
-    const Vec2 q = from + s * dq;
-    const Vec2 v = ds * dq;
+    const MinJerkPoint p = min_jerk_unit(static_cast<double>(i) / kSamples);
+    const double dds = p.d2s_dx2;
+    const Vec2 q = from + p.s * dq;
+    const Vec2 v = p.ds_dx * dq;
     model::forward_kinematics<double>(model_, Vec3(0.0, q[0], q[1]), Vec3(0.0, v[0], v[1]), data_.kin);
     const auto& k = data_.kin;
     const double a = (k.J_com(1, 1) - k.J_tip(1, 1)) * dq[0] * dds + (k.J_com(1, 2) - k.J_tip(1, 2)) * dq[1] * dds +
