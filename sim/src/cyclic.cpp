@@ -225,6 +225,8 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
       over |= std::abs(w.v[q + 1]) > model::speed_limit_rad_per_s(m, q);  // the leg config's rating
     }
     res.speed_limit_violations += over ? 1 : 0;
+    if (w.phase == Phase::kFlight)
+      res.max_tip_depth_in_flight_m = std::max(res.max_tip_depth_in_flight_m, ground - w.tip_m.y());
   }
   const bool ground_hit = r.termination == Termination::kKneeGround || r.termination == Termination::kHipGround ||
                           r.termination == Termination::kGuideEnd;

@@ -117,6 +117,15 @@ struct LegSimulator::Impl {
   JointCommands cmd{};
   Vec2 anchor = Vec2::Zero();  // stick: the held tip point
   double slide_sigma = 1;      // slide: direction of the tip's tangential velocity
+  // Flight: the touchdown root is the tip this far below the ground. A flight that
+  // begins at a lift-off starts on the ground (within the stance's drift tolerance, either
+  // side), and CVODE reports no root whose function starts at or below zero: when such a
+  // tip turned into the ground (its normal acceleration ~0 at a force that vanished, its
+  // sign changing within microseconds as the joints move) no touchdown came and the tip
+  // sank 0.4 m through the ground (campaign run 57's fall, docs/sim.md). Ten times the
+  // drift tolerance makes the root start positive; the landing it locates is 1e-8 m deep
+  // (3.6e-8 m/s of extra impact speed at 2.7 m/s). A run that starts in flight keeps 0.
+  double touchdown_root_depth_m = 0;
   model::Data d;               // workspace
   long rhs_evals = 0, root_evals = 0;
 
@@ -294,6 +303,8 @@ struct LegSimulator::Impl {
     for (int i = 0; i < kNumRoots; ++i) g[i] = 1.0;
     switch (phase) {
       case Phase::kFlight:
+        g[kRootPrimary] = e.tip.y() - cfg.ground_height_m + touchdown_root_depth_m;
+        break;
       case Phase::kCompliant:
         g[kRootPrimary] = e.tip.y() - cfg.ground_height_m;
         break;
@@ -410,6 +421,8 @@ struct LegSimulator::Impl {
     return e0 - mechanical_energy(m, s);
   }
 
+  double liftoff_root_depth_m() const { return 10.0 * cfg.contact.projection_position_tolerance_m; }
+
   bool drift_exceeds() const {
     if (phase != Phase::kStick && phase != Phase::kSlide) return false;
     const LegState s = state();
@@ -488,6 +501,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
   EnergyLedger discrete;  // impact and projection losses (not ODE states)
   s.rhs_evals = s.root_evals = 0;
   N_VConst(0.0, s.y);
+  s.touchdown_root_depth_m = 0;
   s.set_state(initial);
   s.cmd = JointCommands{};
   s.mem = s.adams;
@@ -625,6 +639,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
       switch (mode) {
         case ContactMode::kFree:
           s.phase = Phase::kFlight;
+          s.touchdown_root_depth_m = s.liftoff_root_depth_m();
           add_event(t, EventKind::kLiftoff, before, s.state());
           return;
         case ContactMode::kStick:
@@ -734,6 +749,7 @@ RunResult LegSimulator::run(const LegState& initial, Controller& controller, dou
         case Phase::kStick:
         case Phase::kSlide:
           s.phase = Phase::kFlight;
+          s.touchdown_root_depth_m = s.liftoff_root_depth_m();
           add_event(t, EventKind::kLiftoff, before, st);
           break;
         case Phase::kClamped: break;  // its primary root is constant (never found)

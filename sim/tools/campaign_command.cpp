@@ -199,6 +199,7 @@ int run_campaign(const CampaignOptions& o) {
     j["collapsed_after_fault"] = r.collapsed_after_fault;
     j["end_stop_hits"] = r.end_stop_hits;
     j["speed_limit_violations"] = r.speed_limit_violations;
+    j["max_tip_depth_in_flight_m"] = r.max_tip_depth_in_flight_m;
     j["false_detections"] = r.false_touchdown_detections + r.false_liftoff_detections;
     double worst_delay_ms = 0;
     for (const sim::JumpRecord& jr : r.jumps) worst_delay_ms = std::max(worst_delay_ms, 1e3 * jr.detection_delay_s);

@@ -210,8 +210,14 @@ TEST(Contact, TickCommandJumpsResolveToOneConsistentMode) {
   EXPECT_GT(liftoffs, 5);
   EXPECT_GT(touchdowns, 5);
   EXPECT_GT(slips, 5);
-  // Forces of ~1e2 N from states at the integrator's 1e-10: 1e-6 N is loose.
+  // Forces of ~1e2 N from states at the integrator's 1e-10: 1e-6 N is loose. A flight
+  // that starts on the ground must still see the ground: its touchdown root lies 1e-8 m
+  // deep (ten times the stance's drift tolerance), so no tip goes deeper than that plus
+  // the integrator's 1e-10.
   for (const sim::LogRow& w : r.log) {
+    if (w.phase == sim::Phase::kFlight) {
+      EXPECT_GE(w.tip_m.y(), simtest::sim_config().ground_height_m - 1.1e-8) << "a tip in flight below the ground at t = " << w.time_s;
+    }
     if (w.phase != sim::Phase::kStick && w.phase != sim::Phase::kSlide) continue;
     EXPECT_GE(w.contact_force_n.y(), -1e-6) << "a contact that pulls at t = " << w.time_s;
     EXPECT_LE(std::abs(w.contact_force_n.x()), mu * w.contact_force_n.y() + 1e-6) << "outside the cone at t = " << w.time_s;

@@ -89,6 +89,22 @@ TEST_F(CyclicCli, SmallCampaignIsSafeAndReproducible) {
   }
 }
 
+// Run 57 of the seed-1 campaign (ground 2 cm higher, every body 5-9 % lighter) fell on
+// the knee: its third counter-movement unloads the sliding foot to zero force, the
+// simulator lifted it off on the ground and, the flight's touchdown root starting at
+// zero, never saw the tip turn back into the ground; the tip sank 0.4 m through it.
+// With the root 1e-8 m deep the foot touches down again and the run completes.
+TEST_F(CyclicCli, CampaignRun57KeepsTheFootOnTheGround) {
+  const auto r = leg_sim("campaign" + leg() + " --runs 200 --jumps 5 --seed 1 --only-run 57 --json " + dir_ + "/a.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto run = read_json("a.json")["runs"][0];
+  EXPECT_EQ(run["run"].get<int>(), 57);
+  EXPECT_FALSE(run["fell"].get<bool>());
+  EXPECT_EQ(run["jumps_completed"].get<int>(), 5);
+  // 1e-8 m (the root's depth) plus the integrator's 1e-10 on positions.
+  EXPECT_LT(run["max_tip_depth_in_flight_m"].get<double>(), 1.1e-8);
+}
+
 // The joints' ratings hold on perturbed legs: no end stop, no log row above the leg
 // config's rated speed (the executive's speed guard and soft stops; the thrust table
 // plans the knee up to 0.96 of the rating and a lagging leg used to catch up at 22 rad/s).

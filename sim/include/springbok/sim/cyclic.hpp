@@ -72,6 +72,9 @@ struct CyclicResult {
   int speed_limit_violations = 0;     ///< log rows with a joint above its speed limit
   double max_joint_speed_rad_per_s = 0;  ///< true, over the run
   bool fell = false;                  ///< see the header comment
+  /// The deepest the true tip went below the ground in a flight row (the simulator's
+  /// touchdown root lies 1e-8 m deep after a lift-off; more is a missed touchdown).
+  double max_tip_depth_in_flight_m = 0;
   bool collapsed_after_fault = false;
   std::string termination;
   double total_regen_energy_j = 0;    ///< sum of the jumps' regen_energy_j
