@@ -21,6 +21,16 @@ limits:
   kp_bounds_nm_per_rad: [0.0, 4000.0]
   kd_bounds_nm_s_per_rad: [0.0, 100.0]
 
+# The foot placement (the session's decision: one stance tip x for every stance). After a
+# landing the foot stays where it touched down (rigid stance, no slip by design) and the
+# hip moves vertically only, so Recover reaches the thrust table's start pose only if the
+# landing touches down at the start pose's tip x. An equality at touchdown (node 0; the
+# tip is then held through braking); the take-off holds its stance at the same x
+# (config/takeoff.yaml, stance.tip_x_from_hip_m), and trajectories::check_stance_placement
+# refuses a thrust and a landing table whose tip x differ by more than its tolerance.
+stance:
+  tip_x_from_hip_m: 0.0         # tip x minus hip x at touchdown [m]: directly below the hip
+
 cost:
   # J: - regen + impact_loss * E_lost + kp * |Kp|^2 + kd * |Kd|^2 + terminal_velocity * |v_N|^2
   positive_part_smoothing_w: 1.0      # max(P, 0) ~ (P + sqrt(P^2 + eps^2)) / 2, eps in W

@@ -48,7 +48,10 @@ def main():
                          "predicted_regen_energy_j": e["predicted_regen_energy_j"] if f == 1.0 else None,
                          "ok": ok, "settled": j["settled"], "termination": j["termination"],
                          "end_stop_hits": j["end_stop_hits"], "sliding_at_impact": j["sliding_at_impact"],
-                         "touchdowns": j["touchdowns"], "max_abs_iq_a": j["max_abs_iq_a"], "slips": j["slips"], "liftoffs": j["liftoffs"]})
+                         "touchdowns": j["touchdowns"], "max_abs_iq_a": j["max_abs_iq_a"], "slips": j["slips"], "liftoffs": j["liftoffs"],
+                         # the foot placement: where the tip touched down and how far it moved after
+                         "touchdown_tip_x_from_hip_m": j["touchdown_tip_x_from_hip_m"],
+                         "max_tip_x_drift_m": j["max_tip_x_drift_m"]})
     os.remove(tmp)
     with open(os.path.join(out, "landing_robustness.json"), "w") as f:
         json.dump(rows, f, indent=2)
@@ -80,8 +83,12 @@ def main():
         print(f"v_design {r['design_velocity_mps']:5.2f} x{r['factor']:.1f}: regen {r['regen_energy_j']:7.3f} J"
               f"{'' if r['predicted_regen_energy_j'] is None else ' (predicted %.3f)' % r['predicted_regen_energy_j']}"
               f" {'ok' if r['ok'] else 'FAILED'} settled={r['settled']} end_stops={r['end_stop_hits']}"
-              f" slide_at_impact={r['sliding_at_impact']} term={r['termination']}")
+              f" slide_at_impact={r['sliding_at_impact']} term={r['termination']}"
+              f" tip_x {r['touchdown_tip_x_from_hip_m']:+.2e} m drift {r['max_tip_x_drift_m']:.2e} m")
     print(f"{sum(r['ok'] for r in rows)}/{len(rows)} landings ok, {sum(r['settled'] for r in rows)} settled")
+    print(f"touchdown tip x within [{min(r['touchdown_tip_x_from_hip_m'] for r in rows):+.3e}, "
+          f"{max(r['touchdown_tip_x_from_hip_m'] for r in rows):+.3e}] m; largest drift after touchdown "
+          f"{max(r['max_tip_x_drift_m'] for r in rows):.3e} m")
 
 
 if __name__ == "__main__":

@@ -77,6 +77,8 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.knee_bend_sign = bend == "positive" ? 1 : bend == "negative" ? -1 : 0;
   s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative, /*strict=*/false);
+  s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
+  s.constrain_stance_tip_x = true;
   const auto c = root.child("cost");
   s.positive_part_smoothing_w = c.number("positive_part_smoothing_w", model::Bound::kPositive);
   s.w_impact_loss = c.number("impact_loss", model::Bound::kNonNegative);
@@ -114,6 +116,7 @@ std::uint64_t landing_settings_hash(const LandingSettings& s) {
   f.add(s.intervals).add(s.duration_s).add(s.design_friction_coefficient).add(s.position_margin_rad);
   f.add(s.min_joint_height_m).add(s.design_current_limit_a).add(s.rest_velocity_si).add(s.knee_bend_sign);
   f.add(s.kp_bounds[0]).add(s.kp_bounds[1]).add(s.kd_bounds[0]).add(s.kd_bounds[1]);
+  f.add(s.stance_tip_x_from_hip_m).add(s.constrain_stance_tip_x ? 1 : 0);
   f.add(s.positive_part_smoothing_w).add(s.w_impact_loss).add(s.w_kp).add(s.w_kd).add(s.w_terminal_velocity);
   for (const auto& st : s.starts) f.add(st.name), gains(st.gains);
   f.add(s.table_v_min_mps).add(s.table_v_max_mps).add(s.table_v_step_mps).add(s.robustness_velocity_fraction);
@@ -155,6 +158,7 @@ Eigen::Matrix<S, kNumLandingQuantities, 1> landing_node_quantities(const model::
   out[kLqLandingHip] = q[1] - w[6];
   out[kLqLandingKnee] = q[2] - w[7];
   out[kLqTipHeight] = d.kin.tip[1];
+  out[kLqTipX] = d.kin.tip[0] - d.kin.hip[0];
   // Sticking impact (eq. 22 with J v+ = 0): Lambda = -(J B^-1 J^T)^-1 J v-.
   model::Vec3T<S> v_minus;
   v_minus << S(-V), S(0.0), S(0.0);
@@ -244,6 +248,9 @@ LandingOcp::LandingOcp(const model::Model& model, const LandingSettings& setting
   for (int r : {kLqLandingHip, kLqLandingKnee, kLqTipHeight, kLqImpactVz, kLqImpactVhip, kLqImpactVknee,
                 kLqImpulseConePlus, kLqImpulseConeMinus})
     first_rows_.push_back(r);
+  // The foot stays where it touches down (rigid stance, the tip held through braking),
+  // so touching down at the stance tip x puts the leg on the thrust's start-pose family.
+  if (s_.constrain_stance_tip_x) first_rows_.push_back(kLqTipX);
   last_rows_ = rows_;
   last_rows_.push_back(kLqRestAccelKnee);
   set_start(s_.starts.empty() ? s_.baseline : s_.starts.front().gains);
@@ -290,6 +297,7 @@ void LandingOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec,
         lo = -hi;
         break;
       case kLqKneeHeight: lo = s_.min_joint_height_m; break;
+      case kLqTipX: lo = hi = s_.stance_tip_x_from_hip_m; break;
       default: lo = hi = 0.0; break;  // the impact equalities, the static equilibrium at the end
     }
     g_lo[r] = lo;
@@ -417,6 +425,7 @@ LandingEvaluation evaluate_landing(const model::Model& m, const LandingSettings&
   e.impulse_ns = {imp.impulse_ns.x(), imp.impulse_ns.y()};
   e.impact_loss_j = imp.energy_lost_j;
   e.impulse_cone_ratio = std::abs(imp.impulse_ns.x()) / imp.impulse_ns.y();
+  e.touchdown_tip_x_from_hip_m = landing_node_quantities<double>(m, s, V, physical_w(xs[0], g))[kLqTipX];
   e.min_normal_force_n = e.min_knee_height_m = e.min_hip_height_m = std::numeric_limits<double>::infinity();
   e.min_q_rad = {e.min_normal_force_n, e.min_normal_force_n};
   e.max_q_rad = {-e.min_normal_force_n, -e.min_normal_force_n};

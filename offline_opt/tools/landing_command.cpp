@@ -32,6 +32,7 @@ nlohmann::ordered_json eval_json(const LandingEvaluation& e) {
   j["predicted_regen_energy_j"] = e.regen_energy_j;
   j["predicted_impact_loss_j"] = e.impact_loss_j;
   j["impulse_ns"] = e.impulse_ns;
+  j["touchdown_tip_x_from_hip_m"] = e.touchdown_tip_x_from_hip_m;
   j["impulse_cone_ratio"] = e.impulse_cone_ratio;
   j["max_force_cone_ratio"] = e.max_force_cone_ratio;
   j["min_normal_force_n"] = e.min_normal_force_n;
@@ -75,7 +76,7 @@ void check_velocity(const LandingSettings& s, double v) {
 struct LandingOptions {
   std::string config, problem, json, plot, solver = "sqp";
   double impact_velocity = 0;
-  bool margin_cost = false, quiet = false;
+  bool margin_cost = false, placement_cost = false, quiet = false;
 };
 
 void write_nodes_csv(const std::string& path, const model::Model& m, const LandingSettings& s, double v,
@@ -162,6 +163,17 @@ int run_landing(const LandingOptions& o) {
                             {"robustness_minus", eval_json(offline_opt::evaluate_landing(m, bare, V * (1 - f), rb.gains))},
                             {"robustness_plus", eval_json(offline_opt::evaluate_landing(m, bare, V * (1 + f), rb.gains))}};
   }
+  if (o.placement_cost) {
+    // The same problem with the touchdown tip x free (as before the foot placement):
+    // what touching down at stance.tip_x_from_hip_m costs.
+    LandingSettings free_x = s;
+    free_x.constrain_stance_tip_x = false;
+    const LandingResult rf = offline_opt::solve_landing(m, free_x, V, solver_of(o.solver), log);
+    j["tip_x_free"] = {{"converged", rf.converged}, {"gains", gains_json(rf.gains)},
+                       {"predicted_regen_energy_j", rf.predicted.regen_energy_j},
+                       {"touchdown_tip_x_from_hip_m", rf.predicted.touchdown_tip_x_from_hip_m},
+                       {"placement_cost_j", rf.predicted.regen_energy_j - r.predicted.regen_energy_j}};
+  }
   json.stream() << j.dump(2) << "\n";
   if (plot) {
     const std::string csv = plot->temporary_path() + ".csv";
@@ -182,7 +194,8 @@ int run_landing(const LandingOptions& o) {
   json.commit();
   std::cout << "landing: q_landing [" << r.gains.q_landing_rad[0] << ", " << r.gains.q_landing_rad[1] << "] rad, Kp ["
             << r.gains.kp_nm_per_rad[0] << ", " << r.gains.kp_nm_per_rad[1] << "], Kd [" << r.gains.kd_nm_s_per_rad[0]
-            << ", " << r.gains.kd_nm_s_per_rad[1] << "], predicted regen " << r.predicted.regen_energy_j
+            << ", " << r.gains.kd_nm_s_per_rad[1] << "], touchdown tip x " << r.predicted.touchdown_tip_x_from_hip_m
+            << " m, predicted regen " << r.predicted.regen_energy_j
             << " J (baseline " << base.regen_energy_j << " J), " << r.iterations << " iterations, " << r.solve_time_s
             << " s; wrote " << o.json << "\n";
   return 0;
@@ -237,7 +250,7 @@ int run_landing_table(const TableOptions& o) {
       *log << std::fixed << std::setprecision(3) << "landing-table: v " << v << " m/s: q [" << r.gains.q_landing_rad[0]
            << ", " << r.gains.q_landing_rad[1] << "], Kp [" << r.gains.kp_nm_per_rad[0] << ", " << r.gains.kp_nm_per_rad[1]
            << "], Kd [" << r.gains.kd_nm_s_per_rad[0] << ", " << r.gains.kd_nm_s_per_rad[1] << "], regen "
-           << r.predicted.regen_energy_j << " J, start " << (r.best_start < 0 ? "continuation" : s.starts[r.best_start].name)
+           << r.predicted.regen_energy_j << " J, tip x " << r.predicted.touchdown_tip_x_from_hip_m << " m, start " << (r.best_start < 0 ? "continuation" : s.starts[r.best_start].name)
            << ", " << r.total_iterations << " it, " << r.solve_time_s << " s" << std::defaultfloat << std::setprecision(6)
            << std::endl;
     results[i] = std::move(r);
@@ -299,6 +312,8 @@ Command add_landing_command(CLI::App& app) {
   c->add_option("--plot", o->plot, "Braking plot (PNG)");
   c->add_option("--solver", o->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}));
   c->add_flag("--margin-cost", o->margin_cost, "Also solve without the design margins and report what they cost");
+  c->add_flag("--placement-cost", o->placement_cost,
+              "Also solve with the touchdown tip x free and report what the foot placement costs");
   c->add_flag("--quiet", o->quiet, "No iteration log");
   auto t = std::make_shared<TableOptions>();
   CLI::App* tc = app.add_subcommand("landing-table", "The compiled landing table over the impact velocities of landing.yaml");

@@ -5,6 +5,7 @@
 //   leg_sim drop-sweep --config config/awesome_leg.yaml --out-dir DIR [--height 0.5]
 // Every input is checked before anything runs or is written; outputs appear only
 // complete (springbok::cli::OutputFile).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -65,12 +66,31 @@ nlohmann::json summary_json(const sim::DropSummary& s) {
 
 /// What the issue calls a landing that succeeds: one touchdown, no slip (at the impact or
 /// after it), no lift-off, no end stop, neither knee nor hip on the ground, settled.
-void add_landing_outcome(const sim::RunResult& r, const sim::DropSummary& s, nlohmann::json& j) {
+/// Also where the foot is (the foot placement: it must stay where it touched down): the
+/// tip's x relative to the hip at the touchdown, at the end, and its largest distance
+/// from the touchdown x over the logged ground contact after it.
+void add_landing_outcome(const model::Model& m, const sim::RunResult& r, const sim::DropSummary& s,
+                         nlohmann::json& j) {
   int slips = 0, liftoffs = 0, ground = 0;
   for (const sim::Event& e : r.events) {
     slips += e.kind == sim::EventKind::kSlip || e.kind == sim::EventKind::kSlideReversal;
     liftoffs += e.kind == sim::EventKind::kLiftoff;
     ground += e.kind == sim::EventKind::kKneeGround || e.kind == sim::EventKind::kHipGround;
+  }
+  auto tip_x_from_hip = [&m](const model::Vec3& q) {
+    model::Kinematics k;
+    model::forward_kinematics<double>(m, q, model::Vec3::Zero(), k);
+    return k.tip.x() - k.hip.x();
+  };
+  if (const sim::Event* td = r.first(sim::EventKind::kTouchdown)) {
+    const double x0 = tip_x_from_hip(td->q);
+    double drift = 0.0;
+    for (const sim::LogRow& row : r.log)
+      if (row.time_s >= td->time_s && row.phase != sim::Phase::kFlight)
+        drift = std::max(drift, std::abs(tip_x_from_hip(row.q) - x0));
+    j["touchdown_tip_x_from_hip_m"] = x0;
+    j["final_tip_x_from_hip_m"] = tip_x_from_hip(r.final_state.q);
+    j["max_tip_x_drift_m"] = drift;
   }
   j["slips"] = slips;
   j["liftoffs"] = liftoffs;
@@ -134,7 +154,7 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   if (r.termination == sim::Termination::kIntegratorFailure) throw std::runtime_error("integration failed: " + r.message);
   const sim::DropSummary s = sim::summarize_drop(simulator.model(), spec, r);
   nlohmann::json j = summary_json(s);
-  add_landing_outcome(r, s, j);
+  add_landing_outcome(simulator.model(), r, s, j);
   j["config"] = common.config;
   j["sim_config"] = common.sim_config;
   j["height_m"] = spec.height_m;
@@ -235,7 +255,7 @@ int run_sweep_command(const Common& common, const std::string& height_s, const s
         series.stream() << line;
       }
       nlohmann::json j = summary_json(s);
-      add_landing_outcome(r, s, j);
+      add_landing_outcome(simulator.model(), r, s, j);
       j["case"] = c.name;
       j["q_landing_rad"] = c.spec.q_landing_rad;
       j["kp_nm_per_rad"] = c.spec.kp_nm_per_rad;

@@ -64,6 +64,11 @@ TEST(LandingOcp, ImpactRowsVanishOnTheStickingMap) {
   const auto nq = landing_node_quantities<double>(m, s, 2.7, w);
   for (int r : {kLqLandingHip, kLqLandingKnee, kLqTipHeight, kLqImpactVz, kLqImpactVhip, kLqImpactVknee})
     EXPECT_NEAR(nq[r], 0.0, 1e-12) << "row " << r;
+  // The placement row is model/'s tip x relative to the hip (the evaluation reports the same).
+  model::Kinematics k;
+  model::forward_kinematics<double>(m, xs[0].head<3>(), model::Vec3::Zero(), k);
+  EXPECT_EQ(nq[kLqTipX], k.tip.x() - k.hip.x());
+  EXPECT_EQ(evaluate_landing(m, s, 2.7, g).touchdown_tip_x_from_hip_m, nq[kLqTipX]);
   const model::ImpactResult imp = model::impact_sticking(m, xs[0].head<3>(), model::Vec3(-2.7, 0, 0));
   EXPECT_NEAR(nq[kLqImpactLoss], imp.energy_lost_j, 1e-9 * imp.energy_lost_j);
   EXPECT_NEAR(nq[kLqImpulseConePlus], imp.impulse_ns.x() - s.design_friction_coefficient * imp.impulse_ns.y(), 1e-10);
@@ -152,6 +157,34 @@ TEST(LandingSettings, RefusesUnknownKeysAndReversedBounds) {
       EXPECT_NE(std::string(e.what()).find("reversed"), std::string::npos) << e.what();
     }
   }
+}
+
+// The foot placement key: required (a landing.yaml without it is refused, naming it) and
+// part of the problem's fingerprint (a table made for another tip x is stale).
+TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {
+  const std::string text = shipped_text();
+  auto load_text = [](const std::string& t) {
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+  };
+  const LandingSettings shipped = load_text(text);
+  EXPECT_EQ(shipped.stance_tip_x_from_hip_m, 0.0) << "the session's stance tip x";
+  EXPECT_TRUE(shipped.constrain_stance_tip_x);
+  const std::string key = "  tip_x_from_hip_m: 0.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  std::string missing = text;
+  missing.replace(missing.find(key), key.size(), "  tip_z_from_hip_m: 0.0");
+  try {
+    load_text(missing);
+    ADD_FAILURE() << "landing.yaml without stance.tip_x_from_hip_m accepted";
+  } catch (const model::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tip_x_from_hip_m"), std::string::npos) << e.what();
+  }
+  std::string moved = text;
+  moved.replace(moved.find(key), key.size(), "  tip_x_from_hip_m: 0.01");
+  EXPECT_NE(landing_settings_hash(load_text(moved)), landing_settings_hash(shipped));
+  LandingSettings free_x = shipped;
+  free_x.constrain_stance_tip_x = false;
+  EXPECT_NE(landing_settings_hash(free_x), landing_settings_hash(shipped));
 }
 
 TEST(LandingSettings, ImpactVelocityOutsideTheTableIsRefused) {
@@ -270,6 +303,34 @@ TEST(LandingSolve, SqpAndIpoptAgreeFromTheSameStart) {
     EXPECT_NEAR(b.gains.q_landing_rad[j], a.gains.q_landing_rad[j], 1e-3 * std::abs(a.gains.q_landing_rad[j]));
     EXPECT_NEAR(b.gains.kp_nm_per_rad[j], a.gains.kp_nm_per_rad[j], 1e-3 * std::abs(a.gains.kp_nm_per_rad[j]));
     EXPECT_NEAR(b.gains.kd_nm_s_per_rad[j], a.gains.kd_nm_s_per_rad[j], 1e-3 * std::abs(a.gains.kd_nm_s_per_rad[j]));
+  }
+}
+
+// The placement equality does what it says: our SQP's optimum touches down at the
+// stance tip x asked for (the shipped 0.0, and +2 cm, where the free optimum is not),
+// and with the row removed the touchdown x moves (the constraint is active: it costs
+// energy). 1e-6 m: the solver's feasibility tolerance on this unscaled row.
+TEST(LandingSolve, TouchesDownAtTheStanceTipX) {
+  const model::Model m = sim_leg();
+  LandingSettings s = small_problem();
+  LandingSettings free_x = s;
+  free_x.constrain_stance_tip_x = false;
+  const LandingResult f = solve_landing_from(m, free_x, 1.5, s.starts[0], LandingSolver::kSqp, nullptr);
+  ASSERT_TRUE(f.converged) << f.status;
+  for (double x : {0.0, 0.02}) {
+    s.stance_tip_x_from_hip_m = x;
+    const LandingResult r = solve_landing_from(m, s, 1.5, s.starts[0], LandingSolver::kSqp, nullptr);
+    ASSERT_TRUE(r.converged) << r.status;
+    EXPECT_NEAR(r.predicted.touchdown_tip_x_from_hip_m, x, 1e-6);
+    // The same x from the gains alone (the table stores only the gains).
+    const auto xs = landing_rollout(m, s, 1.5, r.gains);
+    model::Kinematics k;
+    model::forward_kinematics<double>(m, xs[0].head<3>(), model::Vec3::Zero(), k);
+    EXPECT_NEAR(k.tip.x() - k.hip.x(), x, 1e-6);
+    std::printf("landing small problem at 1.5 m/s: tip x %+.3f m: regen %.4f J; free %.4f J at tip x %+.4f m\n", x,
+                r.predicted.regen_energy_j, f.predicted.regen_energy_j, f.predicted.touchdown_tip_x_from_hip_m);
+    EXPECT_GT(std::abs(f.predicted.touchdown_tip_x_from_hip_m - x), 1e-3) << "the free optimum already sits there";
+    EXPECT_LE(r.predicted.regen_energy_j, f.predicted.regen_energy_j + 1e-6) << "a constraint cannot gain energy";
   }
 }
 

@@ -56,6 +56,12 @@ struct LandingSettings {
   int knee_bend_sign = 0;
   std::array<double, 2> kp_bounds{0.0, 4000.0};
   std::array<double, 2> kd_bounds{0.0, 100.0};
+  /// The foot placement (stance.tip_x_from_hip_m): node 0's tip x minus the hip's x [m],
+  /// the same x every stance uses (config/takeoff.yaml's key of the same name; the
+  /// pairing check trajectories::check_stance_placement). Not in landing.yaml:
+  /// constrain_stance_tip_x, cleared only to measure what the placement costs.
+  double stance_tip_x_from_hip_m = 0.0;
+  bool constrain_stance_tip_x = true;
   double positive_part_smoothing_w = 1.0;
   double w_impact_loss = 0.2;
   double w_kp = 0.0, w_kd = 0.0;
@@ -97,6 +103,7 @@ enum LandingQuantity : int {
   kLqLandingHip,       ///< q_hip - q_landing_hip
   kLqLandingKnee,
   kLqTipHeight,        ///< [m]
+  kLqTipX,             ///< tip x minus hip x [m] (the foot placement)
   kLqImpactVz, kLqImpactVhip, kLqImpactVknee,  ///< v - v_plus(q, v_minus)
   kLqImpulseConePlus,  ///< Lambda_x - mu_d Lambda_z <= 0
   kLqImpulseConeMinus,
@@ -168,6 +175,7 @@ struct LandingEvaluation {
   double regen_energy_j = 0;       ///< trapezoid of max(p_batt, 0) (exact positive part)
   double impact_loss_j = 0;
   std::array<double, 2> impulse_ns{};  ///< (x, z)
+  double touchdown_tip_x_from_hip_m = 0;  ///< where the foot stays through the stance
   double impulse_cone_ratio = 0;   ///< |Lambda_x| / Lambda_z
   double max_force_cone_ratio = 0; ///< max |f_x| / f_z over nodes
   double min_normal_force_n = 0;
