@@ -23,6 +23,18 @@ limits:
   design_friction_coefficient: 0.5
   # Current and torque limits: from the leg config.
 
+# The foot placement (the session's decision: one stance tip x for every stance). On the
+# guide the hip moves vertically only, so with the tip stuck the stance has one free
+# coordinate and Recover reaches this table's start pose only if the landing put the tip
+# where the take-off holds it. The take-off holds the tip here (an equality on the start
+# pose; the tip is still through the stance), the landing touches down at the same x
+# (config/landing.yaml, stance.tip_x_from_hip_m), and the load-time pairing check
+# trajectories::check_stance_placement refuses a thrust and a landing table whose tip x
+# differ by more than its tolerance (it reads the thrust table's first sample, the start
+# pose, through model/'s kinematics).
+stance:
+  tip_x_from_hip_m: 0.0         # tip x minus hip x [m]: directly below the hip
+
 # How the table is played (leg_sim replay, the executive): joint impedance around the
 # 1 kHz set-point the drive holds for a tick, plus the drive's torque command. The held
 # set-point makes the impedance torque a sawtooth of +-(Kp v + Kd a) T / 2 per joint

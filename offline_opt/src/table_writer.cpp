@@ -18,7 +18,7 @@ std::uint64_t takeoff_settings_hash(const TakeoffSettings& s) {
   model::Fingerprint f;
   f.add(s.stance_intervals).add(s.flight_intervals).add(s.dt_min_s).add(s.dt_max_s).add(s.refined_dt_s);
   f.add(s.position_margin_rad).add(s.speed_limit_rad_per_s).add(s.min_joint_height_m).add(s.apex_min_extension);
-  f.add(s.min_normal_force_n).add(s.design_friction_coefficient);
+  f.add(s.min_normal_force_n).add(s.design_friction_coefficient).add(s.stance_tip_x_from_hip_m);
   for (int j = 0; j < 2; ++j) f.add(s.tracking.kp_nm_per_rad[j]).add(s.tracking.kd_nm_s_per_rad[j]);
   f.add(s.tracking.command_period_s);
   f.add(s.w_force).add(s.w_yank).add(s.w_velocity).add(s.w_acceleration).add(s.w_jerk);

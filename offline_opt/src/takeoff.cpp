@@ -47,6 +47,7 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
   s.min_normal_force_n = lim.number("min_normal_force_n", model::Bound::kNonNegative);
   s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
+  s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
   const auto tr = root.child("tracking");
   s.tracking.kp_nm_per_rad = tr.numbers<2>("kp_nm_per_rad", model::Bound::kNonNegative);
   s.tracking.kd_nm_s_per_rad = tr.numbers<2>("kd_nm_s_per_rad", model::Bound::kNonNegative);
@@ -117,6 +118,7 @@ Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, d
   out[kTipHeight] = d.kin.tip[1];
   out[kComVelZ] = (d.kin.J_com * v)[1];
   out[kHipAboveTip] = d.kin.hip[1] - d.kin.tip[1];
+  out[kTipXFromHip] = d.kin.tip[0] - d.kin.hip[0];
   return out;
 }
 template Eigen::Matrix<double, kNumNodeQuantities, 1> node_quantities<double>(const model::Model&, double, const Vec11&,
@@ -145,6 +147,10 @@ TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& setting
   // into Kp x tracking error of horizontal force). Zero at the first node removes it.
   first_rows_.push_back(kTipAccX);
   first_rows_.push_back(kTipAccZ);
+  // The foot placement: on the guide the hip moves vertically only and the tip is still
+  // through the stance, so the start pose fixes the tip's x relative to the hip for the
+  // whole stance; every stance of the session uses the same one (config/takeoff.yaml).
+  first_rows_.push_back(kTipXFromHip);
   flight_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee, kKneeHeight, kTipHeight};
   // The lift-off node: no force any more, and the tip still at rest (it was held until
   // this instant). Without this row the last stance interval lets the tip slide and
@@ -213,6 +219,7 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
         break;
       case kComVelZ: lo = hi = 0.0; break;
       case kHipAboveTip: lo = s_.apex_min_extension * model_.leg_length_m(); break;
+      case kTipXFromHip: lo = hi = s_.stance_tip_x_from_hip_m; break;
     }
     g_lo[r] = lo;
     g_hi[r] = hi;

@@ -23,7 +23,9 @@ int coarse_stage_of(int i, const TakeoffOcp& fine, const TakeoffOcp& coarse) {
 
 // Path rows that hold at one instant, not along a phase: their multipliers do not
 // scale with the step.
-bool point_row(int quantity) { return quantity == kTipHeight || quantity == kComVelZ || quantity == kHipAboveTip; }
+bool point_row(int quantity) {
+  return quantity == kTipHeight || quantity == kComVelZ || quantity == kHipAboveTip || quantity == kTipXFromHip;
+}
 
 }  // namespace
 

@@ -150,6 +150,10 @@ int run_takeoff(const TakeoffOptions& o) {
   j["max_speed_between_nodes_radps"] = a.max_speed_between_nodes_radps;
   j["max_stance_tip_speed_mps"] = a.max_stance_tip_speed_mps;
   j["max_stance_tip_offset_m"] = a.max_stance_tip_offset_m;
+  // The foot placement the landing must match (the pairing check computes it from the
+  // table's first sample, the start pose, with model/'s kinematics).
+  j["stance_tip_x_from_hip_m"] =
+      offline_opt::node_quantities<double>(m, m.config.friction_coefficient, r.refined.trajectory.x[0])[offline_opt::kTipXFromHip];
   j["resimulated_apex_tip_height_m"] = a.resimulated_apex_tip_height_m;
   j["solver"] = o.solver;
   j["refine_solver"] = refine_name;

@@ -23,6 +23,9 @@ limits:
   design_friction_coefficient: 0.5
   # Current and torque limits: from the leg config.
 
+stance:
+  tip_x_from_hip_m: 0.0         # as config/takeoff.yaml
+
 # How the table is played (leg_sim replay, the executive): joint impedance around the
 # 1 kHz set-point the drive holds for a tick, plus the drive's torque command. The held
 # set-point makes the impedance torque a sawtooth of +-(Kp v + Kd a) T / 2 per joint

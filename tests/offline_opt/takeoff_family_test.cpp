@@ -13,6 +13,7 @@
 
 #include "run_tool.hpp"
 #include "test_leg.hpp"
+#include "springbok/offline_opt/table_writer.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
 
 namespace springbok::offline_opt {
@@ -98,6 +99,34 @@ TEST(TakeoffCli, AProblemFileWithAnUnknownKeyIsRefusedNamingIt) {
   const auto r = run_takeoff(d, "", bad.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
+}
+
+// The foot placement (config `stance.tip_x_from_hip_m`): the start pose puts the tip at
+// the configured x relative to the hip, and the stance keeps it there (the tip is still).
+// Asked 3 cm ahead of the hip on the small problem, the re-sampled table's first sample
+// is there: an equality of the coarse problem met to Ipopt's unscaled constr_viol_tol
+// 1e-4 (m); the stance tip offset is the transcription's (tip velocity held at every
+// node), well under a millimetre.
+TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
+  const fs::path d = fresh_dir("tip_x");
+  const fs::path moved = d / "moved.yaml";
+  std::string text = read_all(kCiProblem);
+  const std::string key = "tip_x_from_hip_m: 0.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "tip_x_from_hip_m: 0.03");
+  {
+    std::ofstream f(moved);
+    f << text;
+  }
+  const auto r = run_takeoff(d, "", moved.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(d);
+  EXPECT_NEAR(s["stance_tip_x_from_hip_m"].get<double>(), 0.03, 1e-4);
+  EXPECT_LE(s["max_stance_tip_offset_m"].get<double>(), 1e-3);
+  const TakeoffSettings settings = load_takeoff_settings(moved.string());
+  EXPECT_DOUBLE_EQ(settings.stance_tip_x_from_hip_m, 0.03);
+  const TakeoffSettings shipped = load_takeoff_settings(kCiProblem);
+  EXPECT_NE(takeoff_settings_hash(settings), takeoff_settings_hash(shipped));  // in the tables' problem hash
 }
 
 // Ipopt's answer satisfies the KKT conditions of our NLP, evaluated by our own

@@ -45,6 +45,10 @@ struct TakeoffSettings {
   /// The friction cone the plan keeps (below the leg's real coefficient): the margin
   /// absorbs the horizontal force the replay's tracking adds (config/takeoff.yaml).
   double design_friction_coefficient = 0.6;
+  /// The tip's x relative to the hip, held through the stance (the session's one
+  /// stance tip x: the landing touches down there, so Recover can reach the thrust's
+  /// start pose; config/takeoff.yaml `stance.tip_x_from_hip_m`).
+  double stance_tip_x_from_hip_m = 0.0;
   TrackingRipple tracking;
   double w_force = 0, w_yank = 0, w_velocity = 0, w_acceleration = 0, w_jerk = 0;
   std::array<double, 2> guess_pose_rad{0.6, 1.2};
@@ -132,6 +136,7 @@ enum NodeQuantity : int {
   kKneeHeight, kTipHeight,
   kComVelZ,
   kHipAboveTip,  ///< hip height minus tip height: the leg extended below the hip
+  kTipXFromHip,  ///< tip x minus hip x: fixed at the first node (the tip is still in stance)
   kNumNodeQuantities
 };
 
