@@ -1,4 +1,7 @@
 springbok_add_gtest(trajectories_tests SOURCES thrust_table_test.cpp landing_table_test.cpp LIBS springbok::trajectories springbok::model)
+# The foot-placement pairing check, with the counting allocator (its run-time variant allocates nothing).
+springbok_add_gtest(stance_placement_tests SOURCES stance_placement_test.cpp
+  LIBS springbok::trajectories springbok::model springbok_counting_allocator)
 # The shipped thrust table played through the simulator's drive emulation (leg_sim
 # replay --check): the apex within 5 % of the plan, no slip before the lift-off tick and no
 # drive over its current limit.
