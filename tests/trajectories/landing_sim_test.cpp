@@ -6,10 +6,12 @@
 // ~10-50 ms to simulate, so all 79 run in about a second.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "springbok/model/config_hash.hpp"
 #include "springbok/model/leg_config.hpp"
@@ -91,6 +93,40 @@ TEST_F(LandingInSim, EveryEntryLandsAtItsDesignVelocityAndTenPercentOff) {
 
 // What the executive lands with: the gains interpolated at the predicted impact velocity.
 // Midway between entries (the farthest from both) the interpolated landing lands too.
+// The foot placement holds through the impact and the braking: every entry, at its design
+// velocity and +-10 %, touches down at the stance tip x the table was made for (landing.yaml's
+// stance.tip_x_from_hip_m; the entries carry it to the solver's 1e-6 m) and the tip stays there to the end
+// of the run. 1e-6 m is a thousandth of the pairing tolerance (kStancePlacementToleranceM);
+// a slip would move it by millimetres, the rigid stance's own drift is ~1e-9 m (sim.yaml
+// projects beyond that at every tick).
+TEST_F(LandingInSim, TheFootStaysWhereEveryEntryTouchesDown) {
+  const LandingTable& t = landing_table();
+  const double stance_x =
+      YAML::LoadFile(SPRINGBOK_CONFIG_DIR "/landing.yaml")["stance"]["tip_x_from_hip_m"].as<double>();
+  auto tip_x = [this](const model::Vec3& q) {
+    model::Kinematics k;
+    model::forward_kinematics<double>(sim_.model(), q, model::Vec3::Zero(), k);
+    return k.tip.x() - k.hip.x();
+  };
+  double worst_drift = 0;
+  for (int i = 0; i < t.num_entries; ++i) {
+    const LandingEntry& e = t.entries[i];
+    for (double f : {0.9, 1.0, 1.1}) {
+      const Drop d = drop(e.gains, f * e.impact_velocity_mps);
+      const sim::Event* td = d.run.first(sim::EventKind::kTouchdown);
+      ASSERT_NE(td, nullptr) << "entry " << e.impact_velocity_mps << " m/s at " << f << " x";
+      const double x0 = tip_x(td->q);
+      EXPECT_NEAR(x0, stance_x, 1e-6) << "entry " << e.impact_velocity_mps << " m/s at " << f << " x";
+      double drift = std::abs(tip_x(d.run.final_state.q) - x0);
+      for (const sim::LogRow& row : d.run.log)
+        if (row.time_s >= td->time_s && row.phase != sim::Phase::kFlight) drift = std::max(drift, std::abs(tip_x(row.q) - x0));
+      EXPECT_LE(drift, 1e-6) << "entry " << e.impact_velocity_mps << " m/s at " << f << " x";
+      worst_drift = std::max(worst_drift, drift);
+    }
+  }
+  std::printf("largest tip x drift after touchdown over %d drops: %.2e m\n", 3 * t.num_entries, worst_drift);
+}
+
 TEST_F(LandingInSim, InterpolatedGainsMidwayBetweenEntriesLand) {
   const LandingTable& t = landing_table();
   const std::uint64_t hash = model::leg_config_hash(leg_);
