@@ -45,6 +45,26 @@ thrust:
   # set point's lead that push a joint faster taper linearly to zero at the rating (the
   # jump is degraded a little, the joint stays within its rating).
   speed_guard_fraction: 0.9
+  # The stance check. Before the lift-off window the plan assumes the foot loaded and
+  # still (config/takeoff.yaml keeps f_z >= min_normal_force_n = 30 N). The observer's
+  # ground force averaged over the window below stance_min_force_n aborts the thrust into
+  # the landing impedance where the leg is (then Recover; Fault(stance_lost) if the force
+  # is not back when that braking could end). Measured (docs/executive.md): the observer's
+  # per-tick error in the thrust's stance is up to -46 N (sigma 14 N) with the campaign's
+  # doubled noise and model errors, its 10 ms mean's sigma ~4.5 N; the lowest 10 ms mean
+  # of a loaded stance was 22.9 N (a foot sliding on 0-2 N, run 57), of a foot off the
+  # ground -340 N. 10 N lies 4.4 sigma under the margin and far above a lost foot.
+  stance_check_window_s: 0.01
+  stance_min_force_n: 10.0
+  # A stance the landing left elsewhere (the baseline landing's foot at -0.17 m) is not
+  # the plan's: the start blend lifts the foot across to the plan's pose (true force 0
+  # for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in (an impact spike of
+  # -600 N in the estimate) and the jump goes on (15/15, apex within 1.8 %). From a foot
+  # further than the tolerance from the plan's start the check is armed only from
+  # replaced_from_s after the thrust's start (measured: the 10 ms mean is back above
+  # 380 N by 0.15 s); from the plan's foot it is armed from the start.
+  stance_check_foot_tolerance_m: 0.01
+  stance_check_replaced_from_s: 0.15
 
 flight:
   # The earliest plausible touchdown: the ballistic prediction minus this. A ground 2 cm

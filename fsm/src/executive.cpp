@@ -75,6 +75,9 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   tables_ok_ = thrust_.provenance.leg_config_hash == leg && landing_table_.provenance.leg_config_hash == leg &&
                thrust_.num_samples > thrust_.stance_samples && thrust_.stance_samples > 0 && thrust_.dt_s > 0;
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
+  start_tip_x_m_ = tip_x_m(start_q_);
+  force_window_ticks_ = static_cast<int>(
+      std::clamp<long>(std::lround(config_.thrust.stance_check_window_s / config_.tick_s), 1, kMaxForceWindow));
   reset();
 }
 
@@ -105,6 +108,10 @@ void Executive::reset() {
   observer_dt_s_ = 0;
   ramp_from_index_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
+  force_window_.fill(0.0);
+  force_window_filled_ = force_window_next_ = 0;
+  stance_abort_ = false;
+  stance_check_from_s_ = 0;
   enter_passive();
   phase_entry_s_ = 0;
 }
@@ -124,6 +131,7 @@ const Outputs& Executive::step(const Inputs& in) {
     // The phase events that lead to Fault carry their own reason.
     if (e == Event::kLiftoffMissed) fault_ = FaultCode::kLiftoffNotDetected;
     if (e == Event::kTouchdownMissed) fault_ = FaultCode::kTouchdownNotDetected;
+    if (e == Event::kStanceLost && phase_ == Phase::kBraking) fault_ = FaultCode::kStanceLost;
   }
   transition(e);
   (this->*kPhaseOps[static_cast<int>(phase_)].run)();
@@ -227,6 +235,9 @@ void Executive::estimate() {
   const double fz = base_.mode() == estimation::BaseMode::kStance ? observer_.normal_force_from_guide_row_n()
                                                                  : observer_.force_from_joint_rows_n()[1];
   out_.normal_force_n = fz;
+  force_window_[force_window_next_] = fz;
+  force_window_next_ = (force_window_next_ + 1) % force_window_ticks_;
+  force_window_filled_ = std::min(force_window_filled_ + 1, force_window_ticks_);
   bool touchdown_gate = false, liftoff_gate = false;
   if (phase_ == Phase::kThrust) {
     const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
@@ -282,6 +293,18 @@ void Executive::fill_outputs() {
 
 // ---- helpers --------------------------------------------------------------------
 
+double Executive::tip_x_m(const Vec2& q) {
+  model::forward_kinematics<double>(model_, Vec3(0.0, q[0], q[1]), Vec3::Zero(), data_.kin);
+  return data_.kin.tip.x();
+}
+
+bool Executive::ground_force_lost() const {
+  if (force_window_filled_ < force_window_ticks_) return false;
+  double sum = 0;
+  for (int k = 0; k < force_window_ticks_; ++k) sum += force_window_[k];
+  return sum / force_window_ticks_ < config_.thrust.stance_min_force_n;
+}
+
 void Executive::damped(const Pair& kd) {
   // kp = 0: the set point is inert; kept at the joint (inside its limits for the
   // command check, a folded leg may rest beyond them).
@@ -332,6 +355,7 @@ void Executive::enter_passive() {
   landing_refused_ = false;
   detector_.reset(true);
   observer_.reset();
+  force_window_filled_ = 0;
   damped(config_.passive_damping_nm_s_per_rad);
 }
 void Executive::run_passive() { damped(config_.passive_damping_nm_s_per_rad); }
@@ -362,7 +386,11 @@ Event Executive::check_stance() {
 }
 
 void Executive::enter_thrust() {
+  ++out_.jump_index;
+  stance_abort_ = false;
   thrust_start_s_ = time_s_;
+  const bool plans_foot = std::abs(tip_x_m(q_) - start_tip_x_m_) <= config_.thrust.stance_check_foot_tolerance_m;
+  stance_check_from_s_ = time_s_ + (plans_foot ? 0.0 : config_.thrust.stance_check_replaced_from_s);
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
   out_.jump_regen_energy_j = 0;
@@ -412,6 +440,14 @@ void Executive::guard_speed(int j) {
 }
 Event Executive::check_thrust() {
   if (edge_ == estimation::ContactEdge::kLiftoff) return Event::kLiftoff;
+  // The stance check, until the lift-off window opens (from there the force falls by
+  // plan): a foot the plan believes loaded carries less than the noise allows. Played on,
+  // the table drives a leg whose foot is off the ground as if it stood (a leg lighter
+  // than the plan's, a stance the landing left elsewhere: the foot hopped 2 cm, 8 cm
+  // aside, with the working tree's landing table of 15 Dec paired with the 6eed164 thrust).
+  const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
+  if (time_s_ >= stance_check_from_s_ && table_index() < thrust_.stance_samples - window && ground_force_lost())
+    return Event::kStanceLost;
   // A late lift-off is normal at the current limit (the leg then lags the plan: 40 ms
   // after a landing that left the tip 18 cm aside); the table's flight part plays on
   // meanwhile. Still on the ground at the table's apex sample: something is wrong.
@@ -504,6 +540,7 @@ void Executive::enter_touchdown() {
   // The base estimate switches from ballistic to kinematic: the momentum steps, so the
   // observer restarts there instead of reporting that step as a force.
   observer_.reset();
+  force_window_filled_ = 0;
   detector_.reset(true);
 }
 void Executive::run_landing_impedance() {
@@ -525,8 +562,23 @@ void Executive::run_landing_impedance() {
 }
 Event Executive::check_touchdown() { return Event::kTouchdownDone; }
 
-void Executive::enter_braking() { rest_s_ = 0; }
+void Executive::enter_braking() {
+  rest_s_ = 0;
+  if (last_event_ == Event::kStanceLost) {
+    // The thrust's abort: the landing impedance (the table's fixed baseline gains, no
+    // feed-forward) about the pose where the leg is; the foot, if off, drops back on its
+    // few mm. Then Recover and the next jump; Fault if the force is not back (below).
+    stance_abort_ = true;
+    ++out_.thrust_aborts;
+    const trajectories::LandingGains& b = landing_table_.baseline;
+    landing_ = trajectories::LandingGains{{q_[0], q_[1]}, {b.kp_nm_per_rad[0], b.kp_nm_per_rad[1]},
+                                          {b.kd_nm_s_per_rad[0], b.kd_nm_s_per_rad[1]}};
+    landing_energy_start_j_ = meter_.total_j();
+  }
+}
 Event Executive::check_braking() {
+  // After an abort the foot must be back on the ground by the time braking could end.
+  if (stance_abort_ && elapsed() >= config_.braking.min_duration_s && ground_force_lost()) return Event::kStanceLost;
   const bool still = std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s &&
                      std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
   rest_s_ = still ? rest_s_ + dt_s_ : 0.0;
@@ -536,7 +588,7 @@ Event Executive::check_braking() {
 void Executive::exit_braking() {
   out_.jump_regen_energy_j = meter_.total_j() - jump_energy_start_j_;
   out_.landing_regen_energy_j = meter_.total_j() - landing_energy_start_j_;
-  if (last_event_ != Event::kFaultDetected) ++out_.jumps_completed;
+  if (last_event_ != Event::kFaultDetected && !stance_abort_) ++out_.jumps_completed;
 }
 
 void Executive::enter_recover() {

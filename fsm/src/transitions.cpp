@@ -27,6 +27,7 @@ constexpr Edge kEdges[] = {
 
     {Phase::kThrust, Event::kLiftoff, Phase::kFlight},
     {Phase::kThrust, Event::kLiftoffMissed, Phase::kFault},
+    {Phase::kThrust, Event::kStanceLost, Phase::kBraking},  // abort: landing impedance where the leg is
     {Phase::kThrust, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kFlight, Event::kTouchdown, Phase::kTouchdown},
@@ -38,6 +39,7 @@ constexpr Edge kEdges[] = {
 
     {Phase::kBraking, Event::kAtRest, Phase::kRecover},
     {Phase::kBraking, Event::kBrakingTimeout, Phase::kRecover},
+    {Phase::kBraking, Event::kStanceLost, Phase::kFault},  // after an abort, the foot not back down
     {Phase::kBraking, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kRecover, Event::kRecovered, Phase::kStance},
@@ -96,6 +98,7 @@ const char* to_string(Event e) {
     case Event::kAtRest: return "at_rest";
     case Event::kBrakingTimeout: return "braking_timeout";
     case Event::kRecovered: return "recovered";
+    case Event::kStanceLost: return "stance_lost";
   }
   return "?";
 }
@@ -117,6 +120,7 @@ const char* to_string(FaultCode f) {
     case FaultCode::kLiftoffNotDetected: return "liftoff_not_detected";
     case FaultCode::kTouchdownNotDetected: return "touchdown_not_detected";
     case FaultCode::kCommandOutOfRange: return "command_out_of_range";
+    case FaultCode::kStanceLost: return "stance_lost";
   }
   return "?";
 }

@@ -188,6 +188,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
         if (td_index >= 0) j.regen_energy_j = tick_rows[k]->energy.regen_j - regen_at_event(r, td_index);
       }
       if (ticks[k].jumps_completed > ticks[k0].jumps_completed) j.completed = true;
+      if (k > k0 && ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking) j.aborted = true;
     }
     if (j.touchdown_true_s >= 0 && j.touchdown_detected_s >= 0) j.detection_delay_s = j.touchdown_detected_s - j.touchdown_true_s;
     if (j.touchdown_true_s >= 0 && j.touchdown_detected_s < 0) ++res.missed_touchdowns;
@@ -216,6 +217,21 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     res.jumps.push_back(j);
   }
   res.jumps_completed = n > 0 ? ticks[n - 1].jumps_completed : 0;
+  // Stance-check aborts (Thrust -> Braking) against the true force over the window.
+  {
+    const long window = std::lround(ecfg.thrust.stance_check_window_s * sim_config.control_rate_hz);
+    for (std::size_t k = 1; k < n; ++k) {
+      if (!(ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking)) continue;
+      ++res.thrust_aborts;
+      double lowest = 1e300;
+      for (long i = std::max<long>(0, static_cast<long>(k) - window); i <= static_cast<long>(k); ++i)
+        lowest = std::min(lowest, tick_rows[static_cast<std::size_t>(i)]->phase == Phase::kFlight
+                                      ? 0.0
+                                      : tick_rows[static_cast<std::size_t>(i)]->contact_force_n.y());
+      res.abort_true_min_force_n.push_back(lowest);
+      if (lowest > ecfg.thrust.stance_min_force_n) ++res.false_thrust_aborts;
+    }
+  }
 
   // Limits and falls.
   for (const LogRow& w : r.log) {
@@ -263,7 +279,7 @@ void write_cyclic_csv(std::ostream& out, const std::vector<const CyclicResult*>&
 }
 
 void write_executive_csv(std::ostream& out, const std::vector<ExecutiveTick>& ticks) {
-  out << "time_s,phase,fault,contact,fresh_hip,fresh_knee,jumps_completed,base_height_m,base_velocity_mps,normal_force_n,"
+  out << "time_s,phase,fault,contact,fresh_hip,fresh_knee,jumps_completed,jump_index,thrust_aborts,base_height_m,base_velocity_mps,normal_force_n,"
          "tip_height_m,regen_energy_j,landing_regen_energy_j,last_liftoff_time_s,last_touchdown_time_s,"
          "predicted_touchdown_time_s,predicted_impact_velocity_mps";
   for (const char* j : {"hip", "knee"})
@@ -276,8 +292,9 @@ void write_executive_csv(std::ostream& out, const std::vector<ExecutiveTick>& ti
     out << b;
   };
   for (const ExecutiveTick& t : ticks) {
-    std::snprintf(b, sizeof b, "%.17g,%s,%s,%d,%d,%d,%u", t.time_s, fsm::to_string(t.phase), fsm::to_string(t.fault),
-                  t.contact ? 1 : 0, t.fresh[0] ? 1 : 0, t.fresh[1] ? 1 : 0, t.jumps_completed);
+    std::snprintf(b, sizeof b, "%.17g,%s,%s,%d,%d,%d,%u,%u,%u", t.time_s, fsm::to_string(t.phase), fsm::to_string(t.fault),
+                  t.contact ? 1 : 0, t.fresh[0] ? 1 : 0, t.fresh[1] ? 1 : 0, t.jumps_completed, t.jump_index,
+                  t.thrust_aborts);
     out << b;
     for (double x : {t.base_height_m, t.base_velocity_mps, t.normal_force_n, t.tip_height_m, t.regen_energy_j,
                      t.landing_regen_energy_j, t.last_liftoff_time_s, t.last_touchdown_time_s,

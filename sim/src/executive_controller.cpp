@@ -31,6 +31,8 @@ JointCommands ExecutiveController::step(const SensorReadings& r) {
   t.contact = out.contact;
   t.fresh = r.fresh;
   t.jumps_completed = out.jumps_completed;
+  t.jump_index = out.jump_index;
+  t.thrust_aborts = out.thrust_aborts;
   t.base_height_m = out.base_height_m;
   t.base_velocity_mps = out.base_velocity_mps;
   t.normal_force_n = out.normal_force_n;

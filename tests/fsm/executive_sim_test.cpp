@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "executive_sim.hpp"
+#include "springbok/sim/cyclic.hpp"
 #include "springbok/sim/sim_config.hpp"
 
 namespace springbok::fsm {
@@ -115,6 +116,53 @@ TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
     ASSERT_EQ(std::memcmp(&o, run.output_bytes[k].data(), sizeof(Outputs)), 0) << "tick " << k;
   }
   EXPECT_EQ(fresh.outputs().jumps_completed, 2u);
+}
+
+}  // namespace
+}  // namespace springbok::fsm
+
+namespace springbok::fsm {
+namespace {
+
+// The stance check on a real stance loss: the baseline landing leaves the foot ~0.17 m
+// from where the compiled table's start pose has it, and the start blend lifts the foot
+// across (true force 0 for ~0.1 s). Armed from the thrust's start whatever the foot
+// (tolerance 1 m), the check must abort that thrust into Braking (landing impedance where
+// the leg is), then Recover and Stance; no fall, no fault, every abort a true one (the
+// simulator's force below the threshold in the window), and jump 1 (from the plan's own
+// stance) not aborted.
+TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
+  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
+  ASSERT_NE(table, nullptr);
+  ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
+  cfg.thrust.stance_check_foot_tolerance_m = 1.0;
+  sim::CyclicSpec spec;
+  spec.jumps = 2;
+  spec.landing = LandingMode::kBaseline;
+  spec.keep_logs = true;
+  const sim::CyclicResult r =
+      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  EXPECT_FALSE(r.fell) << r.termination;
+  EXPECT_TRUE(r.faults.empty()) << (r.faults.empty() ? "" : r.faults.front());
+  EXPECT_TRUE(r.simulator_failure.empty()) << r.simulator_failure;
+  ASSERT_GE(r.thrust_aborts, 1);
+  EXPECT_EQ(r.false_thrust_aborts, 0);
+  ASSERT_GE(r.jumps.size(), 2u);
+  EXPECT_FALSE(r.jumps[0].aborted);
+  EXPECT_TRUE(r.jumps[0].completed);
+  EXPECT_TRUE(r.jumps[1].aborted);
+  // After the abort: Braking, Recover, Stance, and the next thrust (counted by jump_index).
+  bool recovered_after_abort = false;
+  std::uint32_t aborts_seen = 0;
+  for (std::size_t k = 1; k < r.ticks.size(); ++k) {
+    if (r.ticks[k].thrust_aborts > aborts_seen) aborts_seen = r.ticks[k].thrust_aborts;
+    if (aborts_seen > 0 && r.ticks[k - 1].phase == Phase::kRecover && r.ticks[k].phase == Phase::kStance)
+      recovered_after_abort = true;
+  }
+  EXPECT_TRUE(recovered_after_abort);
+  EXPECT_EQ(r.ticks.back().jump_index, static_cast<std::uint32_t>(r.jumps.size()));
+  std::printf("baseline landing, stance check armed from the start: %d aborts (%d false), %u jumps completed\n",
+              r.thrust_aborts, r.false_thrust_aborts, r.jumps_completed);
 }
 
 }  // namespace

@@ -26,13 +26,17 @@ Phase specified(Phase p, Event e) {
     case Phase::kThrust:
       if (e == Event::kLiftoff) return Phase::kFlight;
       if (e == Event::kLiftoffMissed) return Phase::kFault;
+      if (e == Event::kStanceLost) return Phase::kBraking;  // the stance check's abort
       return p;
     case Phase::kFlight:
       if (e == Event::kTouchdown) return Phase::kTouchdown;
       if (e == Event::kTouchdownMissed) return Phase::kFault;
       return p;
     case Phase::kTouchdown: return e == Event::kTouchdownDone ? Phase::kBraking : p;
-    case Phase::kBraking: return e == Event::kAtRest || e == Event::kBrakingTimeout ? Phase::kRecover : p;
+    case Phase::kBraking:
+      if (e == Event::kAtRest || e == Event::kBrakingTimeout) return Phase::kRecover;
+      if (e == Event::kStanceLost) return Phase::kFault;  // after an abort, the foot not back
+      return p;
     case Phase::kRecover: return e == Event::kRecovered ? Phase::kStance : p;
     case Phase::kFault: return e == Event::kReset ? Phase::kPassive : p;
   }
@@ -50,8 +54,8 @@ TEST(Transitions, EveryPhaseEventPairAnswersAsSpecified) {
       ++pairs;
       moves += to != from;
     }
-  EXPECT_EQ(pairs, 9 * 16);
-  EXPECT_EQ(moves, 23);  // the edges of docs/executive.md's diagram
+  EXPECT_EQ(pairs, 9 * 17);
+  EXPECT_EQ(moves, 25);  // the edges of docs/executive.md's diagram
 }
 
 TEST(Transitions, FaultIsReachableFromEveryPhaseAndLeftOnlyByReset) {
@@ -91,11 +95,11 @@ TEST(Transitions, EveryValueHasADistinctName) {
   std::set<std::string> phases, events, faults;
   for (int p = 0; p < kNumPhases; ++p) phases.insert(to_string(static_cast<Phase>(p)));
   for (int e = 0; e < kNumEvents; ++e) events.insert(to_string(static_cast<Event>(e)));
-  for (int f = 0; f <= static_cast<int>(FaultCode::kCommandOutOfRange); ++f)
+  for (int f = 0; f <= static_cast<int>(FaultCode::kStanceLost); ++f)
     faults.insert(to_string(static_cast<FaultCode>(f)));
   EXPECT_EQ(phases.size(), static_cast<std::size_t>(kNumPhases));
   EXPECT_EQ(events.size(), static_cast<std::size_t>(kNumEvents));
-  EXPECT_EQ(faults.size(), static_cast<std::size_t>(FaultCode::kCommandOutOfRange) + 1);
+  EXPECT_EQ(faults.size(), static_cast<std::size_t>(FaultCode::kStanceLost) + 1);
   EXPECT_EQ(phases.count("?") + events.count("?") + faults.count("?"), 0u);
 }
 

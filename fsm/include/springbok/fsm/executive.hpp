@@ -123,6 +123,12 @@ class Executive {
   /// Thrust (and the table's flight part): keeps joint j within its rated speed.
   void guard_speed(int j);
   double elapsed() const { return time_s_ - phase_entry_s_; }
+  /// The stance check: the observer's ground force averaged over the last
+  /// thrust.stance_check_window_s is below thrust.stance_min_force_n (false until the
+  /// window has filled since the last observer restart).
+  bool ground_force_lost() const;
+  /// Tip x relative to the hip at joint angles q (model/'s kinematics).
+  double tip_x_m(const model::Vec2& q);
 
   model::Model model_;
   ExecutiveConfig config_;
@@ -169,6 +175,15 @@ class Executive {
   int ramp_from_index_ = 0;  ///< the table sample the landing ramp starts from
   double rest_s_ = 0;
   double jump_energy_start_j_ = 0, landing_energy_start_j_ = 0;
+  // The stance check's window of the observer's ground force (a ring; at most 64 ticks).
+  static constexpr int kMaxForceWindow = 64;
+  std::array<double, kMaxForceWindow> force_window_{};
+  int force_window_ticks_ = 1;   ///< the configured window in ticks
+  int force_window_filled_ = 0;  ///< samples since the last observer restart (capped)
+  int force_window_next_ = 0;
+  bool stance_abort_ = false;    ///< this Braking is a thrust's abort, not a landing
+  double stance_check_from_s_ = 0;  ///< the thrust's stance check is armed from this time
+  double start_tip_x_m_ = 0;     ///< the plan's start pose: tip x relative to the hip
 };
 
 }  // namespace springbok::fsm

@@ -43,6 +43,16 @@ struct ExecutiveConfig {
     /// Above this fraction of a joint's rated speed (model::speed_limit_rad_per_s), the
     /// feed-forward that drives it faster tapers to zero at the rating.
     double speed_guard_fraction = 0;
+    /// The stance check: before the lift-off window the plan assumes the foot loaded
+    /// (config/takeoff.yaml keeps f_z >= 30 N); the observer's ground force averaged over
+    /// this window below stance_min_force_n aborts the thrust (Event::kStanceLost).
+    double stance_check_window_s = 0;
+    double stance_min_force_n = 0;
+    /// A thrust from a foot further than this (tip x relative to the hip) from the plan's
+    /// start is a re-placement: the start blend lifts the foot across, so the check is
+    /// armed only from stance_check_replaced_from_s after the thrust's start.
+    double stance_check_foot_tolerance_m = 0;
+    double stance_check_replaced_from_s = 0;
   } thrust;
   struct {
     double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this

@@ -38,6 +38,9 @@ enum class FaultCode : std::uint8_t {
   kLiftoffNotDetected,  ///< the thrust table ended with the contact detector still attached
   kTouchdownNotDetected,  ///< no touchdown long after the predicted one
   kCommandOutOfRange,   ///< checked after the tick: gains, torque or set point beyond limits
+  /// A thrust aborted because the foot was not loaded (kStanceLost), and the ground force
+  /// still not back when the abort's braking could end: the stance is not understood.
+  kStanceLost,
 };
 
 /// What the user or the test harness asks for this tick.
@@ -92,6 +95,10 @@ struct Outputs {
   double predicted_impact_velocity_mps = 0;  ///< the landing table was looked up with this
   double jump_regen_energy_j = 0;        ///< metered from entering Thrust to leaving Braking
   double landing_regen_energy_j = 0;     ///< metered from Touchdown to leaving Braking
+  /// Thrusts started since construction: the current/last jump's 1-based index (0
+  /// before the first), so a log names its jump without inferring it from phases.
+  std::uint32_t jump_index = 0;
+  std::uint32_t thrust_aborts = 0;       ///< thrusts aborted by the stance check (kStanceLost)
 };
 
 }  // namespace springbok::fsm

@@ -26,8 +26,12 @@ enum class Event : std::uint8_t {
   kAtRest,            ///< Braking: joints still long enough
   kBrakingTimeout,    ///< Braking: max duration reached
   kRecovered,         ///< Recover: move done and held
+  /// Thrust: the observer's ground force, averaged over thrust.stance_check_window_s,
+  /// fell below thrust.stance_min_force_n before the lift-off window (the plan assumes
+  /// the foot loaded); Braking after such an abort: the force is still not back.
+  kStanceLost,
 };
-inline constexpr int kNumEvents = static_cast<int>(Event::kRecovered) + 1;
+inline constexpr int kNumEvents = static_cast<int>(Event::kStanceLost) + 1;
 inline constexpr int kNumPhases = static_cast<int>(Phase::kFault) + 1;
 
 /// The table's answer; the phase itself means "stay".

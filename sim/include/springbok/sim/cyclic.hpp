@@ -58,6 +58,7 @@ struct JumpRecord {
   int bounces = 0;                    ///< true lift-offs during the landing (before Recover)
   int hops = 0;                       ///< airborne intervals other than the flight and the bounces
   bool completed = false;             ///< the executive counted it
+  bool aborted = false;               ///< the stance check aborted its thrust (no apex is scored)
 };
 
 struct CyclicResult {
@@ -75,6 +76,12 @@ struct CyclicResult {
   /// The deepest the true tip went below the ground in a flight row (the simulator's
   /// touchdown root lies 1e-8 m deep after a lift-off; more is a missed touchdown).
   double max_tip_depth_in_flight_m = 0;
+  /// Thrusts the executive's stance check aborted (kStanceLost), and of those the false
+  /// ones: the true normal force stayed above thrust.stance_min_force_n over the check's
+  /// window before the abort (the foot was loaded after all).
+  int thrust_aborts = 0, false_thrust_aborts = 0;
+  /// Per abort: the lowest true normal force over the check's window before it [N].
+  std::vector<double> abort_true_min_force_n;
   bool collapsed_after_fault = false;
   std::string termination;
   double total_regen_energy_j = 0;    ///< sum of the jumps' regen_energy_j
