@@ -60,8 +60,13 @@ model::Model load_model(const std::string& config) {
   return model::Model::from_config(model::load_leg_config(config), model::ModelOptions{.rotor_inertia_in_mass_matrix = true});
 }
 
-LandingSettings load_settings(const std::string& problem) {
+LandingSettings load_settings(const std::string& problem, const model::Model& m) {
   LandingSettings s = offline_opt::load_landing_settings(problem);
+  try {
+    offline_opt::check_stance_tip_x(m, s);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("--problem: ") + e.what());
+  }
   return s;
 }
 
@@ -105,7 +110,7 @@ int run_landing(const LandingOptions& o) {
   cli::require_writable_output("--json", o.json);
   if (!o.plot.empty()) cli::require_writable_output("--plot", o.plot);
   const model::Model m = load_model(o.config);
-  const LandingSettings s = load_settings(o.problem);
+  const LandingSettings s = load_settings(o.problem, m);
   check_velocity(s, o.impact_velocity);
   cli::OutputFile json("--json", o.json);
   std::unique_ptr<cli::OutputFile> plot;
@@ -212,7 +217,7 @@ int run_landing_table(const TableOptions& o) {
   if (!std::filesystem::is_directory(o.out_dir)) throw cli::UsageError("--out-dir: no such directory: " + o.out_dir);
   const model::LegConfig leg = model::load_leg_config(o.config);
   const model::Model m = load_model(o.config);
-  const LandingSettings s = load_settings(o.problem);
+  const LandingSettings s = load_settings(o.problem, m);
   cli::OutputFile table("--out-dir", o.out_dir + "/landing_table.cpp");
   std::unique_ptr<cli::OutputFile> plot, json;
   if (!o.plot.empty()) plot = std::make_unique<cli::OutputFile>("--plot", o.plot);

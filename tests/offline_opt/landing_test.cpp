@@ -221,6 +221,24 @@ TEST(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
   EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
 }
 
+// A stance tip x the leg cannot reach (beyond its 0.751 m straight length) is refused
+// before any solve, naming the key and the value.
+TEST(LandingCli, UnreachableStanceTipXExitsTwoNamingIt) {
+  const std::string path = "/tmp/landing_test_far_tip.yaml";
+  {
+    std::string t = shipped_text();
+    const std::string key = "  tip_x_from_hip_m: 0.0";
+    t.replace(t.find(key), key.size(), "  tip_x_from_hip_m: 0.9");
+    std::ofstream f(path);
+    f << t;
+  }
+  const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
+                                   path + " --json /tmp/landing_test_out.json --impact-velocity 2.7 --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("stance.tip_x_from_hip_m 0.9"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("iterations"), std::string::npos) << "refused before solving: " << r.output;
+}
+
 }  // namespace
 }  // namespace springbok::offline_opt
 
