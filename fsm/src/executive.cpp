@@ -519,13 +519,18 @@ void Executive::run_flight() {
   const Gains& g = config_.thrust.gains;
   double s, ds;
   min_jerk(time_s_ + 0.5 * config_.tick_s - ramp_start_s_, ramp_end_s_ - ramp_start_s_, s, ds);
+  // The set point ramps to the landing pose under the thrust's stiff gains, and the
+  // landing impedance takes over only once it is there. In flight a pose at rest needs
+  // no joint torque (the whole leg falls freely), so the gain change moves nothing. Ramped
+  // together with the set point, the landing's soft gains (18-27 Nm/rad against ~0.2
+  // kg m^2: a period of ~0.6 s) left the hip 0.15 rad short at touchdown and the foot
+  // 9 cm from the landing table's tip x, where the stance then stayed.
+  const bool arrived = time_s_ + 0.5 * config_.tick_s >= ramp_end_s_;
   for (int j = 0; j < 2; ++j) {
     const double dq = landing_.q_landing_rad[j] - from.q_rad[j];
     const double ff0 = thrust_feedforward(from, j);
-    cmd_[j] = JointCommand{from.q_rad[j] + s * dq, ds * dq,
-                           g.kp_nm_per_rad[j] + s * (landing_.kp_nm_per_rad[j] - g.kp_nm_per_rad[j]),
-                           g.kd_nm_s_per_rad[j] + s * (landing_.kd_nm_s_per_rad[j] - g.kd_nm_s_per_rad[j]),
-                           (1.0 - s) * ff0};
+    cmd_[j] = JointCommand{from.q_rad[j] + s * dq, ds * dq, arrived ? landing_.kp_nm_per_rad[j] : g.kp_nm_per_rad[j],
+                           arrived ? landing_.kd_nm_s_per_rad[j] : g.kd_nm_s_per_rad[j], (1.0 - s) * ff0};
   }
 }
 Event Executive::check_flight() {
