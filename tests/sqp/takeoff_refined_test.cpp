@@ -1,0 +1,107 @@
+// The take-off's refined re-solve (issue 5's pipeline, CI-sized: tests/offline_opt/
+// takeoff_ci.yaml, 20 + 14 coarse intervals re-sampled at 5 ms) by our SQP on its
+// Riccati backend, warm-started from the coarse optimum as the pipeline does.
+//
+// Why the flight step is left free here: on the fully fixed grid the flight lasts the
+// re-sampled whole number of steps, and the apex row (vertical CoM velocity zero at the
+// last node) then fixes the take-off velocity the stance must reach. The coarse optimum
+// is the highest jump the drive and joint limits allow, so a rounded flight duration
+// asks for a take-off the limits cannot give: every linearised QP is infeasible (the
+// Farkas certificate: the flight's base-velocity dynamics rows, the fixed flight step,
+// the knee position bound in the counter-movement and the knee speed bound at
+// lift-off; docs/sqp.md), our SQP ends "locally infeasible" and Ipopt reaches its
+// iteration limit. With the flight step free within +-10 % (the stance stays on the
+// fixed grid that the thrust table samples) both solve it.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "springbok/offline_opt/ocp_solve.hpp"
+#include "springbok/offline_opt/takeoff.hpp"
+#include "test_leg.hpp"
+
+namespace springbok::offline_opt {
+namespace {
+
+// The refined problem with the flight step (parameter 1) free within +-10 % of the grid
+// step; everything else is the take-off problem's own.
+class FreeFlightStep final : public sqp::OcpProblem {
+ public:
+  explicit FreeFlightStep(TakeoffOcp& ocp) : ocp_(ocp) {}
+  std::string name() const override { return ocp_.name() + " (free flight step)"; }
+  int num_stages() const override { return ocp_.num_stages(); }
+  int num_parameters() const override { return ocp_.num_parameters(); }
+  sqp::StageDimensions dimensions(int stage) const override { return ocp_.dimensions(stage); }
+  void stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
+                    sqp::Vec g_hi) const override {
+    ocp_.stage_bounds(stage, x_lo, x_hi, u_lo, u_hi, g_lo, g_hi);
+  }
+  void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override {
+    ocp_.parameter_bounds(p_lo, p_hi);
+    const double step = p_lo[1];  // fixed: p_lo == p_hi
+    p_lo[1] = 0.9 * step;
+    p_hi[1] = 1.1 * step;
+  }
+  void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override { ocp_.initial_guess(stage, x, u); }
+  void initial_parameters(sqp::Vec p) const override { ocp_.initial_parameters(p); }
+  bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next,
+                sqp::Vec path) override {
+    return ocp_.evaluate(stage, x, u, p, cost, next, path);
+  }
+  bool evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, sqp::Vec grad, sqp::Mat dyn,
+                            sqp::Mat path) override {
+    return ocp_.evaluate_derivatives(stage, x, u, p, grad, dyn, path);
+  }
+  bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                        sqp::ConstVec dyn_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override {
+    return ocp_.evaluate_hessian(stage, x, u, p, cost_weight, dyn_weights, path_weights, hessian);
+  }
+
+ private:
+  TakeoffOcp& ocp_;
+};
+
+TEST(TakeoffRefined, SqpConvergesOnTheCiInstanceWithAFreeFlightStep) {
+  const model::Model m = testing::shipped_leg();
+  const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_SOURCE_DIR "/tests/offline_opt/takeoff_ci.yaml");
+  TakeoffOcp coarse(m, s, s.stance_intervals, s.flight_intervals);
+  const TakeoffSolveReport c = solve_takeoff_problem(coarse, SolverChoice::kSqp, s, nullptr);
+  ASSERT_TRUE(c.acceptable) << c.status;  // the pipeline's condition for refining
+
+  TakeoffTrajectory guess = c.trajectory.resampled(s.refined_dt_s);
+  make_stance_force_consistent(m, guess);
+  TakeoffOcp refined(m, s, guess.stance_intervals, guess.intervals() - guess.stance_intervals, s.refined_dt_s);
+  refined.set_initial_trajectory(guess);
+  const TakeoffMultipliers warm = map_takeoff_multipliers(coarse, c, refined);
+  FreeFlightStep problem(refined);
+
+  OcpSolveOptions o;
+  o.tolerance = s.tolerance;
+  o.max_iterations = s.max_iterations;
+  o.warm_lambda = &warm.lambda;
+  o.warm_bound_multipliers = &warm.bound;
+  const OcpSolveReport ours = solve_ocp(problem, SolverChoice::kSqp, o);
+  ASSERT_TRUE(ours.converged) << ours.status;
+  // Issue 5's budget for coarse + refined (the paper's 79 + 48).
+  EXPECT_LE(c.iterations + ours.iterations, 127);
+
+  // Ipopt on the same problem from the same primal-dual warm start, at tol 1e-8 so that
+  // its objective is the optimum to well below the 1e-6 the issue compares at.
+  OcpSolveOptions reference = o;
+  reference.tolerance = 1e-8;
+  const OcpSolveReport ipopt = solve_ocp(problem, SolverChoice::kIpopt, reference);
+  ASSERT_TRUE(ipopt.converged) << ipopt.status;
+  EXPECT_NEAR(ours.objective, ipopt.objective, 1e-6 * std::abs(ipopt.objective));
+
+  // The stance stays on the fixed grid (the thrust table's samples); only the flight
+  // step moved, and within its range.
+  const sqp::OcpLayout layout(problem);
+  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  EXPECT_DOUBLE_EQ(ours.z[layout.p_offset] * dt_scale, s.refined_dt_s);
+  const double flight_step_s = ours.z[layout.p_offset + 1] * dt_scale;
+  EXPECT_GE(flight_step_s, 0.9 * s.refined_dt_s * (1 - 1e-12));
+  EXPECT_LE(flight_step_s, 1.1 * s.refined_dt_s * (1 + 1e-12));
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt
