@@ -81,9 +81,12 @@ landing-table:
 # re-solve by Ipopt (ours does not converge on it yet); the family: both by Ipopt (our
 # SQP fails on some heights). docs/takeoff.md; each table's provenance names the
 # solvers. The generating commit is read once, so that every table of a run names it.
+# TABLE_DIR: where they are written (a scratch directory to check them before they
+# replace the committed ones).
 TABLES_COMMIT := $(shell git rev-parse HEAD)
+TABLE_DIR ?= trajectories/generated
 TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
-	  --solver ipopt --refine-solver ipopt --quiet --commit $(TABLES_COMMIT)
+	  --solver ipopt --refine-solver ipopt --quiet --commit $(TABLES_COMMIT) --table-dir $(TABLE_DIR)
 .PHONY: thrust-tables
 thrust-tables:
 	@mkdir -p $(OUT_DIR)/takeoff/max_height
@@ -92,7 +95,7 @@ thrust-tables:
 	python3 scripts/plot_takeoff_family.py heights $(OUT_DIR)/takeoff/max_height/summary.json 0.10 0.05 | \
 	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --apex-tip-height $$(echo {} | tr p .) \
 	    --out $(OUT_DIR)/takeoff/apex_{} --json $(OUT_DIR)/takeoff/apex_{}/summary.json --table apex_{}'
-	$(BUILD_DIR)/offline_opt/offline_opt thrust-index --table-dir trajectories/generated
+	$(BUILD_DIR)/offline_opt/offline_opt thrust-index --table-dir $(TABLE_DIR)
 
 # The leg computer: firmware-only trees (SPRINGBOK_FIRMWARE_ONLY: model, trajectories,
 # estimation, fsm, firmware_app and their tests; no optimiser, simulator, MuJoCo, Ipopt),

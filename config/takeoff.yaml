@@ -9,7 +9,11 @@ grid:
 
 limits:
   position_margin_rad: 0.04     # joint positions within the limits minus this
-  speed_limit_rad_per_s: 19.285 # 0.95 x 20.3 rad/s
+  # 0.95 x 20.3 rad/s: the paper's planning limit, which issue 5 asks for. It stays 3.6 %
+  # below the leg config's 20 rad/s rating (awesome_leg.yaml velocity_limit_rad_per_s,
+  # which ThrustTable.ShippedTablesStayWithinTheDriveLimits checks on every sample);
+  # 0.95 x 20 = 19.0 would be the margin taken from our own rating instead.
+  speed_limit_rad_per_s: 19.285
   min_joint_height_m: 0.02      # hip and knee stay this far above the ground
   apex_min_extension: 0.9       # (hip height - tip height) at the apex / full leg length
   # The stance normal force (f_z, and f_z plus and minus the tracking ripple below) stays
@@ -57,9 +61,11 @@ weights:
   jerk: 1.0e-10           # per (rad/s^3)^2 s
 
 initial_guess:
-  # Crouched start; the optimiser chooses the real one. From this deeper crouch Ipopt
-  # finds the slow counter-movement (0.58 s stance: 912 nodes at 1 kHz, 165 + 41
-  # iterations); from [0.6, 1.2] a 0.26 s push 7 mm higher (596 nodes, 324 + 28).
+  # Crouched start; the optimiser chooses the real one (with the tip at the stance tip x
+  # above). From this crouch our SQP finds the slow counter-movement (0.55 s stance: 880
+  # nodes at 1 kHz, 106 + 42 iterations with Ipopt's refinement); from [0.73, 1.2] (the
+  # tip near x = 0 already) a 0.35 s push 5 mm higher in 77 + 46, but 684 nodes
+  # (docs/takeoff.md).
   pose_rad: [1.0, 1.8]
   time_step_s: 0.005
 

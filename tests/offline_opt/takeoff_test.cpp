@@ -7,6 +7,7 @@
 #include "ocp_stage_check.hpp"
 #include "test_leg.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
+#include "springbok/trajectories/thrust_table.hpp"
 
 namespace springbok::offline_opt {
 namespace {
@@ -113,6 +114,33 @@ TEST(TakeoffOcp, ASolveRepeatsBitForBitAfterOtherSolvesOfTheSameObject) {
     EXPECT_EQ(first.objective, again.objective);  // the same arithmetic from the same start
     ASSERT_EQ(first.z.size(), again.z.size());
     EXPECT_EQ((first.z - again.z).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace springbok::offline_opt
+
+namespace springbok::offline_opt {
+namespace {
+
+// Every shipped thrust table starts with the tip at config/takeoff.yaml's stance tip x
+// (model/'s kinematics on the first sample, the start pose the pairing check with the
+// landing table reads) and holds it until the lift-off sample. 1e-5 m: the refined
+// solve meets the start-pose equality to its tolerance (violations <= 2e-6 in solver
+// units, metres for this row) and the velocity-held stance drifts by ~1e-8 m; the
+// foot placement itself is about centimetres (landing entries +0.005..+0.05 m before).
+TEST(ThrustTables, ShippedTablesHoldTheTipAtTheStanceTipX) {
+  const model::Model m = testing::shipped_leg();
+  const double tip_x = settings().stance_tip_x_from_hip_m;
+  ASSERT_FALSE(trajectories::thrust_tables().empty());
+  for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
+    SCOPED_TRACE(t->name);
+    for (const int i : {0, t->stance_samples / 2, t->stance_samples}) {
+      const trajectories::ThrustSample& s = t->samples[i];
+      model::Kinematics k;
+      model::forward_kinematics<double>(m, model::Vec3(s.z_base_m, s.q_rad[0], s.q_rad[1]), model::Vec3::Zero(), k);
+      EXPECT_NEAR(k.tip[0] - k.hip[0], tip_x, 1e-5) << "sample " << i;
+    }
   }
 }
 
