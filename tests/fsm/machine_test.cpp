@@ -300,27 +300,47 @@ TEST_F(Machine, ThrustStartsFromTheStancesPoseAndBlendsIntoThePlan) {
 }
 
 // Above the guard speed, what drives a joint faster (the set point's lead over the joint
-// at the coming tick's middle) tapers linearly to zero at the rated speed.
+// at the coming tick's middle) tapers linearly to zero at the rated speed. The speed
+// judged is the one at the end of the held tick: the reading's speed plus the last
+// tick's change of it.
 TEST_F(Machine, SpeedGuardTapersTheLeadThatDrivesAJointPastItsRating) {
-  auto ex = make(table_.table);
+  std::unique_ptr<Executive> ex;
   double t = 0;
-  to_stance(*ex, t);
-  run(*ex, t, 1, Request::kJump);
-  ASSERT_EQ(ex->phase(), Phase::kThrust);
-  run(*ex, t, static_cast<int>(config_.thrust.start_blend_s / 0.001) + 2);  // the blend is over
+  // Each case from a fresh thrust: the synthetic readings (a speed at a standing pose)
+  // would otherwise disturb the observer into a lift-off over more than two ticks.
+  auto thrust_after_blend = [&] {
+    ex = make(table_.table);
+    t = 0;
+    to_stance(*ex, t);
+    run(*ex, t, 1, Request::kJump);
+    ASSERT_EQ(ex->phase(), Phase::kThrust);
+    run(*ex, t, static_cast<int>(config_.thrust.start_blend_s / 0.001) + 2);  // the blend is over
+  };
   const double rated = model::speed_limit_rad_per_s(model_, 1), guard = config_.thrust.speed_guard_fraction * rated;
-  for (const double speed : {0.5 * (guard + rated), rated + 0.5}) {
+  auto tick = [&](double speed) -> const Outputs& {
     Inputs in = standing(t, kCrouch);
     in.joints[1].position_rad = kCrouch[1] - 0.05;  // behind the plan, moving towards it
     in.joints[1].velocity_rad_per_s = speed;
-    const Outputs& o = ex->step(in);
     t += 0.001;
+    return ex->step(in);
+  };
+  auto expect_taper = [&](const Outputs& o, double speed, double judged) {
     ASSERT_EQ(o.fault, FaultCode::kNone) << to_string(o.fault);
-    const double q_mid = in.joints[1].position_rad + 0.5 * 0.001 * speed;
-    const double taper = std::max(0.0, (rated - speed) / (rated - guard));
+    const double q_mid = kCrouch[1] - 0.05 + 0.5 * 0.001 * speed;
+    const double taper = std::max(0.0, (rated - judged) / (rated - guard));
     EXPECT_NEAR(o.joints[1].position_rad, q_mid + taper * (kCrouch[1] - q_mid), 1e-12) << speed;
     EXPECT_EQ(o.joints[0].position_rad, kCrouch[0]);  // the hip is slow: untouched
+  };
+  for (const double speed : {0.5 * (guard + rated), rated + 0.5}) {
+    thrust_after_blend();
+    tick(speed);  // reach the speed; the next tick sees it held (no acceleration)
+    expect_taper(tick(speed), speed, speed);
   }
+  // Accelerating by 0.4 rad/s per tick from 0.2 below the guard: judged at the tick's
+  // end, 0.2 above it.
+  thrust_after_blend();
+  tick(guard - 0.6);
+  expect_taper(tick(guard - 0.2), guard - 0.2, guard + 0.2);
 }
 
 // A missed reply holds the joint's speed, so the momentum would miss a tick of
