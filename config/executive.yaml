@@ -74,6 +74,10 @@ flight:
   touchdown_tip_height_m: 0.08   # the estimated tip must be this low for a touchdown
   ramp_margin_s: 0.02            # the landing ramp ends this long before the earliest touchdown
   min_ramp_s: 0.05               # shortest ramp (a low jump)
+  # The ramp is tracked with the thrust's stiff gains, so it must ask no more than the
+  # drives give: 112 Nm on the hip's ~0.4 kg m^2 in flight (the leg about the hip plus
+  # the reflected rotor) is ~280 rad/s^2; half of it leaves the current clamp alone.
+  ramp_max_acceleration_rad_per_s2: 140.0
   touchdown_timeout_s: 0.15      # fault if none this long after the predicted touchdown
   impact_velocity_clamp_mps: 0.3 # predictions this far beyond the landing table are clamped
 

@@ -15,7 +15,7 @@ const char* const kPhases[] = {"Passive", "Settle", "Stance", "Thrust", "Flight"
 const char* const kFaults[] = {"None", "NonFiniteInput", "PositionLimit", "SpeedLimit", "CurrentLimit", "BusUnderVoltage",
                                "BusOverVoltage", "DriveStale", "EstimatorUnhealthy", "TimeNotMonotonic", "TableRefused",
                                "NonFiniteCommand", "LiftoffNotDetected", "TouchdownNotDetected", "CommandOutOfRange",
-                               "StanceLost"};
+                               "StanceLost", "StancePlacementRefused"};
 const char* const kRequests[] = {"None", "Start", "Jump", "Stop", "Reset"};
 const char* const kModes[] = {"Run", "Damp", "Exit", "Done"};
 template <std::size_t N>

@@ -28,6 +28,7 @@
 #include "springbok/model/leg_config.hpp"
 #include "springbok/model/leg_model.hpp"
 #include "springbok/trajectories/landing_table.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 #include "springbok/trajectories/thrust_table.hpp"
 
 namespace fw = springbok::firmware_app;
@@ -85,6 +86,11 @@ Loaded load_all(const std::string& leg_path, const std::string& exec_path, const
     traj::LandingGains g;
     const auto s = traj::lookup_landing(*l.landing, l.leg_hash, 1.0, g);
     throw cli::UsageError(where + " landing_mode optimized: " + traj::landing_lookup_message(*l.landing, l.leg_hash, 1.0, s));
+  }
+  // The foot placement (the executive would latch Fault(stance_placement_refused) at Start).
+  if (l.landing_mode == fsm::LandingMode::kOptimized) {
+    if (const std::string why = traj::check_stance_placement(*l.thrust, *l.landing, *l.model); !why.empty())
+      throw cli::UsageError(where + " thrust_table '" + thrust_name + "' with landing_mode optimized: " + why);
   }
   return l;
 }

@@ -6,6 +6,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/config_hash.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 
 namespace springbok::fsm {
 
@@ -61,7 +62,7 @@ const std::array<Executive::PhaseOps, kNumPhases> Executive::kPhaseOps = {{
 }};
 
 Executive::Executive(const model::Model& model, const ExecutiveConfig& config, const trajectories::ThrustTable& thrust,
-                     const trajectories::LandingTable& landing, LandingMode landing_mode)
+                     const trajectories::LandingTable& landing, LandingMode landing_mode, PlacementCheck placement)
     : model_(model::Model::from_config(model.config, model::ModelOptions{.rotor_inertia_in_mass_matrix = true})),
       config_(config),
       thrust_(thrust),
@@ -74,6 +75,8 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   const std::uint64_t leg = model::leg_config_hash(model_.config);
   tables_ok_ = thrust_.provenance.leg_config_hash == leg && landing_table_.provenance.leg_config_hash == leg &&
                thrust_.num_samples > thrust_.stance_samples && thrust_.stance_samples > 0 && thrust_.dt_s > 0;
+  placement_ok_ = landing_mode_ == LandingMode::kBaseline || placement == PlacementCheck::kWaived ||
+                  (tables_ok_ && trajectories::stance_placement_fits(thrust_, landing_table_, model_));
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
   start_tip_x_m_ = tip_x_m(start_q_);
   force_window_ticks_ = static_cast<int>(
@@ -187,6 +190,7 @@ FaultCode Executive::check_before() const {
   for (int j = 0; j < 2; ++j)
     if (stale_ticks_[j] > s.max_stale_ticks) return FaultCode::kDriveStale;
   if (!tables_ok_) return FaultCode::kTableRefused;
+  if (!placement_ok_) return FaultCode::kStancePlacementRefused;
   if (landing_refused_ && phase_ == Phase::kFlight) return FaultCode::kTableRefused;
   for (int j = 0; j < 2; ++j) {
     if (!model::within_position_limits(model_, j, q_[j], s.position_margin_rad)) return FaultCode::kPositionLimit;
@@ -505,10 +509,17 @@ void Executive::plan_landing() {
   // speed is 1.875 |dq| / T); when the table's end leaves less than that before the
   // earliest touchdown (a jump lower than the plan), the ramp starts earlier, from the
   // table's sample there (a 0.05 s ramp of 2 rad asked 75 rad/s: speed fault in flight).
+  // It lasts at least what keeps the min-jerk's peak acceleration (10/sqrt(3) |dq| / T^2)
+  // within flight.ramp_max_acceleration_rad_per_s2: the stiff gains track the ramp only
+  // while the drives can deliver its torque (a 0.1 s ramp of 1 rad asked 565 rad/s^2; the
+  // current clamped, the hip overshot the landing pose by 0.2 rad at 8 rad/s and the soft
+  // landing gains let it fold on to the end stop: apex_0p10).
   double ramp_s = config_.flight.min_ramp_s;
-  for (int j = 0; j < 2; ++j)
-    ramp_s = std::max(ramp_s, 1.875 * std::abs(landing_.q_landing_rad[j] - last.q_rad[j]) /
-                                  (config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, j)));
+  for (int j = 0; j < 2; ++j) {
+    const double dq = std::abs(landing_.q_landing_rad[j] - last.q_rad[j]);
+    ramp_s = std::max(ramp_s, 1.875 * dq / (config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, j)));
+    ramp_s = std::max(ramp_s, std::sqrt(10.0 / std::sqrt(3.0) * dq / config_.flight.ramp_max_acceleration_rad_per_s2));
+  }
   const double table_end_s = thrust_start_s_ + (thrust_.num_samples - 1) * thrust_.dt_s;
   const double ramp_end_wanted_s = earliest_touchdown_s_ - config_.flight.ramp_margin_s;
   ramp_start_s_ = std::max(time_s_, std::min(table_end_s, ramp_end_wanted_s - ramp_s));

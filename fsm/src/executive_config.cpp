@@ -51,6 +51,7 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.flight.touchdown_tip_height_m = flight.number("touchdown_tip_height_m", Bound::kPositive);
   c.flight.ramp_margin_s = flight.number("ramp_margin_s", Bound::kNonNegative);
   c.flight.min_ramp_s = flight.number("min_ramp_s", Bound::kPositive);
+  c.flight.ramp_max_acceleration_rad_per_s2 = flight.number("ramp_max_acceleration_rad_per_s2", Bound::kPositive);
   c.flight.touchdown_timeout_s = flight.number("touchdown_timeout_s", Bound::kPositive);
   c.flight.impact_velocity_clamp_mps = flight.number("impact_velocity_clamp_mps", Bound::kNonNegative);
 

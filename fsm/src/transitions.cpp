@@ -121,6 +121,7 @@ const char* to_string(FaultCode f) {
     case FaultCode::kTouchdownNotDetected: return "touchdown_not_detected";
     case FaultCode::kCommandOutOfRange: return "command_out_of_range";
     case FaultCode::kStanceLost: return "stance_lost";
+    case FaultCode::kStancePlacementRefused: return "stance_placement_refused";
   }
   return "?";
 }

@@ -151,6 +151,7 @@ int run_campaign(const CampaignOptions& o) {
   springbok::cli::require_input_file("--executive-config", o.executive.config);
   const fsm::ExecutiveConfig ecfg = fsm::load_executive_config(o.executive.config);
   const trajectories::ThrustTable& table = thrust_table_flag(o.executive, l.leg);
+  if (o.landing == "optimized") require_stance_placement(table, l.leg);
   const std::uint64_t seed = l.sim.sensors.seed;
   std::unique_ptr<springbok::cli::OutputFile> json_out;
   if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
@@ -211,6 +212,11 @@ int run_campaign(const CampaignOptions& o) {
     double worst_delay_ms = 0;
     for (const sim::JumpRecord& jr : r.jumps) worst_delay_ms = std::max(worst_delay_ms, 1e3 * jr.detection_delay_s);
     j["max_touchdown_delay_ms"] = worst_delay_ms;
+    double worst_apex = 0;  // as the tally counts it
+    for (const sim::JumpRecord& jr : r.jumps)
+      if (jr.planned_apex_tip_height_m > 0 && jr.touchdown_true_s >= 0 && !jr.aborted)
+        worst_apex = std::max(worst_apex, std::abs(jr.apex_tip_height_m / jr.planned_apex_tip_height_m - 1.0));
+    j["max_apex_error_relative"] = worst_apex;
     j["false_touchdown_detections"] = r.false_touchdown_detections;
     j["false_liftoff_detections"] = r.false_liftoff_detections;
     j["total_regen_energy_j"] = r.total_regen_energy_j;

@@ -59,5 +59,8 @@ void add_executive_flags(CLI::App* app, ExecutiveFlags& f);
 /// The compiled thrust table --table names (the only one when not given), checked
 /// against `leg`; UsageError naming --table and the tables there are otherwise.
 const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, const model::LegConfig& leg);
+/// The foot-placement pairing the executive would refuse at Start (optimised landing
+/// only: the baseline claims no placement): a clear error naming both tables instead.
+void require_stance_placement(const trajectories::ThrustTable& thrust, const model::LegConfig& leg);
 
 }  // namespace springbok::sim_tool

@@ -116,6 +116,7 @@ int run_cyclic_command(const CyclicOptions& o) {
   std::vector<std::string> landings;
   if (o.compare) landings = {"optimized", "baseline"};
   else landings = {o.landing};
+  if (landings[0] == "optimized") require_stance_placement(table, l.leg);
   std::vector<sim::CyclicResult> results;
   for (const std::string& which : landings) {
     sim::CyclicSpec spec;

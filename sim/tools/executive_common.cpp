@@ -2,6 +2,7 @@
 #include "commands.hpp"
 #include "springbok/cli/cli.hpp"
 #include "springbok/model/config_hash.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 
 namespace springbok::sim_tool {
 
@@ -31,6 +32,14 @@ const trajectories::ThrustTable& thrust_table_flag(const ExecutiveFlags& f, cons
   const std::string wrong = trajectories::check_table_leg(*t, model::leg_config_hash(leg));
   if (!wrong.empty()) throw UsageError("--table: " + wrong);
   return *t;
+}
+
+void require_stance_placement(const trajectories::ThrustTable& thrust, const model::LegConfig& leg) {
+  const std::string why =
+      trajectories::check_stance_placement(thrust, trajectories::landing_table(), model::Model::from_config(leg));
+  if (!why.empty())
+    throw UsageError("--table " + std::string(thrust.name) + " with the optimised landing table: " + why +
+                     " (the executive refuses this pair at Start; --landing baseline runs it)");
 }
 
 }  // namespace springbok::sim_tool

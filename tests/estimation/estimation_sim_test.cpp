@@ -52,7 +52,10 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
   const model::Model& m = simulator.model();
   fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   cfg.stance.mode = fsm::StanceMode::kCyclic;
-  fsm::Executive ex(model::Model::from_config(leg()), cfg, table, trajectories::landing_table(), mode);
+  // The recorded push is paired with no landing table; the compiled tables are checked.
+  const bool compiled = trajectories::find_thrust_table(table.name) == &table;
+  fsm::Executive ex(model::Model::from_config(leg()), cfg, table, trajectories::landing_table(), mode,
+                    compiled ? fsm::PlacementCheck::kRequired : fsm::PlacementCheck::kWaived);
   testing::ExecutiveController ctl(ex);
   std::vector<ContactEdge> raw;
   ctl.around_step = [&](bool entering) {

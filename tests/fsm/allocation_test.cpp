@@ -18,7 +18,8 @@ TEST(ExecutiveAllocation, NoTickAllocatesOverAFullJump) {
   ExecutiveConfig config = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   config.stance.mode = StanceMode::kCyclic;
   sim::LegSimulator simulator(leg, sc);
-  Executive ex(simulator.model(), config, table->table, trajectories::landing_table(), LandingMode::kOptimized);
+  Executive ex(simulator.model(), config, table->table, trajectories::landing_table(), LandingMode::kOptimized,
+               PlacementCheck::kWaived);  // a recorded push, paired with no landing table
   testing::ExecutiveController ctl(ex);
   ctl.inputs.reserve(6000);
   ctl.outputs.reserve(6000);

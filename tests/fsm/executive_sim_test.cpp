@@ -41,7 +41,8 @@ struct CyclicRun {
 // Two jumps from a pose away from the table's start: Settle, then the cycle twice.
 CyclicRun run_cyclic(LandingMode mode, bool drop_replies) {
   sim::LegSimulator simulator(leg(), sim_config());
-  Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(), mode);
+  Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(), mode,
+               PlacementCheck::kWaived);  // a recorded push, paired with no landing table
   testing::ExecutiveController ctl(ex);
   // One reply in 100 missed, the joints in turn (the campaign's rate).
   if (drop_replies) ctl.drop_reply = [](long k, int j) { return k % 100 == 50 && (k / 100) % 2 == j; };
@@ -81,7 +82,7 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
 TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenGoesPassive) {
   sim::LegSimulator simulator(leg(), sim_config());
   Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(),
-               LandingMode::kOptimized);
+               LandingMode::kOptimized, PlacementCheck::kWaived);  // a recorded push, paired with no landing table
   testing::ExecutiveController ctl(ex);
   bool stop_sent = false;
   ctl.request_at = [&](double t) {
@@ -110,7 +111,7 @@ TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
   const CyclicRun run = run_cyclic(LandingMode::kOptimized, true);
   ASSERT_GT(run.inputs.size(), 7000u);
   Executive fresh(model::Model::from_config(leg()), cyclic_config(), push_table().table, trajectories::landing_table(),
-                  LandingMode::kOptimized);
+                  LandingMode::kOptimized, PlacementCheck::kWaived);
   for (std::size_t k = 0; k < run.inputs.size(); ++k) {
     const Outputs& o = fresh.step(run.inputs[k]);
     ASSERT_EQ(std::memcmp(&o, run.output_bytes[k].data(), sizeof(Outputs)), 0) << "tick " << k;

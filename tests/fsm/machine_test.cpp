@@ -13,6 +13,7 @@
 #include "springbok/fsm/executive.hpp"
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/config_hash.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 
 namespace springbok::fsm {
 namespace {
@@ -47,7 +48,9 @@ class Machine : public ::testing::Test {
         table_(model::leg_config_hash(leg())) {}
 
   std::unique_ptr<Executive> make(const trajectories::ThrustTable& t) {
-    return std::make_unique<Executive>(model_, config_, t, trajectories::landing_table(), LandingMode::kOptimized);
+    // The synthetic hold is paired with no landing table: the placement check is waived.
+    return std::make_unique<Executive>(model_, config_, t, trajectories::landing_table(), LandingMode::kOptimized,
+                                       PlacementCheck::kWaived);
   }
 
   /// The leg standing still at q with the currents that hold it (statics, vertical
@@ -369,6 +372,28 @@ TEST_F(Machine, ATableForAnotherLegIsRefusedAtStart) {
   run(*ex, t, 2, Request::kStart);
   EXPECT_EQ(ex->phase(), Phase::kFault);
   EXPECT_EQ(ex->outputs().fault, FaultCode::kTableRefused);
+}
+
+// The foot-placement pairing: the synthetic hold's crouch puts the foot where no entry
+// of the shipped landing table does, so with the optimised landing (the check required)
+// a Start is refused with its own reason; with the baseline landing (issue 6's fixed
+// comparison, which claims no placement) the same tables start.
+TEST_F(Machine, MismatchedTablesAreRefusedAtStartWithTheirReason) {
+  ASSERT_FALSE(trajectories::stance_placement_fits(table_.table, trajectories::landing_table(), model_))
+      << trajectories::check_stance_placement(table_.table, trajectories::landing_table(), model_);
+  for (LandingMode mode : {LandingMode::kOptimized, LandingMode::kBaseline}) {
+    Executive ex(model_, config_, table_.table, trajectories::landing_table(), mode, PlacementCheck::kRequired);
+    double t = 0;
+    run(ex, t, 10);
+    EXPECT_EQ(ex.phase(), Phase::kPassive);
+    run(ex, t, 2, Request::kStart);
+    if (mode == LandingMode::kOptimized) {
+      EXPECT_EQ(ex.phase(), Phase::kFault);
+      EXPECT_EQ(ex.outputs().fault, FaultCode::kStancePlacementRefused);
+    } else {
+      EXPECT_EQ(ex.phase(), Phase::kSettle);
+    }
+  }
 }
 
 TEST_F(Machine, ResetReturnsToTheConstructedState) {

@@ -95,11 +95,11 @@ TEST(Transitions, EveryValueHasADistinctName) {
   std::set<std::string> phases, events, faults;
   for (int p = 0; p < kNumPhases; ++p) phases.insert(to_string(static_cast<Phase>(p)));
   for (int e = 0; e < kNumEvents; ++e) events.insert(to_string(static_cast<Event>(e)));
-  for (int f = 0; f <= static_cast<int>(FaultCode::kStanceLost); ++f)
+  for (int f = 0; f <= static_cast<int>(FaultCode::kStancePlacementRefused); ++f)
     faults.insert(to_string(static_cast<FaultCode>(f)));
   EXPECT_EQ(phases.size(), static_cast<std::size_t>(kNumPhases));
   EXPECT_EQ(events.size(), static_cast<std::size_t>(kNumEvents));
-  EXPECT_EQ(faults.size(), static_cast<std::size_t>(FaultCode::kStanceLost) + 1);
+  EXPECT_EQ(faults.size(), static_cast<std::size_t>(FaultCode::kStancePlacementRefused) + 1);
   EXPECT_EQ(phases.count("?") + events.count("?") + faults.count("?"), 0u);
 }
 

@@ -28,6 +28,13 @@ namespace springbok::fsm {
 /// predicted impact velocity, or the fixed baseline of config/landing.yaml.
 enum class LandingMode : std::uint8_t { kOptimized, kBaseline };
 
+/// The foot-placement pairing (trajectories::stance_placement): with the optimised
+/// landing, a thrust table and a landing table that put the stance foot at different
+/// places latch Fault(kStancePlacementRefused) on Request::kStart. kWaived is for test
+/// tables no landing table was made for (a push recorded from the simulator, a synthetic
+/// hold); the baseline landing (issue 6's fixed comparison) claims no placement.
+enum class PlacementCheck : std::uint8_t { kRequired, kWaived };
+
 class Executive {
  public:
   /// Copies what it needs (the model is rebuilt with the rotor inertia in B, the form
@@ -35,7 +42,8 @@ class Executive {
   /// tables are static data and must outlive the executive. Tables built for another
   /// leg are not refused here but latch Fault(kTableRefused) on Request::kStart.
   Executive(const model::Model& model, const ExecutiveConfig& config, const trajectories::ThrustTable& thrust,
-            const trajectories::LandingTable& landing, LandingMode landing_mode);
+            const trajectories::LandingTable& landing, LandingMode landing_mode,
+            PlacementCheck placement = PlacementCheck::kRequired);
   Executive(const Executive&) = delete;
   Executive& operator=(const Executive&) = delete;
 
@@ -136,6 +144,7 @@ class Executive {
   const trajectories::LandingTable& landing_table_;
   LandingMode landing_mode_;
   bool tables_ok_ = false;
+  bool placement_ok_ = false;  ///< the tables' stance tip x agree (or the check does not apply)
   model::Vec2 start_q_ = model::Vec2::Zero();
 
   estimation::MomentumObserver observer_;

@@ -59,6 +59,7 @@ struct ExecutiveConfig {
     double touchdown_tip_height_m = 0;    ///< and only with the estimated tip below this
     double ramp_margin_s = 0;             ///< the landing ramp ends this long before the earliest touchdown
     double min_ramp_s = 0;
+    double ramp_max_acceleration_rad_per_s2 = 0;  ///< the landing ramp's peak joint acceleration
     double touchdown_timeout_s = 0;       ///< fault: no touchdown this long after the predicted one
     double impact_velocity_clamp_mps = 0; ///< predictions this far outside the table's range are clamped
   } flight;

@@ -41,6 +41,9 @@ enum class FaultCode : std::uint8_t {
   /// A thrust aborted because the foot was not loaded (kStanceLost), and the ground force
   /// still not back when the abort's braking could end: the stance is not understood.
   kStanceLost,
+  /// The thrust and landing tables put the stance foot at different places (tip x from
+  /// the hip beyond trajectories::kStancePlacementToleranceM): refused at Start.
+  kStancePlacementRefused,
 };
 
 /// What the user or the test harness asks for this tick.
