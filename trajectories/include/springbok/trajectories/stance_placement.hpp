@@ -29,14 +29,15 @@ namespace springbok::trajectories {
 /// into a ramp; it cannot remove an error the stuck foot makes permanent. With the foot
 /// off by dx, the thrust's joint impedance (3000 Nm/rad on both joints) ends up pushing
 /// the foot sideways with k_x dx, k_x = Kp / |d tip_x / d q|^2 the impedance's stiffness
-/// along x seen at the tip with the hip free to move vertically (at the shipped start
-/// pose [1.439, 2.133] rad |d tip_x / d q| = 0.52 m/rad: k_x ~ 11 N/mm). The take-off
-/// plans its contact force inside a design friction cone 0.5 against the leg's 0.6
-/// (config/takeoff.yaml), a reserve of 0.1 x the 118 N weight standing = 11.8 N at the
-/// start: 1.06 mm of placement error uses it all. So 1 mm; a table pair within it starts
-/// the thrust with the friction reserve the take-off was designed with (less only by
-/// the fraction the error takes). The previous pairing (6eed164's max_height at -0.011 m
-/// against landings at +0.005..+0.06 m) was 16-70 times outside it.
+/// along x seen at the tip with the hip free to move vertically. The take-off plans its
+/// contact force inside a design friction cone 0.5 against the leg's 0.6
+/// (config/takeoff.yaml), a reserve of 0.1 x the 118.3 N standing weight = 11.8 N at the
+/// start, used up by dx = 11.8 N / k_x. That depends on the start pose: 1.06 mm for
+/// 6eed164's deep max_height start [1.439, 2.133] rad (|d tip_x / d q| = 0.52 m/rad,
+/// k_x 11.1 N/mm), 1.64..2.44 mm for the tables of e80be5d (0.65..0.79 m/rad). So 1 mm,
+/// below all of them: a pair within it starts the thrust with most of the friction
+/// reserve the take-off was designed with. The pairing before the placement (6eed164's
+/// max_height at -0.0087 m against landings at +0.005..+0.06 m) was 13-69 times outside.
 inline constexpr double kStancePlacementToleranceM = 1e-3;
 
 /// Tip x minus hip x [m] of the joint angles (hip, knee) [rad].
