@@ -9,6 +9,8 @@
 
 #include "run_tool.hpp"
 #include "springbok/model/config_hash.hpp"
+#include "springbok/model/leg_config.hpp"
+#include "springbok/model/leg_model.hpp"
 #include "springbok/trajectories/landing_table.hpp"
 
 namespace springbok {
@@ -59,6 +61,23 @@ TEST_F(LandingCli, OptimizedUsesTheTableAtTheDropsImpactVelocity) {
     EXPECT_EQ(j["kp_nm_per_rad"][i].get<double>(), g.kp_nm_per_rad[i]);
     EXPECT_EQ(j["kd_nm_s_per_rad"][i].get<double>(), g.kd_nm_s_per_rad[i]);
   }
+}
+
+// Where the foot is (the foot placement): the JSON's touchdown tip x is model/'s tip x
+// of the landing configuration (the free fall keeps the joints there: 1e-9 m), and with
+// the rigid stance the tip stays put to the end (drift 1e-6 m, a thousandth of the
+// pairing tolerance; the simulator projects drift beyond 1e-9 m at every tick).
+TEST_F(LandingCli, DropReportsWhereTheFootTouchesDownAndStays) {
+  const auto r = drop(" --height 0.3716 --landing baseline");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = result();
+  const model::Model m = model::Model::from_config(model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"));
+  model::Kinematics k;
+  model::forward_kinematics<double>(m, model::Vec3(0.0, 0.6, 0.6), model::Vec3::Zero(), k);
+  const double x0 = j["touchdown_tip_x_from_hip_m"].get<double>();
+  EXPECT_NEAR(x0, k.tip.x() - k.hip.x(), 1e-9);
+  EXPECT_NEAR(j["final_tip_x_from_hip_m"].get<double>(), x0, 1e-6);
+  EXPECT_LE(j["max_tip_x_drift_m"].get<double>(), 1e-6);
 }
 
 TEST_F(LandingCli, RefusesDropsOutsideTheTableAndMixedFlags) {
