@@ -135,7 +135,8 @@ TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
 // problem (gradient-based row scaling, multipliers divided by up to |lambda| / 100)
 // and, unscaled, dual infeasibility <= dual_inf_tol = 1 and constraint violation <=
 // constr_viol_tol = 1e-4. Unscaled, our own evaluation finds 7e-2 and 7e-6 on this
-// problem, so those two unscaled criteria are what is asserted here.
+// problem (without the foot placement), so those two unscaled criteria are what is
+// asserted here, on the variables that are not fixed.
 TEST(TakeoffCoarse, IpoptOptimumSatisfiesKkt) {
   const model::Model m = testing::shipped_leg();
   const TakeoffSettings s = load_takeoff_settings(kCiProblem);
@@ -154,6 +155,15 @@ TEST(TakeoffCoarse, IpoptOptimumSatisfiesKkt) {
   ASSERT_TRUE(nlp.jacobian(r.z, values));
   Eigen::VectorXd stationarity = grad + r.bound_multipliers;
   for (std::size_t k = 0; k < rows.size(); ++k) stationarity[cols[k]] += values[k] * r.lambda[rows[k]];
+  // A variable fixed by equal bounds (the start at rest, the flight's zero force) is a
+  // parameter to Ipopt (fixed_variable_treatment make_parameter), which returns no
+  // multiplier for it; that multiplier is free in sign, so its stationarity row holds
+  // with z_i = -(grad f + J' lambda)_i whatever the value. (The node-0 base velocity's
+  // row reads 1.97 with the stance tip x held: the start-at-rest bound's reaction.)
+  int fixed = 0;
+  for (int i = 0; i < n; ++i)
+    if (x_lo[i] == x_hi[i]) stationarity[i] = 0.0, ++fixed;
+  EXPECT_GT(fixed, 0);
   EXPECT_LE(stationarity.cwiseAbs().maxCoeff(), 1.0);
   for (int i = 0; i < mc; ++i) {
     EXPECT_GE(g[i], g_lo[i] - 1e-4) << "row " << i;
