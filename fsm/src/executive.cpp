@@ -116,7 +116,6 @@ void Executive::reset() {
   force_window_filled_ = force_window_next_ = 0;
   stance_abort_ = false;
   stance_check_from_s_ = 0;
-  stance_unplayable_ = false;
   enter_passive();
   phase_entry_s_ = 0;
 }
@@ -398,11 +397,6 @@ void Executive::enter_thrust() {
   thrust_start_s_ = time_s_;
   const bool plans_foot = std::abs(tip_x_m(q_) - start_tip_x_m_) <= config_.thrust.stance_check_foot_tolerance_m;
   stance_check_from_s_ = time_s_ + (plans_foot ? 0.0 : config_.thrust.stance_check_replaced_from_s);
-  // A table whose stance ends before a re-placed foot is back down cannot be played from
-  // a foot elsewhere: its lift-off would be the re-placing hop (apex_0p10, 68 ms of
-  // stance, from the baseline landing's foot at -0.17 m: a 2.5 cm hop for a 0.10 m jump).
-  stance_unplayable_ = !plans_foot && thrust_.stance_samples * thrust_.dt_s <
-                                          config_.thrust.stance_check_replaced_from_s + config_.thrust.stance_check_window_s;
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
   out_.jump_regen_energy_j = 0;
@@ -462,7 +456,6 @@ Event Executive::check_thrust() {
   // than the plan's, a stance the landing left elsewhere: the foot hopped 2 cm, 8 cm
   // aside, with the working tree's landing table of 15 Dec paired with the 6eed164 thrust).
   const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
-  if (stance_unplayable_) return Event::kStanceLost;
   if (time_s_ >= stance_check_from_s_ && table_index() < thrust_.stance_samples - window && ground_force_lost())
     return Event::kStanceLost;
   // A late lift-off is normal at the current limit (the leg then lags the plan: 40 ms

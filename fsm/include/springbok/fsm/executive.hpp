@@ -193,7 +193,6 @@ class Executive {
   int force_window_next_ = 0;
   bool stance_abort_ = false;    ///< this Braking is a thrust's abort, not a landing
   double stance_check_from_s_ = 0;  ///< the thrust's stance check is armed from this time
-  bool stance_unplayable_ = false;  ///< a re-placed foot and a stance too short to re-place it
   double start_tip_x_m_ = 0;     ///< the plan's start pose: tip x relative to the hip
 };
 
