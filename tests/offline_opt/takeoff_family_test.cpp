@@ -1,6 +1,6 @@
 // The take-off command line on a small instance (tests/offline_opt/takeoff_ci.yaml:
 // 20 + 14 coarse intervals, a 5 ms refined grid): the compiled table is regenerated
-// byte for byte, the family of jumps reaches exactly the requested apex with less
+// byte for byte (re-sampled and refined), the family of jumps reaches exactly the requested apex with less
 // energy than the highest jump, an unreachable apex is reported infeasible with no
 // table written, a problem file with an unknown key is refused naming it; and the KKT
 // conditions hold at Ipopt's coarse optimum.
@@ -50,6 +50,15 @@ testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, c
                            " --commit test --no-refine " + extra);
 }
 
+// The same with the refined re-solve (Ipopt on the fixed 5 ms grid, as `make tables`
+// solves the family): on this grid it converges for the family's lower jumps.
+testing::ToolResult run_takeoff_refined(const fs::path& dir, const std::string& extra) {
+  return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
+                           "/awesome_leg.yaml --problem " + kCiProblem + " --out " + dir.string() + " --json " +
+                           (dir / "s.json").string() + " --solver ipopt --refine-solver ipopt --quiet --table-dir " +
+                           dir.string() + " --commit test " + extra);
+}
+
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(read_all(dir / "s.json")); }
 
 TEST(TakeoffTables, RegeneratingGivesByteIdenticalFiles) {
@@ -63,6 +72,22 @@ TEST(TakeoffTables, RegeneratingGivesByteIdenticalFiles) {
   EXPECT_EQ(ta, read_all(b / "thrust_ci.cpp"));
   EXPECT_EQ(read_all(a / "index.cpp"), read_all(b / "index.cpp"));
   EXPECT_NE(read_all(a / "index.cpp").find("&thrust_ci"), std::string::npos);
+}
+
+// The refined tables' determinism in CI time: a family jump of the small problem,
+// coarse and refined by Ipopt, written twice: the same bytes (the refined solve is
+// warm-started from the coarse one, primal and dual, so the whole chain is checked).
+TEST(TakeoffTables, RefinedRegenerationGivesByteIdenticalFiles) {
+  const fs::path a = fresh_dir("refined_a"), b = fresh_dir("refined_b");
+  const auto ra = run_takeoff_refined(a, "--apex-tip-height 0.2 --table ci_refined");
+  ASSERT_EQ(ra.exit_code, 0) << ra.output;
+  const auto rb = run_takeoff_refined(b, "--apex-tip-height 0.2 --table ci_refined");
+  ASSERT_EQ(rb.exit_code, 0) << rb.output;
+  EXPECT_EQ(summary(a)["refined_status"], "Ipopt: optimal solution found");
+  EXPECT_GT(summary(a)["iterations"]["refined"].get<int>(), 0);
+  const std::string ta = read_all(a / "thrust_ci_refined.cpp");
+  EXPECT_GT(ta.size(), 1000u);
+  EXPECT_EQ(ta, read_all(b / "thrust_ci_refined.cpp"));
 }
 
 TEST(TakeoffFamily, ReachesExactlyTheRequestedApexWithLessEnergyThanTheHighestJump) {
