@@ -9,10 +9,11 @@
 // asks for a take-off the limits cannot give: every linearised QP is infeasible (the
 // Farkas certificate: the flight's base-velocity dynamics rows, the fixed flight step,
 // the knee position bound in the counter-movement and the knee speed bound at
-// lift-off; docs/sqp.md), our SQP ends "locally infeasible" and Ipopt reaches its
-// iteration limit. With the flight step free within +-10 % (the stance stays on the
-// fixed grid that the thrust table samples) both solve it.
+// lift-off; docs/sqp.md): our SQP ends with status infeasible (checked below) and
+// Ipopt reaches its iteration limit. With the flight step free within +-10 % (the
+// stance stays on the fixed grid that the thrust table samples) both solve it.
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -80,6 +81,12 @@ TEST(TakeoffRefined, SqpConvergesOnTheCiInstanceWithAFreeFlightStep) {
   o.max_iterations = s.max_iterations;
   o.warm_lambda = &warm.lambda;
   o.warm_bound_multipliers = &warm.bound;
+  // On the fully fixed grid the same warm start ends with a clear "infeasible" (the
+  // restoration phase cannot remove the violation), never a silent success.
+  const OcpSolveReport fixed_grid = solve_ocp(refined, SolverChoice::kSqp, o);
+  EXPECT_FALSE(fixed_grid.acceptable) << fixed_grid.status;
+  EXPECT_NE(fixed_grid.status.find("infeasible"), std::string::npos) << fixed_grid.status;
+
   const OcpSolveReport ours = solve_ocp(problem, SolverChoice::kSqp, o);
   ASSERT_TRUE(ours.converged) << ours.status;
   // Issue 5's budget for coarse + refined (the paper's 79 + 48).
