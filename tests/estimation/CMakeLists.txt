@@ -2,7 +2,7 @@
 # simulator's truth with its sensor noise on (touchdown / lift-off delays, false
 # detections, base height, apex, energy meter).
 springbok_add_gtest(estimation_tests
-  SOURCES observer_test.cpp
+  SOURCES observer_test.cpp energy_meter_test.cpp
   LIBS springbok::estimation springbok::model)
 if(TARGET springbok::sim)  # not in firmware-only builds
   springbok_add_gtest(estimation_sim_tests

@@ -23,42 +23,68 @@ class EnergyMeter {
  public:
   explicit EnergyMeter(const model::Model& m) : m_(m) {}
   /// The readings of a tick that ended dt_s after the previous one, and the commands
-  /// the drives held over it. The joint speed over the tick is the encoders' position
-  /// difference / dt_s (exact on average; the drives' filtered velocity lags ~1 ms).
-  /// The current is not one number over the tick: with a stiff impedance and a moving
-  /// set point it jumps at the tick (a new q_ref: 3000 Nm/rad x 20 rad/s x 1 ms = 60 Nm)
-  /// and decays while the joint catches up, and the reading samples only the end. So
-  /// the current inside the tick is the held command's, evaluated along the
-  /// linearly interpolated positions, offset to meet the measured current at the tick's
-  /// end (the measurement carries what the model does not). Eight midpoints over the
-  /// tick resolve the clamp's corners to ~1 % of the tick's energy.
+  /// the drives held over it. The current is not one number over the tick: with a stiff
+  /// impedance and a moving set point it jumps at the tick (a new q_ref: 3000 Nm/rad x
+  /// 20 rad/s x 1 ms = 60 Nm) and changes while the joint moves, and the reading samples
+  /// only the end. So the current inside the tick is the held command's, evaluated along
+  /// the joint's path over the tick, offset to meet the measured current at the tick's
+  /// end (the measurement carries what the model does not).
+  ///
+  /// The path is the parabola through the last three encoder readings: its mean speed is
+  /// the position difference / dt_s (exact on average; the drives' filtered velocity lags
+  /// ~1 ms) and its acceleration the second difference. The speed must vary inside the
+  /// tick: the reading samples the damping part Kd (v_ref - v) at the tick's end, and a
+  /// braking joint is slower there than on the tick's average, so with the speed held
+  /// constant the meter took the tick's mean torque off by Kd a dt / 2 and missed
+  /// Kd a v dt / 2 of regenerated power (less where the tick motors: the kp term swings
+  /// the torque by kp v dt, ~40 Nm, inside a tick). In Flight (a 50-150 rad/s^2 at
+  /// 12-19 rad/s under Kd 20) that was 0.6-1.4 Nm, 3-7 % of the flight's energy
+  /// (docs/executive.md, "Measured"; tests/estimation/energy_meter_test.cpp).
+  /// Eight midpoints over the tick resolve the clamp's corners to ~1 % of its energy.
   void add(const model::Vec2& current_a, const model::Vec2& position_rad, double dt_s,
            const std::array<HeldCommand, 2>& held) {
     if (started_ && dt_s > 0) {
+      model::Vec2 mean_speed, accel;
+      for (int j = 0; j < 2; ++j) {
+        mean_speed[j] = (position_rad[j] - last_position_rad_[j]) / dt_s;
+        // Centred at the previous reading, half a tick before this tick's middle. An
+        // impact (a speed step inside the previous tick) breaks it for one tick: the
+        // Touchdown tick reads 0.1-0.3 J low, the landing window ~0.2 % more than before.
+        accel[j] = have_speed_ ? 2.0 * (mean_speed[j] - last_speed_rad_per_s_[j]) / (dt_s + last_dt_s_) : 0.0;
+      }
+      auto speed_at = [&](int j, double frac) { return mean_speed[j] + accel[j] * dt_s * (frac - 0.5); };
+      auto position_at = [&](int j, double frac) {
+        return last_position_rad_[j] + frac * (position_rad[j] - last_position_rad_[j]) +
+               0.5 * accel[j] * dt_s * dt_s * frac * (frac - 1.0);
+      };
+      model::Vec2 offset;
+      for (int j = 0; j < 2; ++j)
+        offset[j] = current_a[j] - model::clamp_current(m_, j, command_current(j, held[j], position_rad[j], speed_at(j, 1.0)));
       constexpr int kSub = 8;
       double e = 0;
       for (int s = 0; s < kSub; ++s) {
         const double frac = (s + 0.5) / kSub;
         double p = 0;
         for (int j = 0; j < 2; ++j) {
-          const double speed = (position_rad[j] - last_position_rad_[j]) / dt_s;
-          const double q_end = position_rad[j];
-          const double q_mid = last_position_rad_[j] + frac * (position_rad[j] - last_position_rad_[j]);
-          const double offset = current_a[j] - model::clamp_current(m_, j, command_current(j, held[j], q_end, speed));
-          const double iq = model::clamp_current(m_, j, command_current(j, held[j], q_mid, speed) + offset);
+          const double speed = speed_at(j, frac);
+          const double iq =
+              model::clamp_current(m_, j, command_current(j, held[j], position_at(j, frac), speed) + offset[j]);
           p += model::battery_power_w(m_.config.actuators[j], iq, 0.0, speed);
         }
         e += std::max(p, 0.0) * dt_s / kSub;
       }
       total_j_ += e;
       last_power_w_ = e / dt_s;
+      last_speed_rad_per_s_ = mean_speed;
+      last_dt_s_ = dt_s;
+      have_speed_ = true;
     }
     started_ = true;
     last_position_rad_ = position_rad;
   }
   void reset() {
     total_j_ = last_power_w_ = 0;
-    started_ = false;
+    started_ = have_speed_ = false;
   }
   double total_j() const { return total_j_; }
   double last_power_w() const { return last_power_w_; }
@@ -73,7 +99,9 @@ class EnergyMeter {
   const model::Model& m_;
   double total_j_ = 0, last_power_w_ = 0;
   model::Vec2 last_position_rad_ = model::Vec2::Zero();
-  bool started_ = false;
+  model::Vec2 last_speed_rad_per_s_ = model::Vec2::Zero();  // the previous tick's mean speed
+  double last_dt_s_ = 0;
+  bool started_ = false, have_speed_ = false;
 };
 
 }  // namespace springbok::estimation
