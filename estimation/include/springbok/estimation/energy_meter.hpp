@@ -5,6 +5,7 @@
 // tick by tick, in total since construction (the executive differences it per jump).
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "springbok/model/actuator.hpp"
 
@@ -47,10 +48,19 @@ class EnergyMeter {
       model::Vec2 mean_speed, accel;
       for (int j = 0; j < 2; ++j) {
         mean_speed[j] = (position_rad[j] - last_position_rad_[j]) / dt_s;
-        // Centred at the previous reading, half a tick before this tick's middle. An
-        // impact (a speed step inside the previous tick) breaks it for one tick: the
-        // Touchdown tick reads 0.1-0.3 J low, the landing window ~0.2 % more than before.
-        accel[j] = have_speed_ ? 2.0 * (mean_speed[j] - last_speed_rad_per_s_[j]) / (dt_s + last_dt_s_) : 0.0;
+        // Centred at the previous reading, half a tick before this tick's middle.
+        const double second_difference =
+            have_speed_ ? 2.0 * (mean_speed[j] - last_speed_rad_per_s_[j]) / (dt_s + last_dt_s_) : 0.0;
+        // A speed step inside one tick (an impact, a missed reply) is no parabola: the
+        // second difference jumps by thousands of rad/s^2 (the first tick after a
+        // touchdown read 6000 while the joint decelerated at 100), so the two ticks
+        // whose estimate jumps keep the speed constant. Smooth motion never jumps
+        // that far (measured with noise, per tick: Flight <= 460, Thrust and Braking
+        // 99.9 % <= 170 rad/s^2).
+        accel[j] = std::abs(second_difference - last_second_difference_[j]) <= kSpeedStepAccelJumpRadPerS2
+                       ? second_difference
+                       : 0.0;
+        last_second_difference_[j] = second_difference;
       }
       auto speed_at = [&](int j, double frac) { return mean_speed[j] + accel[j] * dt_s * (frac - 0.5); };
       auto position_at = [&](int j, double frac) {
@@ -85,6 +95,7 @@ class EnergyMeter {
   void reset() {
     total_j_ = last_power_w_ = 0;
     started_ = have_speed_ = false;
+    last_second_difference_ = model::Vec2::Zero();
   }
   double total_j() const { return total_j_; }
   double last_power_w() const { return last_power_w_; }
@@ -99,7 +110,9 @@ class EnergyMeter {
   const model::Model& m_;
   double total_j_ = 0, last_power_w_ = 0;
   model::Vec2 last_position_rad_ = model::Vec2::Zero();
+  static constexpr double kSpeedStepAccelJumpRadPerS2 = 1000.0;
   model::Vec2 last_speed_rad_per_s_ = model::Vec2::Zero();  // the previous tick's mean speed
+  model::Vec2 last_second_difference_ = model::Vec2::Zero();  // its acceleration estimate
   double last_dt_s_ = 0;
   bool started_ = false, have_speed_ = false;
 };
