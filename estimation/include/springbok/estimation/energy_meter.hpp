@@ -53,8 +53,8 @@ class EnergyMeter {
             have_speed_ ? 2.0 * (mean_speed[j] - last_speed_rad_per_s_[j]) / (dt_s + last_dt_s_) : 0.0;
         // A speed step inside one tick (an impact, a missed reply) is no parabola: the
         // second difference jumps by thousands of rad/s^2 (the first tick after a
-        // touchdown read 6000 while the joint decelerated at 100), so the two ticks
-        // whose estimate jumps keep the speed constant. Smooth motion never jumps
+        // touchdown read 6000 while the joint decelerated at 100), so the ticks whose
+        // estimate jumps (two or three after a step) keep the speed constant. Smooth motion never jumps
         // that far (measured with noise, per tick: Flight <= 460, Thrust and Braking
         // 99.9 % <= 170 rad/s^2).
         accel[j] = std::abs(second_difference - last_second_difference_[j]) <= kSpeedStepAccelJumpRadPerS2
