@@ -75,8 +75,16 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   const std::uint64_t leg = model::leg_config_hash(model_.config);
   tables_ok_ = thrust_.provenance.leg_config_hash == leg && landing_table_.provenance.leg_config_hash == leg &&
                thrust_.num_samples > thrust_.stance_samples && thrust_.stance_samples > 0 && thrust_.dt_s > 0;
-  placement_ok_ = landing_mode_ == LandingMode::kBaseline || placement == PlacementCheck::kWaived ||
-                  (tables_ok_ && trajectories::stance_placement_fits(thrust_, landing_table_, model_));
+  // The baseline landing (issue 6's fixed q [0.6, 0.6]) places no foot: its stance is at
+  // tip x -0.17 m, and the next thrust re-places the foot in a hop the stance check waits
+  // out (stance_check_replaced_from_s); a table whose whole stance is shorter than that
+  // would lift off in the hop, so it is refused with the baseline landing.
+  const double replaced_by_s = config.thrust.stance_check_replaced_from_s + config.thrust.stance_check_window_s;
+  const bool outlasts_replacement = thrust_.stance_samples * thrust_.dt_s >= replaced_by_s;
+  placement_ok_ = placement == PlacementCheck::kWaived ||
+                  (landing_mode_ == LandingMode::kBaseline
+                       ? outlasts_replacement
+                       : tables_ok_ && trajectories::stance_placement_fits(thrust_, landing_table_, model_));
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
   start_tip_x_m_ = tip_x_m(start_q_);
   force_window_ticks_ = static_cast<int>(
@@ -185,8 +193,13 @@ FaultCode Executive::check_before() const {
   if (!first_tick_ && !(dt_s_ > 0 && dt_s_ <= s.max_tick_gap_s)) return FaultCode::kTimeNotMonotonic;
   // In Passive the drives may be idle or unpowered and nothing holds the leg (it may
   // fold onto its end stops): only the inputs' sanity is checked there; the drive,
-  // limit and estimator checks start with Settle.
-  if (phase_ == Phase::kPassive) return FaultCode::kNone;
+  // limit and estimator checks start with Settle. Refused tables fault the Start itself,
+  // before Settle could send a command in the same tick.
+  if (phase_ == Phase::kPassive) {
+    if (start_pending_ && !tables_ok_) return FaultCode::kTableRefused;
+    if (start_pending_ && !placement_ok_) return FaultCode::kStancePlacementRefused;
+    return FaultCode::kNone;
+  }
   for (int j = 0; j < 2; ++j)
     if (stale_ticks_[j] > s.max_stale_ticks) return FaultCode::kDriveStale;
   if (!tables_ok_) return FaultCode::kTableRefused;

@@ -283,17 +283,23 @@ TEST(EstimationSim, RobustToTheCampaignsModelErrors) {
 TEST(EstimationSim, CompiledThrustTablesWithNoise) {
   if (trajectories::thrust_tables().empty()) GTEST_SKIP() << "no compiled thrust table yet";
   // Every table with the landing table it is paired with (the foot placed where its
-  // thrust starts). The baseline landing (issue 6's fixed comparison) leaves the foot
-  // at tip x -0.17 m, and the next thrust re-places it in a hop from the start blend;
-  // the executive arms its stance check only stance_check_replaced_from_s after that
-  // start, so a table whose whole stance is shorter (apex_0p10: 68 ms) lifts off in the
-  // hop itself: not a jump that can be flown (docs/executive.md, Known limits).
+  // thrust starts), and with the baseline landing (issue 6's fixed comparison), which
+  // leaves the foot at tip x -0.17 m: the next thrust re-places it in a hop that the
+  // stance check waits out (stance_check_replaced_from_s). A table whose whole stance is
+  // shorter (apex_0p10: 68 ms) would lift off in the hop itself, so the executive refuses
+  // it with the baseline landing at Start, before anything moves (docs/executive.md).
   const fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   const double replaced_by_s = cfg.thrust.stance_check_replaced_from_s + cfg.thrust.stance_check_window_s;
   for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
     check(run_and_compare(*t, fsm::LandingMode::kOptimized, 7.5, true), 2, std::string(t->name) + ", optimized landing", false);
-    if (t->stance_samples * t->dt_s < replaced_by_s) continue;
-    check(run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5, true), 2, std::string(t->name) + ", baseline landing", false);
+    const Analysis baseline = run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5, true);
+    if (t->stance_samples * t->dt_s >= replaced_by_s) {
+      check(baseline, 2, std::string(t->name) + ", baseline landing", false);
+    } else {
+      EXPECT_EQ(baseline.fault, fsm::FaultCode::kStancePlacementRefused) << t->name;
+      EXPECT_EQ(baseline.jumps_completed, 0u) << t->name;
+      EXPECT_TRUE(baseline.jumps.empty()) << t->name;
+    }
   }
   // The table the cyclic comparison plays with both landings must be among them.
   const trajectories::ThrustTable* compared = trajectories::find_thrust_table("max_height");

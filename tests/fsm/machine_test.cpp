@@ -25,17 +25,17 @@ const model::LegConfig& leg() {
 
 constexpr double kCrouch[2] = {-0.9, -1.8};
 
-/// A table that holds the crouch: 100 stance samples, 50 "flight" samples.
+/// A table that holds the crouch: `stance` stance samples (100 by default), 50 "flight" samples.
 struct SyntheticTable {
   std::vector<trajectories::ThrustSample> samples;
   trajectories::ThrustTable table{};
-  explicit SyntheticTable(std::uint64_t leg_hash) : samples(150) {
+  explicit SyntheticTable(std::uint64_t leg_hash, int stance = 100) : samples(stance + 50) {
     for (auto& s : samples) {
       s = trajectories::ThrustSample{};
       s.q_rad[0] = kCrouch[0];
       s.q_rad[1] = kCrouch[1];
     }
-    table = trajectories::ThrustTable{"synthetic_hold", {leg_hash, 0, "test", "", "test"}, 0.001, 100, 150,
+    table = trajectories::ThrustTable{"synthetic_hold", {leg_hash, 0, "test", "", "test"}, 0.001, stance, stance + 50,
                                       samples.data(), 0.3, 2.4, 2.0};
   }
 };
@@ -363,35 +363,64 @@ TEST_F(Machine, AMissedReplyHoldsTheForceEstimate) {
   EXPECT_NEAR(ex->outputs().normal_force_n, model_.total_mass_kg * model_.gravity_mps2, 0.5);
 }
 
+// A refused Start latches Fault in the tick that asks for it, before Settle could
+// command anything: every output stays limp (no stiffness, no feed-forward).
+void expect_limp_refusal(Executive& ex, const std::vector<Outputs>& outs, FaultCode why) {
+  EXPECT_EQ(ex.phase(), Phase::kFault);
+  EXPECT_EQ(ex.outputs().fault, why);
+  for (std::size_t k = 0; k < outs.size(); ++k)
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_EQ(outs[k].joints[j].kp_nm_per_rad, 0.0) << "tick " << k << " joint " << j;
+      EXPECT_EQ(outs[k].joints[j].torque_ff_nm, 0.0) << "tick " << k << " joint " << j;
+    }
+}
+
 TEST_F(Machine, ATableForAnotherLegIsRefusedAtStart) {
   SyntheticTable other(model::leg_config_hash(leg()) ^ 1);
   auto ex = make(other.table);
   double t = 0;
-  run(*ex, t, 10);
-  EXPECT_EQ(ex->phase(), Phase::kPassive);
-  run(*ex, t, 2, Request::kStart);
-  EXPECT_EQ(ex->phase(), Phase::kFault);
-  EXPECT_EQ(ex->outputs().fault, FaultCode::kTableRefused);
+  std::vector<Outputs> outs;
+  for (int k = 0; k < 12; ++k) {
+    outs.push_back(ex->step(standing(t, kCrouch, k == 10 ? Request::kStart : Request::kNone)));
+    t += 0.001;
+    if (k == 9) {
+      EXPECT_EQ(ex->phase(), Phase::kPassive);
+    }
+  }
+  expect_limp_refusal(*ex, outs, FaultCode::kTableRefused);
 }
 
 // The foot-placement pairing: the synthetic hold's crouch puts the foot where no entry
 // of the shipped landing table does, so with the optimised landing (the check required)
-// a Start is refused with its own reason; with the baseline landing (issue 6's fixed
-// comparison, which claims no placement) the same tables start.
+// a Start is refused with its own reason. The baseline landing (issue 6's fixed
+// comparison) places no foot: it flies a table whose stance outlasts the re-placement
+// of the foot (stance_check_replaced_from_s + the window), and refuses a shorter one.
 TEST_F(Machine, MismatchedTablesAreRefusedAtStartWithTheirReason) {
   ASSERT_FALSE(trajectories::stance_placement_fits(table_.table, trajectories::landing_table(), model_))
       << trajectories::check_stance_placement(table_.table, trajectories::landing_table(), model_);
-  for (LandingMode mode : {LandingMode::kOptimized, LandingMode::kBaseline}) {
-    Executive ex(model_, config_, table_.table, trajectories::landing_table(), mode, PlacementCheck::kRequired);
+  const double replaced_by_s = config_.thrust.stance_check_replaced_from_s + config_.thrust.stance_check_window_s;
+  const int long_stance = static_cast<int>(std::ceil(replaced_by_s / 0.001)) + 10;
+  SyntheticTable long_hold(model::leg_config_hash(leg()), long_stance);
+  ASSERT_LT(table_.table.stance_samples * table_.table.dt_s, replaced_by_s);
+  struct Case {
+    LandingMode mode;
+    const trajectories::ThrustTable* table;
+    bool starts;
+  };
+  for (const Case c : {Case{LandingMode::kOptimized, &table_.table, false},
+                       Case{LandingMode::kBaseline, &table_.table, false},
+                       Case{LandingMode::kBaseline, &long_hold.table, true}}) {
+    Executive ex(model_, config_, *c.table, trajectories::landing_table(), c.mode, PlacementCheck::kRequired);
     double t = 0;
-    run(ex, t, 10);
-    EXPECT_EQ(ex.phase(), Phase::kPassive);
-    run(ex, t, 2, Request::kStart);
-    if (mode == LandingMode::kOptimized) {
-      EXPECT_EQ(ex.phase(), Phase::kFault);
-      EXPECT_EQ(ex.outputs().fault, FaultCode::kStancePlacementRefused);
-    } else {
+    std::vector<Outputs> outs;
+    for (int k = 0; k < 12; ++k) {
+      outs.push_back(ex.step(standing(t, kCrouch, k == 10 ? Request::kStart : Request::kNone)));
+      t += 0.001;
+    }
+    if (c.starts) {
       EXPECT_EQ(ex.phase(), Phase::kSettle);
+    } else {
+      expect_limp_refusal(ex, outs, FaultCode::kStancePlacementRefused);
     }
   }
 }
