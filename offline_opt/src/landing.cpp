@@ -133,14 +133,6 @@ void check_impact_velocity(const LandingSettings& s, double v) {
                                 std::to_string(s.table_v_max_mps) + " m/s in " + s.source + ")");
 }
 
-void check_stance_tip_x(const model::Model& m, const LandingSettings& s) {
-  const double x = s.stance_tip_x_from_hip_m;
-  if (!std::isfinite(x) || std::abs(x) >= m.leg_length_m())
-    throw std::invalid_argument("stance.tip_x_from_hip_m " + std::to_string(x) + " m in " + s.source +
-                                ": expected within +-" + std::to_string(m.leg_length_m()) +
-                                " m (the straight leg's length), where the tip can touch down");
-}
-
 template <class S>
 Eigen::Matrix<S, kNumLandingQuantities, 1> landing_node_quantities(const model::Model& m, const LandingSettings& s,
                                                                    double V, const Eigen::Matrix<S, kLandingNw, 1>& w) {

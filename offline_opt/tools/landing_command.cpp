@@ -16,6 +16,7 @@
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/config_hash.hpp"
 #include "springbok/offline_opt/landing.hpp"
+#include "springbok/offline_opt/leg_bounds.hpp"
 
 namespace springbok::offline_opt_tool {
 
@@ -63,7 +64,7 @@ model::Model load_model(const std::string& config) {
 LandingSettings load_settings(const std::string& problem, const model::Model& m) {
   LandingSettings s = offline_opt::load_landing_settings(problem);
   try {
-    offline_opt::check_stance_tip_x(m, s);
+    offline_opt::check_stance_tip_x(m, s.stance_tip_x_from_hip_m, s.source);
   } catch (const std::invalid_argument& e) {
     throw cli::UsageError(std::string("--problem: ") + e.what());
   }

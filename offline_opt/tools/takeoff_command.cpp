@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,7 @@
 #include "springbok/cli/cli.hpp"
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/config_hash.hpp"
+#include "springbok/offline_opt/leg_bounds.hpp"
 #include "springbok/offline_opt/table_writer.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
 
@@ -83,6 +85,11 @@ int run_takeoff(const TakeoffOptions& o) {
 
   const model::Model m = model::Model::from_config(model::load_leg_config(o.config));
   offline_opt::TakeoffSettings s = offline_opt::load_takeoff_settings(o.problem);
+  try {
+    offline_opt::check_stance_tip_x(m, s.stance_tip_x_from_hip_m, o.problem);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("--problem: ") + e.what());
+  }
   if (!o.apex_tip_height.empty()) {
     double h = -1;
     std::size_t used = 0;

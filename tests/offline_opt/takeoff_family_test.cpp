@@ -126,6 +126,26 @@ TEST(TakeoffCli, AProblemFileWithAnUnknownKeyIsRefusedNamingIt) {
   EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
 }
 
+// A stance tip x the leg cannot reach is refused before any solve, naming key and file
+// (the landing's check: one function for both problems).
+TEST(TakeoffCli, AnUnreachableStanceTipXExitsTwoNamingIt) {
+  const fs::path d = fresh_dir("far_tip");
+  const fs::path far = d / "far.yaml";
+  std::string text = read_all(kCiProblem);
+  const std::string key = "tip_x_from_hip_m: 0.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "tip_x_from_hip_m: 0.9");
+  {
+    std::ofstream f(far);
+    f << text;
+  }
+  const auto r = run_takeoff(d, "", far.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("stance.tip_x_from_hip_m 0.9"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(far.string()), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("iter"), std::string::npos) << "refused before solving: " << r.output;
+}
+
 // The foot placement (config `stance.tip_x_from_hip_m`): the start pose puts the tip at
 // the configured x relative to the hip, and the stance keeps it there (the tip is still).
 // Asked 3 cm ahead of the hip on the small problem, the re-sampled table's first sample

@@ -230,9 +230,6 @@ LandingResult solve_landing(const model::Model& m, const LandingSettings& s, dou
 
 /// Throws std::invalid_argument naming the value unless 0 < v <= the table's maximum.
 void check_impact_velocity(const LandingSettings& s, double impact_velocity_mps);
-/// Throws std::invalid_argument naming stance.tip_x_from_hip_m unless the leg can put its
-/// tip there (|x| below the straight leg's length).
-void check_stance_tip_x(const model::Model& m, const LandingSettings& s);
 
 /// The provenance's source commit: `git rev-parse HEAD` of the repository at repo_dir,
 /// with "-dirty" appended when the tracked or untracked (not ignored) files under any of

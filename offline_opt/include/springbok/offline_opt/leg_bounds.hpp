@@ -2,6 +2,11 @@
 // Bounds on the configuration part q = [z_base, q_hip, q_knee] of a node state that
 // every trajectory optimisation of the leg imposes: the hip (the base frame's origin)
 // above the ground, the joints inside their limits minus a margin.
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
 #include "springbok/model/leg_model.hpp"
 #include "springbok/offline_opt/sqp/nlp.hpp"
 
@@ -15,6 +20,17 @@ inline void set_configuration_bounds(const model::Model& m, double min_hip_heigh
     x_lo[1 + j] = joint.position_min_rad + position_margin_rad;
     x_hi[1 + j] = joint.position_max_rad - position_margin_rad;
   }
+}
+
+/// The stance tip x from the hip (`stance.tip_x_from_hip_m` of takeoff.yaml and
+/// landing.yaml) must lie where the tip can touch the ground: refused before any solve
+/// (std::invalid_argument naming the key, the value and `source`).
+inline void check_stance_tip_x(const model::Model& m, double tip_x_from_hip_m, const std::string& source) {
+  const double x = tip_x_from_hip_m;
+  if (!std::isfinite(x) || std::abs(x) >= m.leg_length_m())
+    throw std::invalid_argument("stance.tip_x_from_hip_m " + std::to_string(x) + " m in " + source +
+                                ": expected within +-" + std::to_string(m.leg_length_m()) +
+                                " m (the straight leg's length), where the tip can stand");
 }
 
 }  // namespace springbok::offline_opt
