@@ -82,8 +82,11 @@ landing-table:
 # SQP fails on some heights). docs/takeoff.md; each table's provenance names the
 # solvers. The generating commit is read once, so that every table of a run names it.
 # TABLE_DIR: where they are written (a scratch directory to check them before they
-# replace the committed ones).
-TABLES_COMMIT := $(shell git rev-parse HEAD)
+# replace the committed ones). "-dirty" is appended when the sources or inputs that make
+# the tables have uncommitted changes (as the landing table's provenance does).
+TABLES_DIRTY := $(shell test -z "$$(git status --porcelain --untracked-files=normal -- model offline_opt cli \
+	  config/awesome_leg.yaml config/takeoff.yaml 2>/dev/null)" || echo -dirty)
+TABLES_COMMIT := $(shell git rev-parse HEAD)$(TABLES_DIRTY)
 TABLE_DIR ?= trajectories/generated
 TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
 	  --solver ipopt --refine-solver ipopt --quiet --commit $(TABLES_COMMIT) --table-dir $(TABLE_DIR)

@@ -39,7 +39,9 @@ struct Recording {
       table = &push->table;
     }
     sim::LegSimulator simulator(leg, sc);
-    fsm::Executive ex(simulator.model(), config, *table, trajectories::landing_table(), fsm::LandingMode::kOptimized);
+    // The recorded push is paired with no landing table: its placement is not checked.
+    fsm::Executive ex(simulator.model(), config, *table, trajectories::landing_table(), fsm::LandingMode::kOptimized,
+                      push ? fsm::PlacementCheck::kWaived : fsm::PlacementCheck::kRequired);
     testing::ExecutiveController ctl(ex);
     sim::RunOptions opt;
     opt.stop_when_settled = false;

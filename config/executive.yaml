@@ -53,7 +53,8 @@ thrust:
   # per-tick error in the thrust's stance is up to -46 N (sigma 14 N) with the campaign's
   # doubled noise and model errors, its 10 ms mean's sigma ~4.5 N; the lowest 10 ms mean
   # of a loaded stance was 22.9 N (a foot sliding on 0-2 N, run 57), of a foot off the
-  # ground -340 N. 10 N lies 4.4 sigma under the margin and far above a lost foot.
+  # ground -340 N. 10 N lies 4.4 sigma under the plan's 30 N margin, 2.9 sigma under
+  # the lowest loaded mean measured (22.9 N), and far above a lost foot.
   stance_check_window_s: 0.01
   stance_min_force_n: 10.0
   # A stance the landing left elsewhere (the baseline landing's foot at -0.17 m) is not
