@@ -86,7 +86,7 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
                        ? outlasts_replacement
                        : tables_ok_ && trajectories::stance_placement_fits(thrust_, landing_table_, model_));
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
-  start_tip_x_m_ = tip_x_m(start_q_);
+  start_tip_x_m_ = trajectories::tip_x_from_hip_m(model_, start_q_.data());
   force_window_ticks_ = static_cast<int>(
       std::clamp<long>(std::lround(config_.thrust.stance_check_window_s / config_.tick_s), 1, kMaxForceWindow));
   reset();
@@ -312,11 +312,6 @@ void Executive::fill_outputs() {
 
 // ---- helpers --------------------------------------------------------------------
 
-double Executive::tip_x_m(const Vec2& q) {
-  model::forward_kinematics<double>(model_, Vec3(0.0, q[0], q[1]), Vec3::Zero(), data_.kin);
-  return data_.kin.tip.x();
-}
-
 bool Executive::ground_force_lost() const {
   if (force_window_filled_ < force_window_ticks_) return false;
   double sum = 0;
@@ -408,7 +403,7 @@ void Executive::enter_thrust() {
   ++out_.jump_index;
   stance_abort_ = false;
   thrust_start_s_ = time_s_;
-  const bool plans_foot = std::abs(tip_x_m(q_) - start_tip_x_m_) <= config_.thrust.stance_check_foot_tolerance_m;
+  const bool plans_foot = std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <= config_.thrust.stance_check_foot_tolerance_m;
   stance_check_from_s_ = time_s_ + (plans_foot ? 0.0 : config_.thrust.stance_check_replaced_from_s);
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();

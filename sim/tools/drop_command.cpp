@@ -20,6 +20,7 @@
 #include "springbok/cli/cli.hpp"
 #include "springbok/model/impact.hpp"
 #include "springbok/sim/drop.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 
 namespace springbok::sim_tool {
 namespace {
@@ -78,9 +79,8 @@ void add_landing_outcome(const model::Model& m, const sim::RunResult& r, const s
     ground += e.kind == sim::EventKind::kKneeGround || e.kind == sim::EventKind::kHipGround;
   }
   auto tip_x_from_hip = [&m](const model::Vec3& q) {
-    model::Kinematics k;
-    model::forward_kinematics<double>(m, q, model::Vec3::Zero(), k);
-    return k.tip.x() - k.hip.x();
+    const double joints[2] = {q[1], q[2]};
+    return trajectories::tip_x_from_hip_m(m, joints);
   };
   if (const sim::Event* td = r.first(sim::EventKind::kTouchdown)) {
     const double x0 = tip_x_from_hip(td->q);

@@ -135,8 +135,6 @@ class Executive {
   /// thrust.stance_check_window_s is below thrust.stance_min_force_n (false until the
   /// window has filled since the last observer restart).
   bool ground_force_lost() const;
-  /// Tip x relative to the hip at joint angles q (model/'s kinematics).
-  double tip_x_m(const model::Vec2& q);
 
   model::Model model_;
   ExecutiveConfig config_;
