@@ -217,19 +217,24 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     res.jumps.push_back(j);
   }
   res.jumps_completed = n > 0 ? ticks[n - 1].jumps_completed : 0;
-  // Stance-check aborts (Thrust -> Braking) against the true force over the window.
+  // Stance-check aborts (Thrust -> Braking) against the true force, judged as the
+  // executive judges its estimate: the mean over the window of ticks that ends at the
+  // abort's tick. (The lowest true force in it is reported too.)
   {
     const long window = std::lround(ecfg.thrust.stance_check_window_s * sim_config.control_rate_hz);
     for (std::size_t k = 1; k < n; ++k) {
       if (!(ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking)) continue;
       ++res.thrust_aborts;
-      double lowest = 1e300;
-      for (long i = std::max<long>(0, static_cast<long>(k) - window); i <= static_cast<long>(k); ++i)
-        lowest = std::min(lowest, tick_rows[static_cast<std::size_t>(i)]->phase == Phase::kFlight
-                                      ? 0.0
-                                      : tick_rows[static_cast<std::size_t>(i)]->contact_force_n.y());
+      double lowest = 1e300, sum = 0;
+      long count = 0;
+      for (long i = std::max<long>(0, static_cast<long>(k) - window + 1); i <= static_cast<long>(k); ++i, ++count) {
+        const LogRow& row = *tick_rows[static_cast<std::size_t>(i)];
+        const double f = row.phase == Phase::kFlight ? 0.0 : row.contact_force_n.y();
+        lowest = std::min(lowest, f);
+        sum += f;
+      }
       res.abort_true_min_force_n.push_back(lowest);
-      if (lowest > ecfg.thrust.stance_min_force_n) ++res.false_thrust_aborts;
+      if (sum / static_cast<double>(count) >= ecfg.thrust.stance_min_force_n) ++res.false_thrust_aborts;
     }
   }
 
