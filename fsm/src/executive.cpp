@@ -88,7 +88,7 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
   start_tip_x_m_ = trajectories::tip_x_from_hip_m(model_, start_q_.data());
   force_window_ticks_ = static_cast<int>(
-      std::clamp<long>(std::lround(config_.thrust.stance_check_window_s / config_.tick_s), 1, kMaxForceWindow));
+      std::clamp<long>(std::lround(config_.thrust.stance_check_window_s / config_.tick_s), 1, kMaxStanceCheckWindowTicks));
   reset();
 }
 

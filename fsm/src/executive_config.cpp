@@ -40,9 +40,11 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.thrust.liftoff_window_s = thrust.number("liftoff_window_s", Bound::kPositive);
   c.thrust.start_blend_s = thrust.number("start_blend_s", Bound::kPositive);
   c.thrust.speed_guard_fraction = thrust.number_in("speed_guard_fraction", 0.5, 0.999);
-  // The executive keeps the window in a fixed array of 64 ticks (no allocation at run time).
-  c.thrust.stance_check_window_s = thrust.number_in("stance_check_window_s", c.tick_s, 64 * c.tick_s);
-  c.thrust.stance_min_force_n = thrust.number("stance_min_force_n");
+  // The executive keeps the window in a fixed array (no allocation at run time).
+  c.thrust.stance_check_window_s =
+      thrust.number_in("stance_check_window_s", c.tick_s, kMaxStanceCheckWindowTicks * c.tick_s);
+  // A force threshold at or below zero would never see a foot leave: the check off.
+  c.thrust.stance_min_force_n = thrust.number("stance_min_force_n", Bound::kPositive);
   c.thrust.stance_check_foot_tolerance_m = thrust.number("stance_check_foot_tolerance_m", Bound::kNonNegative);
   c.thrust.stance_check_replaced_from_s = thrust.number("stance_check_replaced_from_s", Bound::kNonNegative);
 

@@ -184,8 +184,7 @@ class Executive {
   double rest_s_ = 0;
   double jump_energy_start_j_ = 0, landing_energy_start_j_ = 0;
   // The stance check's window of the observer's ground force (a ring; at most 64 ticks).
-  static constexpr int kMaxForceWindow = 64;
-  std::array<double, kMaxForceWindow> force_window_{};
+  std::array<double, kMaxStanceCheckWindowTicks> force_window_{};
   int force_window_ticks_ = 1;   ///< the configured window in ticks
   int force_window_filled_ = 0;  ///< samples since the last observer restart (capped)
   int force_window_next_ = 0;

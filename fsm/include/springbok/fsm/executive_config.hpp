@@ -21,6 +21,9 @@ enum class StanceMode : unsigned char { kOnRequest, kCyclic };
 /// rotor inertia included, which the drive itself does not add) or its link torque.
 enum class ThrustFeedforward : unsigned char { kPlanCurrent, kPlanLinkTorque };
 
+/// The longest stance-check window the executive holds, in ticks (a fixed array).
+inline constexpr int kMaxStanceCheckWindowTicks = 64;
+
 struct ExecutiveConfig {
   std::string source;
   double tick_s = 0.001;                  ///< nominal period (stale-reading extrapolation)
