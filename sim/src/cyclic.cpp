@@ -217,9 +217,11 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     res.jumps.push_back(j);
   }
   res.jumps_completed = n > 0 ? ticks[n - 1].jumps_completed : 0;
-  // Stance-check aborts (Thrust -> Braking) against the true force, judged as the
-  // executive judges its estimate: the mean over the window of ticks that ends at the
-  // abort's tick. (The lowest true force in it is reported too.)
+  // Stance-check aborts (Thrust -> Braking) against the truth over the check's window of
+  // ticks ending at the abort's tick: true when the foot was off the ground at one of
+  // them (campaign run 107: airborne for 7 ms, the abort came on the re-contact) or the
+  // true force's mean over it was below the threshold, as the executive judges its
+  // estimate. (The lowest true force in it is reported too.)
   {
     const long window = std::lround(ecfg.thrust.stance_check_window_s * sim_config.control_rate_hz);
     for (std::size_t k = 1; k < n; ++k) {
@@ -227,14 +229,16 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
       ++res.thrust_aborts;
       double lowest = 1e300, sum = 0;
       long count = 0;
+      bool airborne = false;
       for (long i = std::max<long>(0, static_cast<long>(k) - window + 1); i <= static_cast<long>(k); ++i, ++count) {
         const LogRow& row = *tick_rows[static_cast<std::size_t>(i)];
+        airborne = airborne || row.phase == Phase::kFlight;
         const double f = row.phase == Phase::kFlight ? 0.0 : row.contact_force_n.y();
         lowest = std::min(lowest, f);
         sum += f;
       }
       res.abort_true_min_force_n.push_back(lowest);
-      if (sum / static_cast<double>(count) >= ecfg.thrust.stance_min_force_n) ++res.false_thrust_aborts;
+      if (!airborne && sum / static_cast<double>(count) >= ecfg.thrust.stance_min_force_n) ++res.false_thrust_aborts;
     }
   }
 

@@ -77,8 +77,8 @@ struct CyclicResult {
   /// touchdown root lies 1e-8 m deep after a lift-off; more is a missed touchdown).
   double max_tip_depth_in_flight_m = 0;
   /// Thrusts the executive's stance check aborted (kStanceLost), and of those the false
-  /// ones: the true normal force averaged over the check's window ending at the abort's
-  /// tick was at or above thrust.stance_min_force_n (the foot was loaded after all).
+  /// ones: over the check's window ending at the abort's tick the foot stayed on the
+  /// ground and its true normal force averaged at or above thrust.stance_min_force_n.
   int thrust_aborts = 0, false_thrust_aborts = 0;
   /// Per abort: the lowest true normal force over the check's window before it [N].
   std::vector<double> abort_true_min_force_n;
