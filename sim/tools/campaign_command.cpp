@@ -234,8 +234,8 @@ int run_campaign(const CampaignOptions& o) {
   print_row("2 cm lower", lower);
   print_row("all", all);
   std::printf("(limits: end-stop hits + log rows above a joint's rated speed; faults damped: the executive's faults "
-              "latched to the end with kp = 0, no feed-forward; aborts/fls: thrusts the stance check aborted / of them with "
-              "the true force above its threshold; sim: runs the simulator ended (integrator); td_ms: worst "
+              "latched to the end with kp = 0, no feed-forward; aborts/fls: thrusts the stance check aborted / of them false "
+              "(the true foot down and its window-mean force at or above the threshold); sim: runs the simulator ended (integrator); td_ms: worst "
               "touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
               wall, wall / std::max(1, all.runs));
 
