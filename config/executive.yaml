@@ -66,6 +66,10 @@ thrust:
   # 380 N by 0.15 s); from the plan's foot it is armed from the start.
   stance_check_foot_tolerance_m: 0.01
   stance_check_replaced_from_s: 0.15
+  # Aborts in a row (no lift-off between them) that latch Fault(stance_lost): one abort is
+  # a stance the leg recovers from (campaign run 107), three in a row a leg that cannot
+  # stand its plan.
+  max_consecutive_aborts: 3
 
 flight:
   # The earliest plausible touchdown: the ballistic prediction minus this. A ground 2 cm

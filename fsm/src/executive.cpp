@@ -144,6 +144,12 @@ const Outputs& Executive::step(const Inputs& in) {
     if (e == Event::kLiftoffMissed) fault_ = FaultCode::kLiftoffNotDetected;
     if (e == Event::kTouchdownMissed) fault_ = FaultCode::kTouchdownNotDetected;
     if (e == Event::kStanceLost && phase_ == Phase::kBraking) fault_ = FaultCode::kStanceLost;
+    if (e == Event::kStanceLost && phase_ == Phase::kThrust &&
+        ++consecutive_aborts_ >= config_.thrust.max_consecutive_aborts) {
+      fault_ = FaultCode::kStanceLost;
+      e = Event::kFaultDetected;
+    }
+    if (e == Event::kLiftoff) consecutive_aborts_ = 0;
   }
   transition(e);
   (this->*kPhaseOps[static_cast<int>(phase_)].run)();
@@ -367,6 +373,7 @@ void Executive::enter_passive() {
   fault_ = FaultCode::kNone;
   stop_pending_ = false;
   landing_refused_ = false;
+  consecutive_aborts_ = 0;
   detector_.reset(true);
   observer_.reset();
   force_window_filled_ = 0;

@@ -47,6 +47,7 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.thrust.stance_min_force_n = thrust.number("stance_min_force_n", Bound::kPositive);
   c.thrust.stance_check_foot_tolerance_m = thrust.number("stance_check_foot_tolerance_m", Bound::kNonNegative);
   c.thrust.stance_check_replaced_from_s = thrust.number("stance_check_replaced_from_s", Bound::kNonNegative);
+  c.thrust.max_consecutive_aborts = thrust.integer("max_consecutive_aborts", 1, 100);
 
   const StrictNode flight = root.child("flight");
   c.flight.touchdown_window_s = flight.number("touchdown_window_s", Bound::kPositive);

@@ -129,9 +129,10 @@ namespace {
 // from where the compiled table's start pose has it, and the start blend lifts the foot
 // across (true force 0 for ~0.1 s). Armed from the thrust's start whatever the foot
 // (tolerance 1 m), the check must abort that thrust into Braking (landing impedance where
-// the leg is), then Recover and Stance; no fall, no fault, every abort a true one (the
-// simulator's force below the threshold in the window), and jump 1 (from the plan's own
-// stance) not aborted.
+// the leg is), then Recover and Stance; every abort a true one (the simulator's foot off
+// the ground or its force below the threshold in the window), jump 1 (from the plan's own
+// stance) not aborted, no fall; and since every later thrust aborts, the
+// thrust.max_consecutive_aborts-th in a row latches Fault(stance_lost), damped.
 TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
   const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
   ASSERT_NE(table, nullptr);
@@ -144,10 +145,14 @@ TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
   const sim::CyclicResult r =
       sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
   EXPECT_FALSE(r.fell) << r.termination;
-  EXPECT_TRUE(r.faults.empty()) << (r.faults.empty() ? "" : r.faults.front());
   EXPECT_TRUE(r.simulator_failure.empty()) << r.simulator_failure;
-  ASSERT_GE(r.thrust_aborts, 1);
+  // The aborts into Braking, then the one that latches the Fault from Thrust.
+  EXPECT_EQ(r.thrust_aborts, cfg.thrust.max_consecutive_aborts - 1);
   EXPECT_EQ(r.false_thrust_aborts, 0);
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_NE(r.faults.front().find("stance_lost in thrust"), std::string::npos) << r.faults.front();
+  EXPECT_TRUE(r.fault_latched_and_damped);
+  EXPECT_EQ(r.ticks.back().phase, Phase::kFault);
   ASSERT_GE(r.jumps.size(), 2u);
   EXPECT_FALSE(r.jumps[0].aborted);
   EXPECT_TRUE(r.jumps[0].completed);

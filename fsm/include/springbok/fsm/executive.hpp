@@ -185,6 +185,7 @@ class Executive {
   double jump_energy_start_j_ = 0, landing_energy_start_j_ = 0;
   // The stance check's window of the observer's ground force (a ring; at most 64 ticks).
   std::array<double, kMaxStanceCheckWindowTicks> force_window_{};
+  int consecutive_aborts_ = 0;  ///< stance-check aborts since the last lift-off
   int force_window_ticks_ = 1;   ///< the configured window in ticks
   int force_window_filled_ = 0;  ///< samples since the last observer restart (capped)
   int force_window_next_ = 0;

@@ -56,6 +56,9 @@ struct ExecutiveConfig {
     /// armed only from stance_check_replaced_from_s after the thrust's start.
     double stance_check_foot_tolerance_m = 0;
     double stance_check_replaced_from_s = 0;
+    /// This many aborts in a row (no thrust in between that lifted off) latch
+    /// Fault(kStanceLost): a leg whose every thrust aborts stops and says so.
+    int max_consecutive_aborts = 0;
   } thrust;
   struct {
     double touchdown_window_s = 0;        ///< earliest plausible touchdown: predicted minus this
