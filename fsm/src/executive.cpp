@@ -79,13 +79,15 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   // tip x -0.17 m, and the next thrust re-places the foot in a hop the stance check waits
   // out (stance_check_replaced_from_s); a table whose whole stance is shorter than that
   // would lift off in the hop, so it is refused with the baseline landing.
-  const double replaced_by_s = config.thrust.stance_check_replaced_from_s + config.thrust.stance_check_window_s;
-  const bool outlasts_replacement = thrust_.stance_samples * thrust_.dt_s >= replaced_by_s;
+  const bool outlasts_replacement = thrust_.stance_samples * thrust_.dt_s >= stance_needed_to_replace_foot_s(config);
   placement_ok_ = placement == PlacementCheck::kWaived ||
                   (landing_mode_ == LandingMode::kBaseline
                        ? outlasts_replacement
                        : tables_ok_ && trajectories::stance_placement_fits(thrust_, landing_table_, model_));
   if (thrust_.num_samples > 0) start_q_ = sample_q(thrust_.samples[0]);
+  if (tables_ok_)
+    liftoff_window_from_index_ =
+        thrust_.stance_samples - static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
   start_tip_x_m_ = trajectories::tip_x_from_hip_m(model_, start_q_.data());
   force_window_ticks_ = static_cast<int>(
       std::clamp<long>(std::lround(config_.thrust.stance_check_window_s / config_.tick_s), 1, kMaxStanceCheckWindowTicks));
@@ -265,8 +267,7 @@ void Executive::estimate() {
   force_window_filled_ = std::min(force_window_filled_ + 1, force_window_ticks_);
   bool touchdown_gate = false, liftoff_gate = false;
   if (phase_ == Phase::kThrust) {
-    const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
-    liftoff_gate = table_index() >= thrust_.stance_samples - window;
+    liftoff_gate = table_index() >= liftoff_window_from_index_;
   } else if (phase_ == Phase::kFlight) {
     touchdown_gate = time_s_ >= earliest_touchdown_s_ && base_.tip_height_m() < config_.flight.touchdown_tip_height_m;
   }
@@ -410,7 +411,8 @@ void Executive::enter_thrust() {
   ++out_.jump_index;
   stance_abort_ = false;
   thrust_start_s_ = time_s_;
-  const bool plans_foot = std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <= config_.thrust.stance_check_foot_tolerance_m;
+  const bool plans_foot = std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <=
+                          config_.thrust.stance_check_foot_tolerance_m;
   stance_check_from_s_ = time_s_ + (plans_foot ? 0.0 : config_.thrust.stance_check_replaced_from_s);
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
@@ -470,8 +472,7 @@ Event Executive::check_thrust() {
   // the table drives a leg whose foot is off the ground as if it stood (a leg lighter
   // than the plan's, a stance the landing left elsewhere: the foot hopped 2 cm, 8 cm
   // aside, with the working tree's landing table of 15 Dec paired with the 6eed164 thrust).
-  const int window = static_cast<int>(std::lround(config_.thrust.liftoff_window_s / thrust_.dt_s));
-  if (time_s_ >= stance_check_from_s_ && table_index() < thrust_.stance_samples - window && ground_force_lost())
+  if (time_s_ >= stance_check_from_s_ && table_index() < liftoff_window_from_index_ && ground_force_lost())
     return Event::kStanceLost;
   // A late lift-off is normal at the current limit (the leg then lags the plan: 40 ms
   // after a landing that left the tip 18 cm aside); the table's flight part plays on

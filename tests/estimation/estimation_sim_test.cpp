@@ -289,7 +289,7 @@ TEST(EstimationSim, CompiledThrustTablesWithNoise) {
   // shorter (apex_0p10: 68 ms) would lift off in the hop itself, so the executive refuses
   // it with the baseline landing at Start, before anything moves (docs/executive.md).
   const fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
-  const double replaced_by_s = cfg.thrust.stance_check_replaced_from_s + cfg.thrust.stance_check_window_s;
+  const double replaced_by_s = fsm::stance_needed_to_replace_foot_s(cfg);
   for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
     check(run_and_compare(*t, fsm::LandingMode::kOptimized, 7.5, true), 2, std::string(t->name) + ", optimized landing", false);
     const Analysis baseline = run_and_compare(*t, fsm::LandingMode::kBaseline, 7.5, true);

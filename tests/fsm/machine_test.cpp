@@ -398,7 +398,7 @@ TEST_F(Machine, ATableForAnotherLegIsRefusedAtStart) {
 TEST_F(Machine, MismatchedTablesAreRefusedAtStartWithTheirReason) {
   ASSERT_FALSE(trajectories::stance_placement_fits(table_.table, trajectories::landing_table(), model_))
       << trajectories::check_stance_placement(table_.table, trajectories::landing_table(), model_);
-  const double replaced_by_s = config_.thrust.stance_check_replaced_from_s + config_.thrust.stance_check_window_s;
+  const double replaced_by_s = stance_needed_to_replace_foot_s(config_);
   const int long_stance = static_cast<int>(std::ceil(replaced_by_s / 0.001)) + 10;
   SyntheticTable long_hold(model::leg_config_hash(leg()), long_stance);
   ASSERT_LT(table_.table.stance_samples * table_.table.dt_s, replaced_by_s);

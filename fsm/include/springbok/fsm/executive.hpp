@@ -187,6 +187,7 @@ class Executive {
   std::array<double, kMaxStanceCheckWindowTicks> force_window_{};
   int consecutive_aborts_ = 0;  ///< stance-check aborts since the last lift-off
   int force_window_ticks_ = 1;   ///< the configured window in ticks
+  int liftoff_window_from_index_ = 0;  ///< the thrust table's sample where the lift-off window opens
   int force_window_filled_ = 0;  ///< samples since the last observer restart (capped)
   int force_window_next_ = 0;
   bool stance_abort_ = false;    ///< this Braking is a thrust's abort, not a landing

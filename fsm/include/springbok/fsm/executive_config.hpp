@@ -104,6 +104,12 @@ struct ExecutiveConfig {
 };
 
 ExecutiveConfig load_executive_config(const std::string& path);
+
+/// The stance a thrust needs to re-place a foot a landing left elsewhere before its
+/// check arms: the executive refuses shorter tables with a landing that places no foot.
+inline double stance_needed_to_replace_foot_s(const ExecutiveConfig& c) {
+  return c.thrust.stance_check_replaced_from_s + c.thrust.stance_check_window_s;
+}
 ExecutiveConfig parse_executive_config(const std::string& yaml_text, const std::string& name);
 ExecutiveConfig read_executive_config(const model::StrictNode& root);
 
