@@ -105,7 +105,7 @@ void Executive::reset() {
   time_s_ = prev_time_s_ = dt_s_ = 0;
   q_.setZero();
   v_.setZero();
-  accel_.setZero();
+  accel_rad_per_s2_.setZero();
   i_.setZero();
   stale_ticks_ = {};
   meter_.reset();
@@ -180,7 +180,7 @@ void Executive::ingest(const Inputs& in) {
     if (r.fresh) {
       input_finite_ = input_finite_ && finite(r.position_rad) && finite(r.velocity_rad_per_s) && finite(r.current_a);
       q_[j] = r.position_rad;
-      accel_[j] = first_tick_ || stale_ticks_[j] > 0 || !(dt_s_ > 0) ? 0.0 : (r.velocity_rad_per_s - v_[j]) / dt_s_;
+      accel_rad_per_s2_[j] = first_tick_ || stale_ticks_[j] > 0 || !(dt_s_ > 0) ? 0.0 : (r.velocity_rad_per_s - v_[j]) / dt_s_;
       v_[j] = r.velocity_rad_per_s;
       i_[j] = r.current_a;
       stale_ticks_[j] = 0;
@@ -454,7 +454,7 @@ void Executive::guard_speed(int j) {
   // the speed it will have at the tick's end (the last tick's acceleration carried on),
   // the taper reaches zero before the rating is crossed, not one tick after (a heavier
   // leg's knee reached 20.002 rad/s just after a lift-off, when the ground force went).
-  const double speed = std::max(std::abs(v_[j]), std::abs(v_[j] + accel_[j] * config_.tick_s));
+  const double speed = std::max(std::abs(v_[j]), std::abs(v_[j] + accel_rad_per_s2_[j] * config_.tick_s));
   if (speed <= guard) return;
   const double taper = std::max(0.0, (rated - speed) / (rated - guard));
   JointCommand& c = cmd_[j];

@@ -161,7 +161,7 @@ class Executive {
   bool input_finite_ = true;
   double time_s_ = 0, prev_time_s_ = 0, dt_s_ = 0;
   model::Vec2 q_ = model::Vec2::Zero(), v_ = model::Vec2::Zero(), i_ = model::Vec2::Zero();
-  model::Vec2 accel_ = model::Vec2::Zero();  ///< joint acceleration from the last two fresh readings (speed guard)
+  model::Vec2 accel_rad_per_s2_ = model::Vec2::Zero();  ///< joint acceleration from the last two fresh readings (speed guard)
   std::array<int, 2> stale_ticks_{};
   double bus_v_ = 0;
   estimation::ContactEdge edge_ = estimation::ContactEdge::kNone;
