@@ -114,6 +114,11 @@ IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
   o.SetNumericValue("tol", options.tolerance);
+  // Ipopt's tol bounds its scaled KKT error; the unscaled constraint violation has its
+  // own test, constr_viol_tol, 1e-4 by default: a solution met the rows only to that
+  // (the take-off family's apex_0p35 ended at 1.03e-6 with tol 1e-6). The same
+  // tolerance for both, never looser than Ipopt's default.
+  o.SetNumericValue("constr_viol_tol", std::min(options.tolerance, 1e-4));
   o.SetIntegerValue("max_iter", options.max_iterations);
   o.SetIntegerValue("print_level", options.print_level);
   o.SetStringValue("sb", "yes");
