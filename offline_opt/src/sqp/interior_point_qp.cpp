@@ -22,6 +22,29 @@ void InteriorPointQp::Sides::resize(int n) {
     v->setZero(n);
   has_lo.assign(n, 0);
   has_hi.assign(n, 0);
+  active.clear();
+  active.reserve(n);
+}
+
+// Every loop below runs over the entries with a finite bound side only (`active`);
+// the others keep zero slacks, multipliers, residuals and barrier terms throughout.
+// In an OCP most rows are exact defects and most states are free, so this skips
+// most of the vector work of an IP iteration (pendulum: 100 of 302 variables, 0 rows).
+void InteriorPointQp::Sides::collect_active() {
+  bool same = true;
+  std::size_t count = 0;
+  for (Eigen::Index i = 0; i < value.size(); ++i)
+    if (has_lo[i] || has_hi[i]) {
+      same = same && count < active.size() && active[count] == i;
+      ++count;
+    }
+  if (same && count == active.size()) return;  // as in the last solve: the others are zero already
+  active.clear();
+  for (Eigen::Index i = 0; i < value.size(); ++i)
+    if (has_lo[i] || has_hi[i]) active.push_back(static_cast<int>(i));
+  for (Eigen::VectorXd* v : {&s_lo, &z_lo, &s_hi, &z_hi, &ds_lo, &dz_lo, &ds_hi, &dz_hi, &r_lo, &r_hi, &rc_lo, &rc_hi, &sigma, &q})
+    for (Eigen::Index i = 0; i < value.size(); ++i)
+      if (!has_lo[i] && !has_hi[i]) (*v)[i] = 0.0;
 }
 
 void InteriorPointQp::setup(int num_variables, int num_rows) {
@@ -40,7 +63,7 @@ void InteriorPointQp::setup(int num_variables, int num_rows) {
 // distances instead, so that their barrier curvature Sigma is large from the first
 // Newton step, as the SQP's convexity test assumed.
 void InteriorPointQp::initialise(Sides& s) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     s.s_lo[i] = s.has_lo[i] ? std::max(s.value[i] - s.lo[i], 1.0) : 0.0;
     s.s_hi[i] = s.has_hi[i] ? std::max(s.hi[i] - s.value[i], 1.0) : 0.0;
     if (s.has_lo[i] && s.has_hi[i] && s.hi[i] - s.lo[i] < 1.0) {
@@ -54,7 +77,7 @@ void InteriorPointQp::initialise(Sides& s) const {
 }
 
 void InteriorPointQp::warm_start(Sides& s, double push) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     s.s_lo[i] = s.has_lo[i] ? std::max(s.s_lo[i], push) : 0.0;
     s.s_hi[i] = s.has_hi[i] ? std::max(s.s_hi[i], push) : 0.0;
     s.z_lo[i] = s.has_lo[i] ? std::max(s.z_lo[i], push) : 0.0;
@@ -64,72 +87,88 @@ void InteriorPointQp::warm_start(Sides& s, double push) const {
 
 double InteriorPointQp::complementarity_sum(const Sides& s, int& count) const {
   double sum = 0.0;
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     if (s.has_lo[i]) sum += s.s_lo[i] * s.z_lo[i], ++count;
     if (s.has_hi[i]) sum += s.s_hi[i] * s.z_hi[i], ++count;
   }
   return sum;
 }
 
-void InteriorPointQp::residuals(Sides& s) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
-    s.r_lo[i] = s.has_lo[i] ? s.value[i] - s.s_lo[i] - s.lo[i] : 0.0;
-    s.r_hi[i] = s.has_hi[i] ? s.value[i] + s.s_hi[i] - s.hi[i] : 0.0;
-    s.sigma[i] = (s.has_lo[i] ? s.z_lo[i] / s.s_lo[i] : 0.0) + (s.has_hi[i] ? s.z_hi[i] / s.s_hi[i] : 0.0);
+// Residuals and barrier weights; returns the largest primal residual and adds the
+// complementarity products to `complementarity` (one pass instead of four).
+double InteriorPointQp::residuals(Sides& s, double& complementarity) const {
+  double worst = 0.0, sum = 0.0;
+  for (int i : s.active) {
+    double sigma = 0.0;
+    if (s.has_lo[i]) {
+      s.r_lo[i] = s.value[i] - s.s_lo[i] - s.lo[i];
+      sigma = s.z_lo[i] / s.s_lo[i];
+      sum += s.s_lo[i] * s.z_lo[i];
+      worst = std::max(worst, std::abs(s.r_lo[i]));
+    }
+    if (s.has_hi[i]) {
+      s.r_hi[i] = s.value[i] + s.s_hi[i] - s.hi[i];
+      sigma += s.z_hi[i] / s.s_hi[i];
+      sum += s.s_hi[i] * s.z_hi[i];
+      worst = std::max(worst, std::abs(s.r_hi[i]));
+    }
+    s.sigma[i] = sigma;
   }
+  complementarity += sum;
+  return worst;
 }
 
 // Eliminating ds and dz leaves  C'(Sigma C dd + q)  in the stationarity row.
 void InteriorPointQp::condense(Sides& s) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i)
+  for (int i : s.active)
     s.q[i] = (s.has_hi[i] ? (s.z_hi[i] * s.r_hi[i] - s.rc_hi[i]) / s.s_hi[i] : 0.0) +
              (s.has_lo[i] ? (s.rc_lo[i] + s.z_lo[i] * s.r_lo[i]) / s.s_lo[i] : 0.0);
 }
 
-void InteriorPointQp::recover(Sides& s) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+// Slack and multiplier steps from dvalue, and the largest primal (ap) and dual (ad)
+// steps that keep them nonnegative (min'd into ap, ad).
+void InteriorPointQp::recover(Sides& s, double& ap, double& ad) const {
+  for (int i : s.active) {
     if (s.has_lo[i]) {
       s.ds_lo[i] = s.dvalue[i] + s.r_lo[i];
       s.dz_lo[i] = -(s.rc_lo[i] + s.z_lo[i] * s.ds_lo[i]) / s.s_lo[i];
+      if (s.ds_lo[i] < 0.0) ap = std::min(ap, -s.s_lo[i] / s.ds_lo[i]);
+      if (s.dz_lo[i] < 0.0) ad = std::min(ad, -s.z_lo[i] / s.dz_lo[i]);
     }
     if (s.has_hi[i]) {
       s.ds_hi[i] = -s.dvalue[i] - s.r_hi[i];
       s.dz_hi[i] = -(s.rc_hi[i] + s.z_hi[i] * s.ds_hi[i]) / s.s_hi[i];
+      if (s.ds_hi[i] < 0.0) ap = std::min(ap, -s.s_hi[i] / s.ds_hi[i]);
+      if (s.dz_hi[i] < 0.0) ad = std::min(ad, -s.z_hi[i] / s.dz_hi[i]);
     }
   }
 }
 
-double InteriorPointQp::max_step(const Sides& s, bool primal) const {
-  double a = std::numeric_limits<double>::infinity();
-  const Eigen::VectorXd& vlo = primal ? s.s_lo : s.z_lo;
-  const Eigen::VectorXd& dlo = primal ? s.ds_lo : s.dz_lo;
-  const Eigen::VectorXd& vhi = primal ? s.s_hi : s.z_hi;
-  const Eigen::VectorXd& dhi = primal ? s.ds_hi : s.dz_hi;
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
-    if (s.has_lo[i] && dlo[i] < 0.0) a = std::min(a, -vlo[i] / dlo[i]);
-    if (s.has_hi[i] && dhi[i] < 0.0) a = std::min(a, -vhi[i] / dhi[i]);
-  }
-  return a;
-}
-
 double InteriorPointQp::step_complementarity(const Sides& s, double ap, double ad) const {
   double sum = 0.0;
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     if (s.has_lo[i]) sum += (s.s_lo[i] + ap * s.ds_lo[i]) * (s.z_lo[i] + ad * s.dz_lo[i]);
     if (s.has_hi[i]) sum += (s.s_hi[i] + ap * s.ds_hi[i]) * (s.z_hi[i] + ad * s.dz_hi[i]);
   }
   return sum;
 }
 
+void InteriorPointQp::predictor_rhs(Sides& s) const {
+  for (int i : s.active) {
+    s.rc_lo[i] = s.s_lo[i] * s.z_lo[i];
+    s.rc_hi[i] = s.s_hi[i] * s.z_hi[i];
+  }
+}
+
 void InteriorPointQp::corrector_rhs(Sides& s, double target) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     s.rc_lo[i] = s.has_lo[i] ? s.s_lo[i] * s.z_lo[i] + s.ds_lo[i] * s.dz_lo[i] - target : 0.0;
     s.rc_hi[i] = s.has_hi[i] ? s.s_hi[i] * s.z_hi[i] + s.ds_hi[i] * s.dz_hi[i] - target : 0.0;
   }
 }
 
 void InteriorPointQp::take_step(Sides& s, double a) const {
-  for (Eigen::Index i = 0; i < s.value.size(); ++i) {
+  for (int i : s.active) {
     if (s.has_lo[i]) s.s_lo[i] += a * s.ds_lo[i], s.z_lo[i] += a * s.dz_lo[i];
     if (s.has_hi[i]) s.s_hi[i] += a * s.ds_hi[i], s.z_hi[i] += a * s.dz_hi[i];
   }
@@ -143,9 +182,7 @@ void InteriorPointQp::combine_multipliers() {
 // Diverging multipliers w with C'w ~ 0 and hi'w_hi - lo'w_lo < 0 prove, by Farkas'
 // lemma, that no d satisfies lo <= C d <= hi.
 bool InteriorPointQp::farkas_certificate(QpKktSystem& kkt) {
-  double big = 0.0;
-  for (int i = 0; i < m_; ++i) big = std::max(big, std::abs(lambda_[i]));
-  for (int i = 0; i < n_; ++i) big = std::max(big, std::abs(z_[i]));
+  const double big = std::max(m_ > 0 ? lambda_.lpNorm<Eigen::Infinity>() : 0.0, n_ > 0 ? z_.lpNorm<Eigen::Infinity>() : 0.0);
   if (big < 1e6) return false;
   work_m_ = lambda_ / big;
   kkt.jacobian_transpose_times(work_m_, work_n_);
@@ -191,10 +228,11 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
   for (int i = 0; i < n_; ++i) exact_var_[i] = kkt.variable_is_fixed(i) ? 1 : 0;
   set_sides(var_, d_lo, d_hi, exact_var_);
   set_sides(row_, r_lo, r_hi, exact_row_);
+  var_.collect_active();
+  row_.collect_active();
   // Without inequality rows (e.g. an OCP with only bounds) the row barrier terms vanish
   // and the products with A for them can be skipped: two per pass, ~15% of a QP.
-  bool row_sides = false;
-  for (int i = 0; i < m_ && !row_sides; ++i) row_sides = row_.has_lo[i] || row_.has_hi[i];
+  const bool row_sides = !row_.active.empty();
   for (int i = 0; i < m_; ++i)
     if (exact_row_[i]) bound_scale = std::max(bound_scale, std::abs(r_lo[i]));
   for (int i = 0; i < n_; ++i)
@@ -224,8 +262,9 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
   for (iterations_ = 0; iterations_ <= options.max_iterations; ++iterations_) {
     var_.value = d_;
     kkt.jacobian_times(d_, row_.value);
-    residuals(var_);
-    residuals(row_);
+    double complementarity_var = 0.0, complementarity_row = 0.0;
+    const double primal_inf_var = residuals(var_, complementarity_var);
+    const double primal_inf_row = residuals(row_, complementarity_row);
     combine_multipliers();
     kkt.hessian_times(d_, r_d_);
     r_d_ += g_ + z_;
@@ -233,12 +272,9 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     r_d_ += work_n_;
     for (int i = 0; i < m_; ++i) r_e_[i] = exact_row_[i] ? row_.value[i] - r_lo[i] : 0.0;
     for (int i = 0; i < n_; ++i) r_f_[i] = exact_var_[i] ? d_[i] - d_lo[i] : 0.0;
-    int c = 0;
-    const double mu = count > 0 ? (complementarity_sum(var_, c) + complementarity_sum(row_, c)) / count : 0.0;
+    const double mu = count > 0 ? (complementarity_var + complementarity_row) / count : 0.0;
     const double dual_inf = r_d_.lpNorm<Eigen::Infinity>();
-    primal_inf = std::max({r_e_.lpNorm<Eigen::Infinity>(), r_f_.lpNorm<Eigen::Infinity>(), var_.r_lo.lpNorm<Eigen::Infinity>(),
-                           var_.r_hi.lpNorm<Eigen::Infinity>(), row_.r_lo.lpNorm<Eigen::Infinity>(),
-                           row_.r_hi.lpNorm<Eigen::Infinity>()});
+    primal_inf = std::max({r_e_.lpNorm<Eigen::Infinity>(), r_f_.lpNorm<Eigen::Infinity>(), primal_inf_var, primal_inf_row});
     if (dual_inf <= tol * g_scale && primal_inf <= tol * bound_scale && mu <= tol) return QpStatus::solved;
     // Rounding floors the residuals once Sigma spans many decades; close is enough then.
     nearly_solved = dual_inf <= 1e3 * tol * g_scale && primal_inf <= 1e3 * tol * bound_scale && mu <= tol;
@@ -247,11 +283,9 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     if (!kkt.factor(var_.sigma, row_.sigma)) return nearly_solved ? QpStatus::solved : QpStatus::numerical_failure;
 
     // Predictor: the affine-scaling direction.
-    for (Sides* s : {&var_, &row_}) {
-      s->rc_lo = s->s_lo.cwiseProduct(s->z_lo);
-      s->rc_hi = s->s_hi.cwiseProduct(s->z_hi);
-    }
-    double ap = 1.0, ad = 1.0;
+    predictor_rhs(var_);
+    predictor_rhs(row_);
+    double ap = 1.0, ad = 1.0, ap_max = 0.0, ad_max = 0.0;
     for (int pass = 0; pass < 2; ++pass) {
       condense(var_);
       condense(row_);
@@ -267,10 +301,11 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
       if (!dd_.allFinite() || !dy_.allFinite() || !dzf_.allFinite()) return nearly_solved ? QpStatus::solved : QpStatus::numerical_failure;
       var_.dvalue = dd_;
       if (row_sides) kkt.jacobian_times(dd_, row_.dvalue);
-      recover(var_);
-      recover(row_);
-      ap = std::min({1.0, max_step(var_, true), max_step(row_, true)});
-      ad = std::min({1.0, max_step(var_, false), max_step(row_, false)});
+      ap_max = ad_max = std::numeric_limits<double>::infinity();
+      recover(var_, ap_max, ad_max);
+      recover(row_, ap_max, ad_max);
+      ap = std::min(1.0, ap_max);
+      ad = std::min(1.0, ad_max);
       if (pass == 0 && count > 0) {
         // Corrector: centring by (mu_aff / mu)^3 and the second-order term ds dz.
         const double mu_aff = (step_complementarity(var_, ap, ad) + step_complementarity(row_, ap, ad)) / count;
@@ -283,8 +318,6 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     }
     // One step length for primal and dual: the dual residual couples them via H d.
     const double tau = std::max(0.995, 1.0 - mu);
-    const double ap_max = std::min(max_step(var_, true), max_step(row_, true));
-    const double ad_max = std::min(max_step(var_, false), max_step(row_, false));
     const double a = std::min(1.0, tau * std::min(ap_max, ad_max));
     d_ += a * dd_;
     y_ += a * dy_;

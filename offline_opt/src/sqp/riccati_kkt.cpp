@@ -1,5 +1,7 @@
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <type_traits>
 
 #include "springbok/offline_opt/sqp/qp.hpp"
 
@@ -11,12 +13,45 @@ constexpr double kConvexityMargin = 1e-8;  // curvature below this counts as sin
 // that are combinations of others to ~1e6 times the rounding of the elimination are
 // redundant (the IP's primal residual then tells whether they were consistent).
 constexpr double kRankTolerance = 1e-10;
+// Stage shapes (nz = nx + np, nu, nz_{k+1}, np) with kernels of fixed size (Work::shape is
+// the index; 0 stands for every other shape, run with sizes from the matrices): the
+// double integrator and pendulum (2, 1, 2), the minimum-time problems (3, 1, 3), the
+// landing (12, 0, 12) and the take-off (13, 5, 13). At nz ~ 2 the loop and call
+// overhead of run-time sizes is most of a stage's cost.
+struct StageShape {
+  int nz, nu, nz1, np;
+};
+constexpr StageShape kStageShapes[] = {{-1, -1, -1, -1}, {2, 1, 2, 0}, {3, 1, 3, 1}, {12, 0, 12, 6}, {13, 5, 13, 2}};
+// The sizes of shape `Shape` as compile-time constants (-1: run-time).
+template <int Shape>
+struct Sizes {
+  static constexpr int nz = kStageShapes[Shape].nz, nu = kStageShapes[Shape].nu, nz1 = kStageShapes[Shape].nz1,
+                       np = kStageShapes[Shape].np, nw = nz >= 0 ? nz + nu : -1, nx1 = nz1 >= 0 ? nz1 - np : -1;
+};
+// Calls f(std::integral_constant<int, shape>): f runs the kernel instantiated for the shape.
+template <class F>
+void with_shape(int shape, F&& f) {
+  switch (shape) {
+    case 1: f(std::integral_constant<int, 1>{}); break;
+    case 2: f(std::integral_constant<int, 2>{}); break;
+    case 3: f(std::integral_constant<int, 3>{}); break;
+    case 4: f(std::integral_constant<int, 4>{}); break;
+    default: f(std::integral_constant<int, 0>{}); break;
+  }
+}
+
+// The kernels below take their sizes at compile time where the caller knows them
+// (template argument >= 0: RiccatiKkt's stage kernels for the common stage shapes, see
+// kStageShapes) and from the operands otherwise (-1). The loops and their order of
+// operations are the same either way, so both give the same bits; fixed sizes let
+// the compiler unroll the 1..13-long loops that dominate at these sizes.
 
 // In-place Cholesky (lower triangle) of a small block; false unless positive definite.
 // Own loops instead of Eigen's LLT: the reduced sizes change with the ranks found at
 // run time, and a block factorisation allocates nothing.
-bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> A) {
-  const Eigen::Index n = A.rows();
+template <int Size = -1, class AMat>
+bool cholesky_in_place(AMat&& A) {
+  const Eigen::Index n = Size >= 0 ? Size : A.rows();
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = A(j, j);
     for (Eigen::Index p = 0; p < j; ++p) d -= A(j, p) * A(j, p);
@@ -35,10 +70,12 @@ bool cholesky_in_place(Eigen::Ref<Eigen::MatrixXd> A) {
 // C = alpha op(A) B (+ C when accumulating), op(A) = A or A': coefficient loops for
 // the stage sizes (1..20), where Eigen's product dispatch (lazyProduct included) costs
 // more than the flops.
-template <bool TransposeA, class AMat, class BMat, class CMat>
+template <bool TransposeA, int Rows = -1, int Inner = -1, int Cols = -1, class AMat, class BMat, class CMat>
 void small_product(const AMat& A, const BMat& B, CMat&& C, double alpha, bool accumulate) {
-  const Eigen::Index rows = TransposeA ? A.cols() : A.rows(), inner = TransposeA ? A.rows() : A.cols();
-  for (Eigen::Index j = 0; j < B.cols(); ++j)
+  const Eigen::Index rows = Rows >= 0 ? Rows : (TransposeA ? A.cols() : A.rows());
+  const Eigen::Index inner = Inner >= 0 ? Inner : (TransposeA ? A.rows() : A.cols());
+  const Eigen::Index cols = Cols >= 0 ? Cols : B.cols();
+  for (Eigen::Index j = 0; j < cols; ++j)
     for (Eigen::Index i = 0; i < rows; ++i) {
       double v = 0.0;
       for (Eigen::Index p = 0; p < inner; ++p) v += (TransposeA ? A(p, i) : A(i, p)) * B(p, j);
@@ -49,20 +86,20 @@ void small_product(const AMat& A, const BMat& B, CMat&& C, double alpha, bool ac
 // B <- L^-1 B and B <- L^-T B for the lower Cholesky factor L (n x n) and B (n x k):
 // own loops, like cholesky_in_place, instead of Eigen's blocked triangular solvers,
 // whose dispatch dominates at stage sizes 1..20 (~4% of a pendulum solve).
-template <class LMat, class BMat>
+template <int Size = -1, int Cols = -1, class LMat, class BMat>
 void lower_solve(const LMat& L, BMat&& B) {
-  const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c)
+  const Eigen::Index n = Size >= 0 ? Size : L.rows(), cols = Cols >= 0 ? Cols : B.cols();
+  for (Eigen::Index c = 0; c < cols; ++c)
     for (Eigen::Index i = 0; i < n; ++i) {
       double v = B(i, c);
       for (Eigen::Index p = 0; p < i; ++p) v -= L(i, p) * B(p, c);
       B(i, c) = v / L(i, i);
     }
 }
-template <class LMat, class BMat>
+template <int Size = -1, int Cols = -1, class LMat, class BMat>
 void lower_transpose_solve(const LMat& L, BMat&& B) {
-  const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c)
+  const Eigen::Index n = Size >= 0 ? Size : L.rows(), cols = Cols >= 0 ? Cols : B.cols();
+  for (Eigen::Index c = 0; c < cols; ++c)
     for (Eigen::Index i = n - 1; i >= 0; --i) {
       double v = B(i, c);
       for (Eigen::Index p = i + 1; p < n; ++p) v -= L(p, i) * B(p, c);
@@ -225,6 +262,11 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
     w.g.setZero(m_max);
     w.nu_rows.setZero(m_max);
     for (int i = 0; i < s.nx_next; ++i) equality_[s.d_offset + i] = 1;
+    const int nz1_rows = has_next ? nz1 : 0;
+    w.shape = 0;
+    for (int j = 1; j < static_cast<int>(std::size(kStageShapes)); ++j)
+      if (kStageShapes[j].nz == nz && kStageShapes[j].nu == nu && kStageShapes[j].nz1 == nz1_rows && kStageShapes[j].np == np)
+        w.shape = j;
   }
   const int nz0 = layout_.stages.front().nx + np;
   elim0_.resize(nz0, nz0, 0);
@@ -239,104 +281,135 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
   for (Eigen::VectorXd* v : {&sigma_rows_, &ref_rows_, &ref_dy_, &ref_mult_}) v->setZero(layout_.num_constraints);
 }
 
+// One stage of the backward recursion, with the stage's sizes (nz, nu, nz_{k+1}) fixed
+// at compile time for the shapes of kStageShapes (-1: from the stage's matrices).
+template <int Shape>
+bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_rows) {
+  constexpr int NZ = Sizes<Shape>::nz, NU = Sizes<Shape>::nu, NZ1 = Sizes<Shape>::nz1, NP = Sizes<Shape>::np,
+                NX1 = Sizes<Shape>::nx1;
+  const auto& s = layout_.stages[k];
+  const StageData& d = data_[k];
+  Work& w = work_[k];
+  const int np = NP >= 0 ? NP : layout_.num_parameters, nx = NZ >= 0 ? NZ - NP : s.nx, nu = NU >= 0 ? NU : s.nu;
+  const int nx1 = NX1 >= 0 ? NX1 : s.nx_next, pw = nx + nu;  // p's first column in w
+  // Stage Hessian reordered from w = (x, u, p) to z = (x, p) and u (coefficient loops:
+  // Eigen's block assignments cost ~10% of a pendulum solve at these sizes).
+  const auto& H = d.hessian;
+  for (int c = 0; c < nx; ++c) {
+    for (int r = 0; r < nx; ++r) w.Q(r, c) = H(r, c);
+    for (int r = 0; r < np; ++r) w.Q(nx + r, c) = H(pw + r, c);
+    for (int r = 0; r < nu; ++r) w.S(r, c) = H(nx + r, c);
+  }
+  for (int c = 0; c < np; ++c) {
+    for (int r = 0; r < nx; ++r) w.Q(r, nx + c) = H(r, pw + c);
+    for (int r = 0; r < np; ++r) w.Q(nx + r, nx + c) = H(pw + r, pw + c);
+    for (int r = 0; r < nu; ++r) w.S(r, nx + c) = H(nx + r, pw + c);
+  }
+  for (int c = 0; c < nu; ++c)
+    for (int r = 0; r < nu; ++r) w.R(r, c) = H(nx + r, nx + c);
+  for (int j = 0; j < nx; ++j) w.Q(j, j) += delta_ + sigma_variables[s.x_offset + j];
+  for (int j = 0; j < nu; ++j) w.R(j, j) += delta_ + sigma_variables[s.x_offset + nx + j];
+  for (int j = 0; j < np && k == 0; ++j) w.Q(nx + j, nx + j) += delta_ + sigma_variables[layout_.p_offset + j];
+  // Barrier terms of the path inequalities: C' Sigma C, row by row (exact rows have none).
+  for (int i = 0; i < s.ng; ++i) {
+    const double sigma = sigma_rows[s.g_offset + i];
+    if (sigma == 0.0) continue;
+    const auto& C = d.path_jacobian;
+    for (int j = 0; j < nx; ++j) w.gz[j] = C(i, j);
+    for (int j = 0; j < np; ++j) w.gz[nx + j] = C(i, pw + j);
+    for (int j = 0; j < nu; ++j) w.gu[j] = C(i, nx + j);
+    // Rank-one updates by coefficient loops (Eigen's outer-product dispatch costs more
+    // than the flops at these sizes: 2-3% of the take-off solve).
+    const int nz = nx + np;
+    for (int c = 0; c < nz; ++c) {
+      const double zc = w.gz[c];
+      for (int r = 0; r < nz; ++r) w.Q(r, c) += sigma * w.gz[r] * zc;
+      for (int r = 0; r < nu; ++r) w.S(r, c) += sigma * w.gu[r] * zc;
+    }
+    for (int c = 0; c < nu; ++c) {
+      const double uc = w.gu[c];
+      for (int r = 0; r < nu; ++r) w.R(r, c) += sigma * w.gu[r] * uc;
+    }
+  }
+  StageElimination& e = w.elim;
+  e.m = 0;
+  for (int i : w.equality_rows) {
+    e.G.row(e.m).head(nu) = d.path_jacobian.row(i).segment(nx, nu);
+    e.G.row(e.m).segment(nu, nx) = d.path_jacobian.row(i).head(nx);
+    e.G.row(e.m).segment(nu + nx, np) = d.path_jacobian.row(i).tail(np);
+    ++e.m;
+  }
+  for (int c : w.fixed_columns) {
+    e.G.row(e.m).head(nu + nx + np).setZero();
+    e.G(e.m++, c) = 1.0;
+  }
+  if (w.A.rows() > 0) {
+    const Work& next = work_[k + 1];
+    const auto& F = d.dynamics_jacobian;
+    for (int c = 0; c < nx; ++c)
+      for (int r = 0; r < nx1; ++r) w.A(r, c) = F(r, c);
+    for (int c = 0; c < np; ++c)
+      for (int r = 0; r < nx1; ++r) w.A(r, nx + c) = F(r, pw + c);
+    for (int c = 0; c < nu; ++c)
+      for (int r = 0; r < nx1; ++r) w.B(r, c) = F(r, nx + c);
+    small_product<false, NZ1, NZ1, NZ>(next.P, w.A, w.PA, 1.0, false);
+    small_product<false, NZ1, NZ1, NU>(next.P, w.B, w.PB, 1.0, false);
+    small_product<true, NZ, NZ1, NZ>(w.A, w.PA, w.Q, 1.0, true);
+    small_product<true, NU, NZ1, NZ>(w.B, w.PA, w.S, 1.0, true);
+    small_product<true, NU, NZ1, NU>(w.B, w.PB, w.R, 1.0, true);
+    // State constraints of the next stage, Gamma_{k+1} (A z + B u + b) = gamma_{k+1}.
+    const int q1 = next.elim.rank_z;
+    if (q1 > 0) {
+      small_product<false>(next.elim.gamma(), w.B, e.G.block(e.m, 0, q1, nu), 1.0, false);
+      small_product<false>(next.elim.gamma(), w.A, e.G.block(e.m, nu, q1, w.A.cols()), 1.0, false);
+      e.m += q1;
+    }
+  }
+  w.P = w.Q;
+  if (e.m == 0) {
+    e.rank_u = e.rank_z = 0;
+    w.nv = nu;
+    if (nu > 0) {
+      w.L = w.R;
+      if (!cholesky_in_place<NU>(w.L)) return false;
+      w.M = w.S;
+      lower_solve<NU, NZ>(w.L, w.M);
+      small_product<true, NZ, NU, NZ>(w.M, w.M, w.P, -1.0, true);
+    }
+    return true;
+  }
+  // u = T z + N v + t0: the stage quadratic in (z, v).
+  for (int j = 0; j < nu; ++j) w.work[j] = 1.0 / std::sqrt(std::max(std::abs(w.R(j, j)), 1e-12));
+  e.run(w.work);
+  const int nv = w.nv = nu - e.rank_u;
+  small_product<false, NU, NU, NZ>(w.R, e.T, w.RT, 1.0, false);
+  w.RT += w.S;  // S + R T
+  small_product<true, NZ, NU, NZ>(e.T, w.RT, w.P, 1.0, true);
+  small_product<true, NZ, NU, NZ>(w.S, e.T, w.P, 1.0, true);
+  if (nv > 0) {
+    const auto N = e.N.leftCols(nv);
+    auto RN = w.RN.leftCols(nv);
+    auto L = w.L.topLeftCorner(nv, nv);
+    auto M = w.M.topRows(nv);
+    small_product<false>(w.R, N, RN, 1.0, false);
+    small_product<true>(N, RN, L, 1.0, false);
+    if (!cholesky_in_place(L)) return false;
+    small_product<true>(N, w.RT, M, 1.0, false);
+    lower_solve(L, M);
+    small_product<true>(M, M, w.P, -1.0, true);
+  }
+  w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
+  return true;
+}
+
 // Stage matrices are small (nz, nu ~ 1..20): products use small_product, coefficient
 // loops without the blocked GEMM/GEMV dispatch that dominates at these sizes.
 bool RiccatiKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
-  const int np = layout_.num_parameters;
   if (has_path_equalities_) sigma_variables_ = sigma_variables, sigma_rows_ = sigma_rows;
   for (int k = static_cast<int>(layout_.stages.size()) - 1; k >= 0; --k) {
-    const auto& s = layout_.stages[k];
-    const StageData& d = data_[k];
-    Work& w = work_[k];
-    const int nx = s.nx, nu = s.nu, pw = nx + nu;  // p's first column in w
-    // Stage Hessian reordered from w = (x, u, p) to z = (x, p) and u.
-    const auto& H = d.hessian;
-    w.Q.topLeftCorner(nx, nx) = H.topLeftCorner(nx, nx);
-    w.Q.topRightCorner(nx, np) = H.block(0, pw, nx, np);
-    w.Q.bottomLeftCorner(np, nx) = H.block(pw, 0, np, nx);
-    w.Q.bottomRightCorner(np, np) = H.block(pw, pw, np, np);
-    w.S.leftCols(nx) = H.block(nx, 0, nu, nx);
-    w.S.rightCols(np) = H.block(nx, pw, nu, np);
-    w.R = H.block(nx, nx, nu, nu);
-    w.Q.diagonal().head(nx).array() += delta_ + sigma_variables.segment(s.x_offset, nx).array();
-    w.R.diagonal().array() += delta_ + sigma_variables.segment(s.x_offset + nx, nu).array();
-    if (k == 0) w.Q.diagonal().tail(np).array() += delta_ + sigma_variables.tail(np).array();
-    // Barrier terms of the path inequalities: C' Sigma C, row by row (exact rows have none).
-    for (int i = 0; i < s.ng; ++i) {
-      const double sigma = sigma_rows[s.g_offset + i];
-      if (sigma == 0.0) continue;
-      w.gz.head(nx) = d.path_jacobian.row(i).head(nx).transpose();
-      w.gz.tail(np) = d.path_jacobian.row(i).tail(np).transpose();
-      w.gu = d.path_jacobian.row(i).segment(nx, nu).transpose();
-      w.Q.noalias() += sigma * w.gz * w.gz.transpose();
-      w.S.noalias() += sigma * w.gu * w.gz.transpose();
-      w.R.noalias() += sigma * w.gu * w.gu.transpose();
-    }
-    StageElimination& e = w.elim;
-    e.m = 0;
-    for (int i : w.equality_rows) {
-      e.G.row(e.m).head(nu) = d.path_jacobian.row(i).segment(nx, nu);
-      e.G.row(e.m).segment(nu, nx) = d.path_jacobian.row(i).head(nx);
-      e.G.row(e.m).segment(nu + nx, np) = d.path_jacobian.row(i).tail(np);
-      ++e.m;
-    }
-    for (int c : w.fixed_columns) {
-      e.G.row(e.m).head(nu + nx + np).setZero();
-      e.G(e.m++, c) = 1.0;
-    }
-    if (w.A.rows() > 0) {
-      const Work& next = work_[k + 1];
-      const auto& F = d.dynamics_jacobian;
-      w.A.topLeftCorner(s.nx_next, nx) = F.leftCols(nx);
-      w.A.topRightCorner(s.nx_next, np) = F.rightCols(np);
-      w.B.topRows(s.nx_next) = F.middleCols(nx, nu);
-      small_product<false>(next.P, w.A, w.PA, 1.0, false);
-      small_product<false>(next.P, w.B, w.PB, 1.0, false);
-      small_product<true>(w.A, w.PA, w.Q, 1.0, true);
-      small_product<true>(w.B, w.PA, w.S, 1.0, true);
-      small_product<true>(w.B, w.PB, w.R, 1.0, true);
-      // State constraints of the next stage, Gamma_{k+1} (A z + B u + b) = gamma_{k+1}.
-      const int q1 = next.elim.rank_z;
-      if (q1 > 0) {
-        small_product<false>(next.elim.gamma(), w.B, e.G.block(e.m, 0, q1, nu), 1.0, false);
-        small_product<false>(next.elim.gamma(), w.A, e.G.block(e.m, nu, q1, w.A.cols()), 1.0, false);
-        e.m += q1;
-      }
-    }
-    w.P = w.Q;
-    if (e.m == 0) {
-      e.rank_u = e.rank_z = 0;
-      w.nv = nu;
-      if (nu > 0) {
-        w.L = w.R;
-        if (!cholesky_in_place(w.L)) return false;
-        w.M = w.S;
-        lower_solve(w.L, w.M);
-        small_product<true>(w.M, w.M, w.P, -1.0, true);
-      }
-      continue;
-    }
-    // u = T z + N v + t0: the stage quadratic in (z, v).
-    for (int j = 0; j < nu; ++j) w.work[j] = 1.0 / std::sqrt(std::max(std::abs(w.R(j, j)), 1e-12));
-    e.run(w.work);
-    const int nv = w.nv = nu - e.rank_u;
-    small_product<false>(w.R, e.T, w.RT, 1.0, false);
-    w.RT += w.S;  // S + R T
-    small_product<true>(e.T, w.RT, w.P, 1.0, true);
-    small_product<true>(w.S, e.T, w.P, 1.0, true);
-    if (nv > 0) {
-      const auto N = e.N.leftCols(nv);
-      auto RN = w.RN.leftCols(nv);
-      auto L = w.L.topLeftCorner(nv, nv);
-      auto M = w.M.topRows(nv);
-      small_product<false>(w.R, N, RN, 1.0, false);
-      small_product<true>(N, RN, L, 1.0, false);
-      if (!cholesky_in_place(L)) return false;
-      small_product<true>(N, w.RT, M, 1.0, false);
-      lower_solve(L, M);
-      small_product<true>(M, M, w.P, -1.0, true);
-    }
-    w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
+    bool ok = false;
+    with_shape(work_[k].shape, [&](auto shape) { ok = factor_stage<decltype(shape)::value>(k, sigma_variables, sigma_rows); });
+    if (!ok) return false;
   }
   // Initial augmented state on the null space of its constraints.
   const Work& first = work_.front();
@@ -384,6 +457,116 @@ void RiccatiKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, 
   dz += ref_dz_;
 }
 
+template <int Shape>
+void RiccatiKkt::backward_stage(int k, ConstVec r_d, ConstVec r_rows, ConstVec r_fixed) {
+  constexpr int NZ = Sizes<Shape>::nz, NU = Sizes<Shape>::nu, NZ1 = Sizes<Shape>::nz1;
+  const int np = layout_.num_parameters;
+  const int last = static_cast<int>(layout_.stages.size()) - 1;
+  const auto& s = layout_.stages[k];
+  Work& w = work_[k];
+  const StageElimination& e = w.elim;
+  w.q.head(s.nx) = -r_d.segment(s.x_offset, s.nx);
+  if (k == 0)
+    w.q.tail(np) = -r_d.tail(np);
+  else
+    w.q.tail(np).setZero();
+  w.r = -r_d.segment(s.x_offset + s.nx, s.nu);
+  if (k < last) {
+    const Work& next = work_[k + 1];
+    w.b.head(s.nx_next) = r_rows.segment(s.d_offset, s.nx_next);
+    w.h = next.s;
+    small_product<false, NZ1, NZ1, 1>(next.P, w.b, w.h, 1.0, true);
+    small_product<true, NZ, NZ1, 1>(w.A, w.h, w.q, 1.0, true);
+    small_product<true, NU, NZ1, 1>(w.B, w.h, w.r, 1.0, true);
+  }
+  w.s = w.q;
+  const int nv = w.nv;
+  if (e.m == 0) {
+    if (nv > 0) {
+      w.t = w.r;
+      lower_solve<NU, 1>(w.L, w.t);
+      small_product<true, NZ, NU, 1>(w.M, w.t, w.s, -1.0, true);
+    }
+    return;
+  }
+  int row = 0;
+  for (int i : w.equality_rows) w.g[row++] = r_rows[s.g_offset + i];
+  for (int i : w.fixed_variables) w.g[row++] = r_fixed[i];
+  if (k < last && work_[k + 1].elim.rank_z > 0) {
+    const Work& next = work_[k + 1];
+    const int q1 = next.elim.rank_z;
+    w.g.segment(row, q1) = next.gamma.head(q1);
+    small_product<false>(next.elim.gamma(), w.b, w.g.segment(row, q1), -1.0, true);
+  }
+  const auto g = w.g.head(e.m);
+  small_product<false>(e.Tg.leftCols(e.m), g, w.t0, 1.0, false);
+  w.rt = w.r;
+  small_product<false, NU, NU, 1>(w.R, w.t0, w.rt, 1.0, true);
+  small_product<true, NZ, NU, 1>(e.T, w.rt, w.s, 1.0, true);
+  small_product<true, NZ, NU, 1>(w.S, w.t0, w.s, 1.0, true);
+  if (nv > 0) {
+    auto t = w.t.head(nv);
+    small_product<true>(e.N.leftCols(nv), w.rt, t, 1.0, false);
+    lower_solve(w.L.topLeftCorner(nv, nv), t);
+    small_product<true>(w.M.topRows(nv), t, w.s, -1.0, true);
+  }
+  small_product<false>(e.w(), g, w.gamma.head(e.rank_z), 1.0, false);
+}
+
+template <int Shape>
+void RiccatiKkt::forward_stage(int k, Vec dd, Vec dy, Vec dz) {
+  constexpr int NZ = Sizes<Shape>::nz, NU = Sizes<Shape>::nu, NZ1 = Sizes<Shape>::nz1;
+  const int last = static_cast<int>(layout_.stages.size()) - 1;
+  const auto& s = layout_.stages[k];
+  Work& w = work_[k];
+  const StageElimination& e = w.elim;
+  const int nv = w.nv;
+  if (e.m == 0) {
+    if (nv > 0) {
+      w.u = -w.t;
+      small_product<false, NU, NZ, 1>(w.M, w.z, w.u, -1.0, true);
+      lower_transpose_solve<NU, 1>(w.L, w.u);
+    }
+  } else {
+    w.u = w.t0;
+    small_product<false, NU, NZ, 1>(e.T, w.z, w.u, 1.0, true);
+    if (nv > 0) {
+      auto v = w.v.head(nv);
+      v = -w.t.head(nv);
+      small_product<false>(w.M.topRows(nv), w.z, v, -1.0, true);
+      lower_transpose_solve(w.L.topLeftCorner(nv, nv), v);
+      small_product<false>(e.N.leftCols(nv), v, w.u, 1.0, true);
+    }
+    // Multipliers of this stage's rows from its control stationarity.
+    w.rho = -w.r;
+    small_product<false, NU, NU, 1>(w.R, w.u, w.rho, -1.0, true);
+    small_product<false, NU, NZ, 1>(w.S, w.z, w.rho, -1.0, true);
+    e.multipliers(w.rho, w.mu, w.nu_rows, w.work);
+  }
+  dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
+  dd.segment(s.x_offset + s.nx, s.nu) = w.u;
+  for (int i = 0; i < s.ng; ++i) dy[s.g_offset + i] = 0.0;
+  const int n_eq = static_cast<int>(w.equality_rows.size()), n_fix = static_cast<int>(w.fixed_variables.size());
+  for (int j = 0; j < n_eq && e.m > 0; ++j) dy[s.g_offset + w.equality_rows[j]] = w.nu_rows[j];
+  for (int j = 0; j < n_fix; ++j) dz[w.fixed_variables[j]] = w.nu_rows[n_eq + j];
+  if (k < last) {
+    Work& next = work_[k + 1];
+    next.z = w.b;
+    small_product<false, NZ1, NZ, 1>(w.A, w.z, next.z, 1.0, true);
+    small_product<false, NZ1, NU, 1>(w.B, w.u, next.z, 1.0, true);
+    // The defect multiplier is minus the costate of x_{k+1}: the cost-to-go gradient
+    // plus the next stage's state constraints weighted by their multipliers.
+    w.h = next.s;
+    small_product<false, NZ1, NZ1, 1>(next.P, next.z, w.h, 1.0, true);
+    const int q1 = next.elim.rank_z;
+    if (q1 > 0) {
+      next.mu.head(q1) = w.nu_rows.segment(n_eq + n_fix, q1);
+      small_product<true>(next.elim.gamma(), next.mu.head(q1), w.h, 1.0, true);
+    }
+    dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
+  }
+}
+
 void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
   dz.setZero();
   const int np = layout_.num_parameters;
@@ -391,55 +574,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
   // Backward: cost-to-go gradient s_k of the equality QP with linear term -r_d, and the
   // right-hand sides gamma_k of the state constraints handed to the previous stage.
   for (int k = last; k >= 0; --k) {
-    const auto& s = layout_.stages[k];
-    Work& w = work_[k];
-    const StageElimination& e = w.elim;
-    w.q.head(s.nx) = -r_d.segment(s.x_offset, s.nx);
-    if (k == 0)
-      w.q.tail(np) = -r_d.tail(np);
-    else
-      w.q.tail(np).setZero();
-    w.r = -r_d.segment(s.x_offset + s.nx, s.nu);
-    if (k < last) {
-      const Work& next = work_[k + 1];
-      w.b.head(s.nx_next) = r_rows.segment(s.d_offset, s.nx_next);
-      w.h = next.s;
-      small_product<false>(next.P, w.b, w.h, 1.0, true);
-      small_product<true>(w.A, w.h, w.q, 1.0, true);
-      small_product<true>(w.B, w.h, w.r, 1.0, true);
-    }
-    w.s = w.q;
-    const int nv = w.nv;
-    if (e.m == 0) {
-      if (nv > 0) {
-        w.t = w.r;
-        lower_solve(w.L, w.t);
-        small_product<true>(w.M, w.t, w.s, -1.0, true);
-      }
-      continue;
-    }
-    int row = 0;
-    for (int i : w.equality_rows) w.g[row++] = r_rows[s.g_offset + i];
-    for (int i : w.fixed_variables) w.g[row++] = r_fixed[i];
-    if (k < last && work_[k + 1].elim.rank_z > 0) {
-      const Work& next = work_[k + 1];
-      const int q1 = next.elim.rank_z;
-      w.g.segment(row, q1) = next.gamma.head(q1);
-      small_product<false>(next.elim.gamma(), w.b, w.g.segment(row, q1), -1.0, true);
-    }
-    const auto g = w.g.head(e.m);
-    small_product<false>(e.Tg.leftCols(e.m), g, w.t0, 1.0, false);
-    w.rt = w.r;
-    small_product<false>(w.R, w.t0, w.rt, 1.0, true);
-    small_product<true>(e.T, w.rt, w.s, 1.0, true);
-    small_product<true>(w.S, w.t0, w.s, 1.0, true);
-    if (nv > 0) {
-      auto t = w.t.head(nv);
-      small_product<true>(e.N.leftCols(nv), w.rt, t, 1.0, false);
-      lower_solve(w.L.topLeftCorner(nv, nv), t);
-      small_product<true>(w.M.topRows(nv), t, w.s, -1.0, true);
-    }
-    small_product<false>(e.w(), g, w.gamma.head(e.rank_z), 1.0, false);
+    with_shape(work_[k].shape, [&](auto shape) { backward_stage<decltype(shape)::value>(k, r_d, r_rows, r_fixed); });
   }
   // Forward: z_0 minimises the cost-to-go on its constraints, then the controls.
   Work& first = work_.front();
@@ -465,54 +600,7 @@ void RiccatiKkt::solve_once(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec
     elim0_.multipliers(z0_rho_, z0_v_.head(0), first.mu, z0_work_);
   }
   for (int k = 0; k <= last; ++k) {
-    const auto& s = layout_.stages[k];
-    Work& w = work_[k];
-    const StageElimination& e = w.elim;
-    const int nv = w.nv;
-    if (e.m == 0) {
-      if (nv > 0) {
-        w.u = -w.t;
-        small_product<false>(w.M, w.z, w.u, -1.0, true);
-        lower_transpose_solve(w.L, w.u);
-      }
-    } else {
-      w.u = w.t0;
-      small_product<false>(e.T, w.z, w.u, 1.0, true);
-      if (nv > 0) {
-        auto v = w.v.head(nv);
-        v = -w.t.head(nv);
-        small_product<false>(w.M.topRows(nv), w.z, v, -1.0, true);
-        lower_transpose_solve(w.L.topLeftCorner(nv, nv), v);
-        small_product<false>(e.N.leftCols(nv), v, w.u, 1.0, true);
-      }
-      // Multipliers of this stage's rows from its control stationarity.
-      w.rho = -w.r;
-      small_product<false>(w.R, w.u, w.rho, -1.0, true);
-      small_product<false>(w.S, w.z, w.rho, -1.0, true);
-      e.multipliers(w.rho, w.mu, w.nu_rows, w.work);
-    }
-    dd.segment(s.x_offset, s.nx) = w.z.head(s.nx);
-    dd.segment(s.x_offset + s.nx, s.nu) = w.u;
-    for (int i = 0; i < s.ng; ++i) dy[s.g_offset + i] = 0.0;
-    const int n_eq = static_cast<int>(w.equality_rows.size()), n_fix = static_cast<int>(w.fixed_variables.size());
-    for (int j = 0; j < n_eq && e.m > 0; ++j) dy[s.g_offset + w.equality_rows[j]] = w.nu_rows[j];
-    for (int j = 0; j < n_fix; ++j) dz[w.fixed_variables[j]] = w.nu_rows[n_eq + j];
-    if (k < last) {
-      Work& next = work_[k + 1];
-      next.z = w.b;
-      small_product<false>(w.A, w.z, next.z, 1.0, true);
-      small_product<false>(w.B, w.u, next.z, 1.0, true);
-      // The defect multiplier is minus the costate of x_{k+1}: the cost-to-go gradient
-      // plus the next stage's state constraints weighted by their multipliers.
-      w.h = next.s;
-      small_product<false>(next.P, next.z, w.h, 1.0, true);
-      const int q1 = next.elim.rank_z;
-      if (q1 > 0) {
-        next.mu.head(q1) = w.nu_rows.segment(n_eq + n_fix, q1);
-        small_product<true>(next.elim.gamma(), next.mu.head(q1), w.h, 1.0, true);
-      }
-      dy.segment(s.d_offset, s.nx_next) = -w.h.head(s.nx_next);
-    }
+    with_shape(work_[k].shape, [&](auto shape) { forward_stage<decltype(shape)::value>(k, dd, dy, dz); });
   }
   dd.tail(np) = first.z.tail(np);
 }
@@ -524,49 +612,73 @@ bool RiccatiKkt::is_convex(ConstVec w_variables, ConstVec w_rows) {
   return factor(check_variables_, check_rows_);
 }
 
-void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {
-  const int np = layout_.num_parameters;
-  out = delta_ * d;
-  for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
-    const auto& s = layout_.stages[k];
-    const int nxu = s.nx + s.nu, nw = nxu + np;
+// The products with the stage blocks; with no parameters w = (x_k, u_k) is a
+// contiguous segment of d and needs no gathering.
+template <int Shape>
+void RiccatiKkt::hessian_stage(int k, ConstVec d, Vec out) const {
+  constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np;
+  const int np = NP >= 0 ? NP : layout_.num_parameters;
+  const auto& s = layout_.stages[k];
+  const int nxu = s.nx + s.nu, nw = nxu + np;
+  if (np == 0) {
+    small_product<false, NW, NW, 1>(data_[k].hessian, d.segment(s.x_offset, nw), out.segment(s.x_offset, nw), 1.0, true);
+    return;
+  }
+  w_.head(nxu) = d.segment(s.x_offset, nxu);
+  w_.segment(nxu, np) = d.tail(np);
+  small_product<false, NW, NW, 1>(data_[k].hessian, w_.head(nw), hw_.head(nw), 1.0, false);
+  out.segment(s.x_offset, nxu) += hw_.head(nxu);
+  out.tail(np) += hw_.segment(nxu, np);
+}
+
+template <int Shape>
+void RiccatiKkt::jacobian_stage(int k, ConstVec d, Vec out) const {
+  constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np, NX1 = Sizes<Shape>::nx1;
+  const int np = NP >= 0 ? NP : layout_.num_parameters;
+  const auto& s = layout_.stages[k];
+  const int nxu = s.nx + s.nu, nw = nxu + np;
+  if (np > 0) {
     w_.head(nxu) = d.segment(s.x_offset, nxu);
     w_.segment(nxu, np) = d.tail(np);
-    small_product<false>(data_[k].hessian, w_.head(nw), hw_.head(nw), 1.0, false);
-    out.segment(s.x_offset, nxu) += hw_.head(nxu);
-    out.tail(np) += hw_.segment(nxu, np);
   }
+  const ConstVec w = np > 0 ? ConstVec(w_.head(nw)) : ConstVec(d.segment(s.x_offset, nw));
+  small_product<false, -1, NW, 1>(data_[k].path_jacobian, w, out.segment(s.g_offset, s.ng), 1.0, false);
+  if (s.nx_next > 0) {
+    out.segment(s.d_offset, s.nx_next) = d.segment(layout_.stages[k + 1].x_offset, s.nx_next);
+    small_product<false, NX1, NW, 1>(data_[k].dynamics_jacobian, w, out.segment(s.d_offset, s.nx_next), -1.0, true);
+  }
+}
+
+template <int Shape>
+void RiccatiKkt::jacobian_transpose_stage(int k, ConstVec v, Vec out) const {
+  constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np, NX1 = Sizes<Shape>::nx1;
+  const int np = NP >= 0 ? NP : layout_.num_parameters;
+  const auto& s = layout_.stages[k];
+  const int nxu = s.nx + s.nu, nw = nxu + np;
+  small_product<true, NW, -1, 1>(data_[k].path_jacobian, v.segment(s.g_offset, s.ng), hw_.head(nw), 1.0, false);
+  if (s.nx_next > 0) {
+    small_product<true, NW, NX1, 1>(data_[k].dynamics_jacobian, v.segment(s.d_offset, s.nx_next), hw_.head(nw), -1.0, true);
+    out.segment(layout_.stages[k + 1].x_offset, s.nx_next) += v.segment(s.d_offset, s.nx_next);
+  }
+  out.segment(s.x_offset, nxu) += hw_.head(nxu);
+  out.tail(np) += hw_.segment(nxu, np);
+}
+
+void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {
+  out = delta_ * d;
+  for (int k = 0; k < static_cast<int>(layout_.stages.size()); ++k)
+    with_shape(work_[k].shape, [&](auto shape) { hessian_stage<decltype(shape)::value>(k, d, out); });
 }
 
 void RiccatiKkt::jacobian_times(ConstVec d, Vec out) const {
-  const int np = layout_.num_parameters;
-  for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
-    const auto& s = layout_.stages[k];
-    const int nxu = s.nx + s.nu, nw = nxu + np;
-    w_.head(nxu) = d.segment(s.x_offset, nxu);
-    w_.segment(nxu, np) = d.tail(np);
-    small_product<false>(data_[k].path_jacobian, w_.head(nw), out.segment(s.g_offset, s.ng), 1.0, false);
-    if (s.nx_next > 0) {
-      out.segment(s.d_offset, s.nx_next) = d.segment(layout_.stages[k + 1].x_offset, s.nx_next);
-      small_product<false>(data_[k].dynamics_jacobian, w_.head(nw), out.segment(s.d_offset, s.nx_next), -1.0, true);
-    }
-  }
+  for (int k = 0; k < static_cast<int>(layout_.stages.size()); ++k)
+    with_shape(work_[k].shape, [&](auto shape) { jacobian_stage<decltype(shape)::value>(k, d, out); });
 }
 
 void RiccatiKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
-  const int np = layout_.num_parameters;
   out.setZero();
-  for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
-    const auto& s = layout_.stages[k];
-    const int nxu = s.nx + s.nu, nw = nxu + np;
-    small_product<true>(data_[k].path_jacobian, v.segment(s.g_offset, s.ng), hw_.head(nw), 1.0, false);
-    if (s.nx_next > 0) {
-      small_product<true>(data_[k].dynamics_jacobian, v.segment(s.d_offset, s.nx_next), hw_.head(nw), -1.0, true);
-      out.segment(layout_.stages[k + 1].x_offset, s.nx_next) += v.segment(s.d_offset, s.nx_next);
-    }
-    out.segment(s.x_offset, nxu) += hw_.head(nxu);
-    out.tail(np) += hw_.segment(nxu, np);
-  }
+  for (int k = 0; k < static_cast<int>(layout_.stages.size()); ++k)
+    with_shape(work_[k].shape, [&](auto shape) { jacobian_transpose_stage<decltype(shape)::value>(k, v, out); });
 }
 
 }  // namespace springbok::offline_opt::sqp

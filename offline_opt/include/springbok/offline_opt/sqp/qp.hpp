@@ -76,16 +76,18 @@ class InteriorPointQp {
     Eigen::VectorXd lo, hi, s_lo, z_lo, s_hi, z_hi, ds_lo, dz_lo, ds_hi, dz_hi, r_lo, r_hi, rc_lo, rc_hi, sigma, q, value,
         dvalue;
     std::vector<char> has_lo, has_hi;
+    std::vector<int> active;  ///< entries with a finite side (capacity reserved at set-up)
     void resize(int n);
+    void collect_active();
   };
   void initialise(Sides& s) const;
   void warm_start(Sides& s, double push) const;
   double complementarity_sum(const Sides& s, int& count) const;
-  void residuals(Sides& s) const;
+  double residuals(Sides& s, double& complementarity) const;
   void condense(Sides& s) const;
-  void recover(Sides& s) const;
-  double max_step(const Sides& s, bool primal) const;
+  void recover(Sides& s, double& ap, double& ad) const;
   double step_complementarity(const Sides& s, double ap, double ad) const;
+  void predictor_rhs(Sides& s) const;
   void corrector_rhs(Sides& s, double target) const;
   void take_step(Sides& s, double a) const;
   bool farkas_certificate(QpKktSystem& kkt);
@@ -233,8 +235,22 @@ class RiccatiKkt final : public QpKktSystem {
     // flat index. Their rows follow the path equalities in the elimination.
     std::vector<int> fixed_columns, fixed_variables;
     StageElimination elim;
-    int nv = 0;  ///< free control directions after the elimination
+    int nv = 0;     ///< free control directions after the elimination
+    int shape = 0;  ///< index of the stage's (nz, nu, nz_{k+1}) in kStageShapes, 0: other sizes
   };
+  // Stage kernels: sizes fixed at compile time for the shapes of kStageShapes.
+  template <int Shape>
+  bool factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_rows);
+  template <int Shape>
+  void backward_stage(int k, ConstVec r_d, ConstVec r_rows, ConstVec r_fixed);
+  template <int Shape>
+  void forward_stage(int k, Vec dd, Vec dy, Vec dz);
+  template <int Shape>
+  void hessian_stage(int k, ConstVec d, Vec out) const;
+  template <int Shape>
+  void jacobian_stage(int k, ConstVec d, Vec out) const;
+  template <int Shape>
+  void jacobian_transpose_stage(int k, ConstVec v, Vec out) const;
   OcpLayout layout_;
   double delta_ = 0.0;
   std::vector<StageData> data_;
