@@ -229,8 +229,14 @@ void TakeoffOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec 
 void TakeoffOcp::parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const {
   const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
   if (fixed_dt_ > 0) {
-    p_lo.setConstant(fixed_dt_ / dt_scale);
-    p_hi.setConstant(fixed_dt_ / dt_scale);
+    // The stance step is the thrust table's sample period, exactly. The flight step
+    // may move by kRefinedFlightStepRange: on a fully fixed grid the flight lasts the
+    // re-sampled whole number of steps, and with the apex row (vertical CoM velocity
+    // zero at the last node) that fixes a take-off velocity the limits may not reach
+    // from the coarse optimum (docs/sqp.md: every QP infeasible on the CI instance).
+    p_lo[0] = p_hi[0] = fixed_dt_ / dt_scale;
+    p_lo[1] = (1.0 - kRefinedFlightStepRange) * fixed_dt_ / dt_scale;
+    p_hi[1] = (1.0 + kRefinedFlightStepRange) * fixed_dt_ / dt_scale;
   } else {
     p_lo.setConstant(s_.dt_min_s / dt_scale);
     p_hi.setConstant(s_.dt_max_s / dt_scale);
@@ -260,8 +266,9 @@ void TakeoffOcp::initial_guess(int stage, sqp::Vec x, sqp::Vec u) const {
 }
 
 void TakeoffOcp::initial_parameters(sqp::Vec p) const {
-  if (fixed_dt_ > 0)
-    p.setConstant(fixed_dt_);
+  if (fixed_dt_ > 0)  // the stance step fixed; the flight step the guess's, within its range
+    p << fixed_dt_, std::clamp(guess_ ? guess_->dt_flight_s : fixed_dt_, (1 - kRefinedFlightStepRange) * fixed_dt_,
+                               (1 + kRefinedFlightStepRange) * fixed_dt_);
   else if (guess_)
     p << guess_->dt_stance_s, guess_->dt_flight_s;
   else
@@ -383,25 +390,57 @@ bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec 
 
 bool TakeoffOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                   sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) {
+  // The second-order pass yields the first derivatives too: one implementation of both.
+  const sqp::StageDimensions d = dimensions(stage);
+  const int nw = d.states + d.controls + kTakeoffNp;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNw, 1> cost_gradient(nw);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kTakeoffNx, kNw> dynamics_jacobian(stage < num_stages() ? kTakeoffNx : 0, nw);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumNodeQuantities, kNw> path_jacobian(d.path_constraints, nw);
+  return evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                          dynamics_jacobian, path_jacobian, hessian);
+}
+
+bool TakeoffOcp::evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p,
+                                                  double cost_weight, sqp::ConstVec dynamics_weights,
+                                                  sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                                  sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) {
   const Vec11 xs = x;
   const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = path_weights[r];
+  Eigen::Matrix<double, kNumNodeQuantities, 1> nq;
+  Eigen::Matrix<double, kNumNodeQuantities, kTakeoffNx> dnq;
+  Eigen::Matrix<double, kTakeoffNx, kTakeoffNx> h_nq;
+  model::ad::jacobian_and_weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
+      [&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs, weights, nq, dnq, h_nq);
+  path_jacobian.setZero();
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r).head<kTakeoffNx>() = dnq.row(rows[r]);
   hessian.setZero();
-  hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = model::ad::weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
-      [&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs, weights);
+  hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = h_nq;
   if (stage == num_stages()) {
-    hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += model::ad::weighted_hessian<1, kTakeoffNx>(
-        [&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));
-    return hessian.allFinite();
+    Eigen::Matrix<double, 1, 1> c;
+    Eigen::Matrix<double, 1, kTakeoffNx> dc;
+    Eigen::Matrix<double, kTakeoffNx, kTakeoffNx> h_c;
+    model::ad::jacobian_and_weighted_hessian<1, kTakeoffNx>([&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs,
+                                                            Eigen::Matrix<double, 1, 1>(cost_weight), c, dc, h_c);
+    cost_gradient.setZero();
+    cost_gradient.head<kTakeoffNx>() = dc.transpose();
+    hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += h_c;
+    return dnq.allFinite() && hessian.allFinite();
   }
   Eigen::Matrix<double, 1 + kTakeoffNx, 1> w_dyn;
   w_dyn << cost_weight, dynamics_weights;
   const bool stance = in_stance(stage);
-  hessian += model::ad::weighted_hessian<1 + kTakeoffNx, kNw>(
-      [&](const auto& w) { return cost_and_transition(model_, s_, stance, w); }, stack(x, u, p), w_dyn);
-  return hessian.allFinite();
+  Eigen::Matrix<double, 1 + kTakeoffNx, 1> y;
+  Eigen::Matrix<double, 1 + kTakeoffNx, kNw> dy;
+  Eigen::Matrix<double, kNw, kNw> h_y;
+  model::ad::jacobian_and_weighted_hessian<1 + kTakeoffNx, kNw>(
+      [&](const auto& w) { return cost_and_transition(model_, s_, stance, w); }, stack(x, u, p), w_dyn, y, dy, h_y);
+  cost_gradient = dy.row(0).transpose();
+  dynamics_jacobian = dy.bottomRows<kTakeoffNx>();
+  hessian += h_y;
+  return dnq.allFinite() && dy.allFinite() && hessian.allFinite();
 }
 
 TakeoffTrajectory TakeoffOcp::unpack(const Eigen::VectorXd& z) const {
@@ -464,16 +503,21 @@ TakeoffTrajectory TakeoffTrajectory::resampled(double dt) const {
   const int nf = std::max(2, static_cast<int>(std::lround(t_flight / dt)));
   TakeoffTrajectory r;
   r.stance_intervals = ns;
-  r.dt_stance_s = r.dt_flight_s = dt;
-  // Each phase is sampled at its own (slightly stretched) times so that lift-off
-  // falls on a node: the refined solve then repairs the small defects this makes.
+  // The stance on the grid of step dt, sampled at its own (slightly stretched) times so
+  // that lift-off falls on a node: the refined solve repairs the small defects this
+  // makes. The flight keeps its duration: its step is a free parameter of the refined
+  // problem (kRefinedFlightStepRange), so it is sampled at exactly that step and its
+  // defects stay those of the exact trajectory.
+  r.dt_stance_s = dt;
+  r.dt_flight_s = t_flight / nf;
   for (int i = 0; i <= ns + nf; ++i) {
     const double t = i <= ns ? t_stance * i / ns : t_stance + t_flight * (i - ns) / nf;
     r.x.push_back(state_at(t));
   }
   for (int i = 0; i < ns + nf; ++i) {
+    const double h = r.step_of(i);
     Eigen::Matrix<double, kTakeoffNu, 1> u;
-    u << (r.x[i + 1].segment<3>(6) - r.x[i].segment<3>(6)) / dt, (r.x[i + 1].segment<2>(9) - r.x[i].segment<2>(9)) / dt;
+    u << (r.x[i + 1].segment<3>(6) - r.x[i].segment<3>(6)) / h, (r.x[i + 1].segment<2>(9) - r.x[i].segment<2>(9)) / h;
     r.u.push_back(u);
   }
   r.u.push_back(Eigen::Matrix<double, kTakeoffNu, 1>::Zero());

@@ -48,8 +48,9 @@ std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffS
     t << "NOT re-solved at " << s.refined_dt_s << " s: the coarse optimum re-sampled (its interval defects at the "
       << "phase stretch are not repaired)";
   else
-    t << "re-solved by " << (o.refine_solver.empty() ? "ipopt" : o.refine_solver) << " on the fixed " << s.refined_dt_s
-      << " s grid, warm-started";
+    t << "re-solved by " << (o.refine_solver.empty() ? "ipopt" : o.refine_solver) << " on the " << s.refined_dt_s
+      << " s grid (stance step fixed, flight step within +-" << offline_opt::kRefinedFlightStepRange * 100
+      << " %), warm-started; flight re-sampled at " << s.refined_dt_s << " s from the exact between-node trajectory";
   return t.str();
 }
 
@@ -127,6 +128,10 @@ int run_takeoff(const TakeoffOptions& o) {
                                       r.refined.trajectory.intervals() - r.refined.trajectory.stance_intervals,
                                       s.refined_dt_s);
   const offline_opt::TakeoffAnalysis a = offline_opt::analyse_takeoff(m, refined_ocp, r.refined);
+  // A table must meet the limits at its nodes: refused before anything is written.
+  if (table)
+    if (const std::string why = offline_opt::table_refusal(a); !why.empty())
+      throw std::runtime_error("--table " + o.table + ": refused, " + why + "; nothing written");
 
   write_nodes_csv(coarse_csv.stream(), m, r.coarse.trajectory);
   write_nodes_csv(refined_csv.stream(), m, r.refined.trajectory);
@@ -149,6 +154,8 @@ int run_takeoff(const TakeoffOptions& o) {
   j["battery_energy_drawn_j"] = a.battery_energy_drawn_j;
   j["target_apex_tip_height_m"] = s.targets_height() ? nlohmann::ordered_json(s.target_apex_tip_height_m) : nullptr;
   j["refined_nodes"] = r.refined.trajectory.intervals() + 1;
+  j["refined_flight_step_s"] = r.refined.trajectory.dt_flight_s;
+  j["table_samples"] = offline_opt::thrust_table_samples(r.refined.trajectory).intervals() + 1;
   j["iterations"] = {{"coarse", r.coarse.iterations}, {"refined", r.refined.iterations}};
   j["solve_time_s"] = {{"coarse", r.coarse.solve_time_s}, {"refined", r.refined.solve_time_s},
                        {"total", r.coarse.solve_time_s + r.refined.solve_time_s}};

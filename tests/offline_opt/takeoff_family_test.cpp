@@ -37,12 +37,9 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// One run of `offline_opt takeoff` on the small problem into `dir`, as `make tables`
-// runs it but --no-refine: on this coarse 20 + 14 grid the refined 5 ms re-solve of
-// the highest jump ends locally infeasible (the family's 0.2 m converges: 90 + 45
-// iterations), so these checks of the table path use the re-sampled coarse optima.
-// The full problem's refined tables are checked by `make thrust-tables` run twice
-// (docs/takeoff.md).
+// One run of `offline_opt takeoff` on the small problem into `dir`, --no-refine: the
+// summary of the re-sampled coarse optimum (a table from it is refused: its stretched
+// stance leaves interval defects above kMaxTableViolation).
 testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, const std::string& problem = kCiProblem) {
   return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
                            "/awesome_leg.yaml --problem " + problem + " --out " + dir.string() + " --json " +
@@ -50,22 +47,27 @@ testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, c
                            " --commit test --no-refine " + extra);
 }
 
-// The same with the refined re-solve (Ipopt on the fixed 5 ms grid, as `make tables`
-// solves the family): on this grid it converges for the family's lower jumps.
-testing::ToolResult run_takeoff_refined(const fs::path& dir, const std::string& extra) {
+// The same with the refined re-solve on the 5 ms grid (stance step fixed, flight step
+// free within kRefinedFlightStepRange), by `solvers` ("--solver X --refine-solver Y").
+testing::ToolResult run_takeoff_refined(const fs::path& dir, const std::string& extra,
+                                        const std::string& solvers = "--solver ipopt --refine-solver ipopt") {
   return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
                            "/awesome_leg.yaml --problem " + kCiProblem + " --out " + dir.string() + " --json " +
-                           (dir / "s.json").string() + " --solver ipopt --refine-solver ipopt --quiet --table-dir " +
-                           dir.string() + " --commit test " + extra);
+                           (dir / "s.json").string() + " " + solvers + " --quiet --table-dir " + dir.string() +
+                           " --commit test " + extra);
 }
 
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(read_all(dir / "s.json")); }
 
+// The highest jump of the small problem, coarse and refined by our SQP (the refined 5 ms
+// re-solve converges once the flight step is free: tests/sqp/takeoff_refined_test.cpp),
+// written twice: the same bytes.
 TEST(TakeoffTables, RegeneratingGivesByteIdenticalFiles) {
   const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b");
-  const auto ra = run_takeoff(a, "--table ci");
+  const std::string ours = "--solver sqp --refine-solver sqp";
+  const auto ra = run_takeoff_refined(a, "--table ci", ours);
   ASSERT_EQ(ra.exit_code, 0) << ra.output;
-  const auto rb = run_takeoff(b, "--table ci");
+  const auto rb = run_takeoff_refined(b, "--table ci", ours);
   ASSERT_EQ(rb.exit_code, 0) << rb.output;
   const std::string ta = read_all(a / "thrust_ci.cpp");
   EXPECT_GT(ta.size(), 1000u);
@@ -112,6 +114,18 @@ TEST(TakeoffCli, AnUnreachableApexIsInfeasibleAndWritesNoTable) {
   EXPECT_NE(r.output.find("infeasible"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "thrust_too_high.cpp"));
   EXPECT_FALSE(fs::exists(d / "index.cpp"));
+}
+
+// The re-sampled coarse optimum (--no-refine) meets its rows only at the coarse nodes:
+// the table writer refuses it, naming the violation, and writes nothing.
+TEST(TakeoffCli, ATableAboveTheViolationLimitIsRefusedAndNothingIsWritten) {
+  const fs::path d = fresh_dir("refused");
+  const auto r = run_takeoff(d, "--table refused");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("refused, the solution violates"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "thrust_refused.cpp"));
+  EXPECT_FALSE(fs::exists(d / "index.cpp"));
+  EXPECT_FALSE(fs::exists(d / "s.json"));
 }
 
 TEST(TakeoffCli, AProblemFileWithAnUnknownKeyIsRefusedNamingIt) {

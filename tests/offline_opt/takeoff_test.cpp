@@ -6,6 +6,7 @@
 
 #include "ocp_stage_check.hpp"
 #include "test_leg.hpp"
+#include "springbok/offline_opt/table_writer.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
 #include "springbok/trajectories/thrust_table.hpp"
 
@@ -49,6 +50,55 @@ TEST(TakeoffTranscription, IntervalIntegrationIsExactForConstantJerk) {
   const auto full = integrate_interval<double>(x, u, 0.008);
   const auto half = integrate_interval<double>(integrate_interval<double>(x, u, 0.004), u, 0.004);
   EXPECT_LE((full - half).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// The thrust table's samples of a refined trajectory whose flight step is not the
+// stance step (the refined problem's free flight step): every stance node is a sample
+// as it is, the flight is the exact between-node trajectory at every multiple of the
+// stance step, up to the last one before the apex, with no force.
+TEST(ThrustTableSamples, TheFlightIsReSampledAtTheStanceStepFromTheExactTrajectory) {
+  TakeoffTrajectory t;
+  t.stance_intervals = 5;
+  t.dt_stance_s = 0.001;
+  t.dt_flight_s = 0.00107;  // 12 flight intervals: 12.84 ms, so the apex falls between samples
+  Eigen::Matrix<double, kTakeoffNx, 1> x;
+  x << 0.5, 0.3, -0.2, 0.0, 0.0, 0.0, 10.0, -20.0, 5.0, 15.0, 200.0;
+  for (int k = 0; k < 5 + 12; ++k) {
+    Eigen::Matrix<double, kTakeoffNu, 1> u;
+    u << 1e3 * (k % 3 - 1), -2e3 + 100 * k, 5e2, k < 5 ? 1e4 : 0.0, k < 4 ? -3e4 : k == 4 ? -(x[10] / 0.001) : 0.0;
+    if (k == 4) u[3] = -x[9] / 0.001;  // the force reaches zero at lift-off
+    t.x.push_back(x);
+    t.u.push_back(u);
+    x = integrate_interval<double>(x, u, t.step_of(k));
+  }
+  t.x.push_back(x);
+  t.u.push_back(Eigen::Matrix<double, kTakeoffNu, 1>::Zero());
+  const TakeoffTrajectory s = thrust_table_samples(t);
+  EXPECT_EQ(s.stance_intervals, 5);
+  EXPECT_EQ(s.dt_stance_s, 0.001);
+  EXPECT_EQ(s.dt_flight_s, 0.001);
+  ASSERT_EQ(s.intervals(), 5 + 12);  // floor(12.84 ms / 1 ms) flight samples after the lift-off
+  for (int k = 0; k <= 5; ++k) EXPECT_EQ(s.x[k], t.x[k]) << "stance node " << k;
+  for (int k = 6; k <= s.intervals(); ++k) {
+    Eigen::Matrix<double, kTakeoffNx, 1> exact = t.state_at(k * 0.001);
+    exact.segment<2>(9).setZero();
+    EXPECT_LE((s.x[k] - exact).cwiseAbs().maxCoeff(), 1e-12) << "sample " << k;
+  }
+  const double apex_s = t.time_of(t.intervals());
+  EXPECT_LE(s.time_of(s.intervals()), apex_s);
+  EXPECT_GT(s.time_of(s.intervals()) + 0.001, apex_s);
+}
+
+// A solution that violates a constraint or bound by more than kMaxTableViolation at its
+// nodes never becomes a table.
+TEST(ThrustTableSamples, ASolutionAboveTheViolationLimitIsRefused) {
+  TakeoffAnalysis a;
+  a.max_constraint_violation = kMaxTableViolation;
+  EXPECT_EQ(table_refusal(a), "");
+  a.max_constraint_violation = 2 * kMaxTableViolation;
+  EXPECT_NE(table_refusal(a).find("violates"), std::string::npos);
+  TakeoffTrajectory t;
+  EXPECT_THROW(thrust_table_source("x", testing::shipped_leg(), t, a, {}), std::invalid_argument);
 }
 
 }  // namespace

@@ -2,16 +2,18 @@
 // takeoff_ci.yaml, 20 + 14 coarse intervals re-sampled at 5 ms) by our SQP on its
 // Riccati backend, warm-started from the coarse optimum as the pipeline does.
 //
-// Why the flight step is left free here: on the fully fixed grid the flight lasts the
-// re-sampled whole number of steps, and the apex row (vertical CoM velocity zero at the
-// last node) then fixes the take-off velocity the stance must reach. The coarse optimum
-// is the highest jump the drive and joint limits allow, so a rounded flight duration
-// asks for a take-off the limits cannot give: every linearised QP is infeasible (the
-// Farkas certificate: the flight's base-velocity dynamics rows, the fixed flight step,
-// the knee position bound in the counter-movement and the knee speed bound at
-// lift-off; docs/sqp.md): our SQP ends with status infeasible (checked below) and
-// Ipopt reaches its iteration limit. With the flight step free within +-10 % (the
-// stance stays on the fixed grid that the thrust table samples) both solve it.
+// Why the refined problem leaves the flight step free (TakeoffOcp::parameter_bounds,
+// kRefinedFlightStepRange): on a fully fixed grid the flight lasts the re-sampled whole
+// number of steps, and the apex row (vertical CoM velocity zero at the last node) then
+// fixes the take-off velocity the stance must reach. The coarse optimum is the highest
+// jump the drive and joint limits allow, so a rounded flight duration asks for a
+// take-off the limits cannot give: every linearised QP is infeasible (the Farkas
+// certificate: the flight's base-velocity dynamics rows, the fixed flight step, the knee
+// position bound in the counter-movement and the knee speed bound at lift-off;
+// docs/sqp.md): our SQP ends with status infeasible (checked below, on the problem
+// with the flight step pinned) and Ipopt reaches its iteration limit. With the flight
+// step free within +-10 % (the stance stays on the fixed grid that the thrust table
+// samples) both solve it.
 #include <cmath>
 #include <string>
 
@@ -24,12 +26,12 @@
 namespace springbok::offline_opt {
 namespace {
 
-// The refined problem with the flight step (parameter 1) free within +-10 % of the grid
-// step; everything else is the take-off problem's own.
-class FreeFlightStep final : public sqp::OcpProblem {
+// The refined problem with the flight step (parameter 1) pinned to the grid step, as
+// the pipeline had it before; everything else is the take-off problem's own.
+class FixedFlightStep final : public sqp::OcpProblem {
  public:
-  explicit FreeFlightStep(TakeoffOcp& ocp) : ocp_(ocp) {}
-  std::string name() const override { return ocp_.name() + " (free flight step)"; }
+  explicit FixedFlightStep(TakeoffOcp& ocp) : ocp_(ocp) {}
+  std::string name() const override { return ocp_.name() + " (fixed flight step)"; }
   int num_stages() const override { return ocp_.num_stages(); }
   int num_parameters() const override { return ocp_.num_parameters(); }
   sqp::StageDimensions dimensions(int stage) const override { return ocp_.dimensions(stage); }
@@ -39,12 +41,13 @@ class FreeFlightStep final : public sqp::OcpProblem {
   }
   void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override {
     ocp_.parameter_bounds(p_lo, p_hi);
-    const double step = p_lo[1];  // fixed: p_lo == p_hi
-    p_lo[1] = 0.9 * step;
-    p_hi[1] = 1.1 * step;
+    p_lo[1] = p_hi[1] = ocp_.fixed_step_s() / kTakeoffScale[kTakeoffNx + kTakeoffNu];
   }
   void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override { ocp_.initial_guess(stage, x, u); }
-  void initial_parameters(sqp::Vec p) const override { ocp_.initial_parameters(p); }
+  void initial_parameters(sqp::Vec p) const override {
+    ocp_.initial_parameters(p);
+    p[1] = ocp_.fixed_step_s() / kTakeoffScale[kTakeoffNx + kTakeoffNu];
+  }
   bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next,
                 sqp::Vec path) override {
     return ocp_.evaluate(stage, x, u, p, cost, next, path);
@@ -74,7 +77,7 @@ TEST(TakeoffRefined, SqpConvergesOnTheCiInstanceWithAFreeFlightStep) {
   TakeoffOcp refined(m, s, guess.stance_intervals, guess.intervals() - guess.stance_intervals, s.refined_dt_s);
   refined.set_initial_trajectory(guess);
   const TakeoffMultipliers warm = map_takeoff_multipliers(coarse, c, refined);
-  FreeFlightStep problem(refined);
+  FixedFlightStep fixed_grid_problem(refined);
 
   OcpSolveOptions o;
   o.tolerance = s.tolerance;
@@ -83,11 +86,11 @@ TEST(TakeoffRefined, SqpConvergesOnTheCiInstanceWithAFreeFlightStep) {
   o.warm_bound_multipliers = &warm.bound;
   // On the fully fixed grid the same warm start ends with a clear "infeasible" (the
   // restoration phase cannot remove the violation), never a silent success.
-  const OcpSolveReport fixed_grid = solve_ocp(refined, SolverChoice::kSqp, o);
+  const OcpSolveReport fixed_grid = solve_ocp(fixed_grid_problem, SolverChoice::kSqp, o);
   EXPECT_FALSE(fixed_grid.acceptable) << fixed_grid.status;
   EXPECT_NE(fixed_grid.status.find("infeasible"), std::string::npos) << fixed_grid.status;
 
-  const OcpSolveReport ours = solve_ocp(problem, SolverChoice::kSqp, o);
+  const OcpSolveReport ours = solve_ocp(refined, SolverChoice::kSqp, o);
   ASSERT_TRUE(ours.converged) << ours.status;
   // Issue 5's budget for coarse + refined (the paper's 79 + 48).
   EXPECT_LE(c.iterations + ours.iterations, 127);
@@ -96,18 +99,18 @@ TEST(TakeoffRefined, SqpConvergesOnTheCiInstanceWithAFreeFlightStep) {
   // its objective is the optimum to well below the 1e-6 the issue compares at.
   OcpSolveOptions reference = o;
   reference.tolerance = 1e-8;
-  const OcpSolveReport ipopt = solve_ocp(problem, SolverChoice::kIpopt, reference);
+  const OcpSolveReport ipopt = solve_ocp(refined, SolverChoice::kIpopt, reference);
   ASSERT_TRUE(ipopt.converged) << ipopt.status;
   EXPECT_NEAR(ours.objective, ipopt.objective, 1e-6 * std::abs(ipopt.objective));
 
   // The stance stays on the fixed grid (the thrust table's samples); only the flight
   // step moved, and within its range.
-  const sqp::OcpLayout layout(problem);
+  const sqp::OcpLayout layout(refined);
   const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
   EXPECT_DOUBLE_EQ(ours.z[layout.p_offset] * dt_scale, s.refined_dt_s);
   const double flight_step_s = ours.z[layout.p_offset + 1] * dt_scale;
-  EXPECT_GE(flight_step_s, 0.9 * s.refined_dt_s * (1 - 1e-12));
-  EXPECT_LE(flight_step_s, 1.1 * s.refined_dt_s * (1 + 1e-12));
+  EXPECT_GE(flight_step_s, (1 - kRefinedFlightStepRange) * s.refined_dt_s * (1 - 1e-12));
+  EXPECT_LE(flight_step_s, (1 + kRefinedFlightStepRange) * s.refined_dt_s * (1 + 1e-12));
 }
 
 }  // namespace

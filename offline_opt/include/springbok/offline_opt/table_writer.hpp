@@ -15,7 +15,24 @@ struct TableProvenanceInfo {
   std::string solver, solver_settings, commit;
 };
 
-/// The C++ source of table `name` (an identifier) from the refined trajectory.
+/// A table is written only from a solution that meets every constraint and bound at
+/// its nodes to this (issue 5: no limit violated by more than 1e-6; solver units, the
+/// scaled variables of kTakeoffScale, as TakeoffAnalysis::max_constraint_violation).
+inline constexpr double kMaxTableViolation = 1e-6;
+
+/// Empty when `analysis` may become a table, otherwise why not.
+std::string table_refusal(const TakeoffAnalysis& analysis);
+
+/// The refined trajectory at every multiple of its stance step (the table's sample
+/// period) up to the last one at or before the apex, from the exact between-node
+/// trajectory (TakeoffTrajectory::state_at: jerk and yank held over each interval).
+/// The stance nodes are samples already; the flight nodes are a free step apart
+/// (kRefinedFlightStepRange), so the flight is re-sampled and the last sample lies
+/// less than one period before the apex.
+TakeoffTrajectory thrust_table_samples(const TakeoffTrajectory& refined);
+
+/// The C++ source of table `name` (an identifier) from the refined trajectory, sampled
+/// by thrust_table_samples. Throws std::invalid_argument when table_refusal says no.
 std::string thrust_table_source(const std::string& name, const model::Model& model, const TakeoffTrajectory& refined,
                                 const TakeoffAnalysis& analysis, const TableProvenanceInfo& provenance);
 /// The index of every `thrust_*.cpp` in `dir`, sorted by name.

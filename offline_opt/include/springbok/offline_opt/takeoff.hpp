@@ -84,6 +84,13 @@ inline constexpr std::array<double, kTakeoffNx + kTakeoffNu + kTakeoffNp> kTakeo
     1e5, 1e5,         // yank [N/s]
     0.01, 0.01};      // dt [s]
 
+/// The refined problem's flight step may differ from the refined step by this fraction
+/// (the stance step may not: the thrust table plays it). Rounding the flight duration
+/// to whole steps changes it by at most half a step, a fraction 1 / (2 x flight
+/// intervals) of it (14 intervals on the CI instance: 3.6 %); the range leaves room
+/// for the optimum to move the flight duration as well.
+inline constexpr double kRefinedFlightStepRange = 0.1;
+
 /// A take-off trajectory on its node grid.
 struct TakeoffTrajectory {
   int stance_intervals = 0;             ///< nodes 0..stance_intervals-1 are in contact
@@ -95,7 +102,8 @@ struct TakeoffTrajectory {
   double step_of(int interval) const { return interval < stance_intervals ? dt_stance_s : dt_flight_s; }
   /// State at time t, integrating the interval's jerk and yank exactly.
   Eigen::Matrix<double, kTakeoffNx, 1> state_at(double t) const;
-  /// Re-sampled on a uniform grid of step dt (phase durations rounded to whole steps).
+  /// Re-sampled with a stance step dt (its duration rounded to whole steps) and the
+  /// flight's duration kept (its step the nearest to dt that divides it).
   TakeoffTrajectory resampled(double dt) const;
 };
 
@@ -148,7 +156,8 @@ Eigen::Matrix<S, kNumNodeQuantities, 1> node_quantities(const model::Model& m, d
 /// Problem 21 as an optimal-control problem for the SQP (and, through OcpAsNlp, Ipopt).
 class TakeoffOcp final : public sqp::OcpProblem {
  public:
-  /// `fixed_dt_s` > 0: the refined problem on a fixed grid (parameters pinned).
+  /// `fixed_dt_s` > 0: the refined problem, its stance step fixed at `fixed_dt_s` and its
+  /// flight step within kRefinedFlightStepRange of it.
   TakeoffOcp(const model::Model& model, const TakeoffSettings& settings, int stance_intervals, int flight_intervals,
              double fixed_dt_s = 0.0);
   std::string name() const override { return fixed_dt_ > 0 ? "takeoff_refined" : "takeoff_coarse"; }
@@ -166,6 +175,9 @@ class TakeoffOcp final : public sqp::OcpProblem {
                             sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override;
   bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override;
+  bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                        sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override;
 
   /// Use `guess` (same grid) as the initial point instead of the crouched pose.
   /// Kept as a copy: the problem refers to nothing of the caller's after this call.
@@ -178,7 +190,7 @@ class TakeoffOcp final : public sqp::OcpProblem {
   const std::vector<int>& constrained_quantities(int stage) const;
   int stance_intervals() const { return n_stance_; }
   double speed_limit_rad_per_s() const { return s_.speed_limit_rad_per_s; }
-  double fixed_step_s() const { return fixed_dt_; }  ///< 0 when the steps are free
+  double fixed_step_s() const { return fixed_dt_; }  ///< the refined (stance) step; 0 when the steps are free
 
  private:
   bool in_stance(int stage) const { return stage < n_stance_; }
@@ -214,7 +226,8 @@ TakeoffMultipliers map_takeoff_multipliers(const TakeoffOcp& coarse, const OcpSo
                                            const TakeoffOcp& refined);
 
 /// The paper's pipeline: the coarse problem with free phase durations, re-sampled at
-/// the refined step and re-solved on that fixed grid, warm-started.
+/// the refined step and re-solved on that grid (stance step fixed, flight step within
+/// kRefinedFlightStepRange), warm-started.
 struct TakeoffResult {
   TakeoffSolveReport coarse, refined;
 };
