@@ -612,23 +612,41 @@ bool RiccatiKkt::is_convex(ConstVec w_variables, ConstVec w_rows) {
   return factor(check_variables_, check_rows_);
 }
 
-// The products with the stage blocks; with no parameters w = (x_k, u_k) is a
-// contiguous segment of d and needs no gathering.
+// The products with the stage blocks. w = (x_k, u_k, p): with no parameters a
+// contiguous segment of d, otherwise gathered into w_ (coefficient loops: Eigen's
+// segment assignments cost as much as the products at these sizes).
+template <int Shape>
+void RiccatiKkt::gather_w(int k, ConstVec d) const {
+  constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np;
+  const int np = NP >= 0 ? NP : layout_.num_parameters, nw = NW >= 0 ? NW : layout_.stages[k].nx + layout_.stages[k].nu + np;
+  const int nxu = nw - np, x0 = layout_.stages[k].x_offset, p0 = layout_.p_offset;
+  for (int i = 0; i < nxu; ++i) w_[i] = d[x0 + i];
+  for (int i = 0; i < np; ++i) w_[nxu + i] = d[p0 + i];
+}
+
+// out_w += hw: the stage's part of a product back into the flat vector.
+template <int Shape>
+void RiccatiKkt::scatter_add_hw(int k, Vec out) const {
+  constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np;
+  const int np = NP >= 0 ? NP : layout_.num_parameters, nw = NW >= 0 ? NW : layout_.stages[k].nx + layout_.stages[k].nu + np;
+  const int nxu = nw - np, x0 = layout_.stages[k].x_offset, p0 = layout_.p_offset;
+  for (int i = 0; i < nxu; ++i) out[x0 + i] += hw_[i];
+  for (int i = 0; i < np; ++i) out[p0 + i] += hw_[nxu + i];
+}
+
 template <int Shape>
 void RiccatiKkt::hessian_stage(int k, ConstVec d, Vec out) const {
   constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np;
   const int np = NP >= 0 ? NP : layout_.num_parameters;
   const auto& s = layout_.stages[k];
-  const int nxu = s.nx + s.nu, nw = nxu + np;
+  const int nw = NW >= 0 ? NW : s.nx + s.nu + np;
   if (np == 0) {
     small_product<false, NW, NW, 1>(data_[k].hessian, d.segment(s.x_offset, nw), out.segment(s.x_offset, nw), 1.0, true);
     return;
   }
-  w_.head(nxu) = d.segment(s.x_offset, nxu);
-  w_.segment(nxu, np) = d.tail(np);
+  gather_w<Shape>(k, d);
   small_product<false, NW, NW, 1>(data_[k].hessian, w_.head(nw), hw_.head(nw), 1.0, false);
-  out.segment(s.x_offset, nxu) += hw_.head(nxu);
-  out.tail(np) += hw_.segment(nxu, np);
+  scatter_add_hw<Shape>(k, out);
 }
 
 template <int Shape>
@@ -636,16 +654,14 @@ void RiccatiKkt::jacobian_stage(int k, ConstVec d, Vec out) const {
   constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np, NX1 = Sizes<Shape>::nx1;
   const int np = NP >= 0 ? NP : layout_.num_parameters;
   const auto& s = layout_.stages[k];
-  const int nxu = s.nx + s.nu, nw = nxu + np;
-  if (np > 0) {
-    w_.head(nxu) = d.segment(s.x_offset, nxu);
-    w_.segment(nxu, np) = d.tail(np);
-  }
+  const int nw = NW >= 0 ? NW : s.nx + s.nu + np;
+  if (np > 0) gather_w<Shape>(k, d);
   const ConstVec w = np > 0 ? ConstVec(w_.head(nw)) : ConstVec(d.segment(s.x_offset, nw));
   small_product<false, -1, NW, 1>(data_[k].path_jacobian, w, out.segment(s.g_offset, s.ng), 1.0, false);
   if (s.nx_next > 0) {
-    out.segment(s.d_offset, s.nx_next) = d.segment(layout_.stages[k + 1].x_offset, s.nx_next);
-    small_product<false, NX1, NW, 1>(data_[k].dynamics_jacobian, w, out.segment(s.d_offset, s.nx_next), -1.0, true);
+    const int nx1 = NX1 >= 0 ? NX1 : s.nx_next, next_x = layout_.stages[k + 1].x_offset;
+    for (int i = 0; i < nx1; ++i) out[s.d_offset + i] = d[next_x + i];
+    small_product<false, NX1, NW, 1>(data_[k].dynamics_jacobian, w, out.segment(s.d_offset, nx1), -1.0, true);
   }
 }
 
@@ -654,14 +670,14 @@ void RiccatiKkt::jacobian_transpose_stage(int k, ConstVec v, Vec out) const {
   constexpr int NW = Sizes<Shape>::nw, NP = Sizes<Shape>::np, NX1 = Sizes<Shape>::nx1;
   const int np = NP >= 0 ? NP : layout_.num_parameters;
   const auto& s = layout_.stages[k];
-  const int nxu = s.nx + s.nu, nw = nxu + np;
+  const int nw = NW >= 0 ? NW : s.nx + s.nu + np;
   small_product<true, NW, -1, 1>(data_[k].path_jacobian, v.segment(s.g_offset, s.ng), hw_.head(nw), 1.0, false);
   if (s.nx_next > 0) {
-    small_product<true, NW, NX1, 1>(data_[k].dynamics_jacobian, v.segment(s.d_offset, s.nx_next), hw_.head(nw), -1.0, true);
-    out.segment(layout_.stages[k + 1].x_offset, s.nx_next) += v.segment(s.d_offset, s.nx_next);
+    const int nx1 = NX1 >= 0 ? NX1 : s.nx_next, next_x = layout_.stages[k + 1].x_offset;
+    small_product<true, NW, NX1, 1>(data_[k].dynamics_jacobian, v.segment(s.d_offset, nx1), hw_.head(nw), -1.0, true);
+    for (int i = 0; i < nx1; ++i) out[next_x + i] += v[s.d_offset + i];
   }
-  out.segment(s.x_offset, nxu) += hw_.head(nxu);
-  out.tail(np) += hw_.segment(nxu, np);
+  scatter_add_hw<Shape>(k, out);
 }
 
 void RiccatiKkt::hessian_times(ConstVec d, Vec out) const {

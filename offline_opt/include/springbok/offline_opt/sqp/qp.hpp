@@ -246,6 +246,10 @@ class RiccatiKkt final : public QpKktSystem {
   template <int Shape>
   void forward_stage(int k, Vec dd, Vec dy, Vec dz);
   template <int Shape>
+  void gather_w(int k, ConstVec d) const;
+  template <int Shape>
+  void scatter_add_hw(int k, Vec out) const;
+  template <int Shape>
   void hessian_stage(int k, ConstVec d, Vec out) const;
   template <int Shape>
   void jacobian_stage(int k, ConstVec d, Vec out) const;
