@@ -354,16 +354,37 @@ bool LandingOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec,
   return J.allFinite();
 }
 
-bool LandingOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec, sqp::ConstVec p, double cost_weight,
+bool LandingOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                   sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) {
+  // The second-order pass yields the first derivatives too: one implementation of both.
+  Eigen::Matrix<double, kLandingNw, 1> cost_gradient;
+  Eigen::Matrix<double, Eigen::Dynamic, kLandingNw, 0, kLandingNx, kLandingNw> dynamics_jacobian(
+      stage < num_stages() ? kLandingNx : 0, kLandingNw);
+  Eigen::Matrix<double, Eigen::Dynamic, kLandingNw, 0, kNq, kLandingNw> path_jacobian(dimensions(stage).path_constraints,
+                                                                                     kLandingNw);
+  return evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                          dynamics_jacobian, path_jacobian, hessian);
+}
+
+bool LandingOcp::evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec, sqp::ConstVec p,
+                                                  double cost_weight, sqp::ConstVec dynamics_weights,
+                                                  sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                                  sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) {
   Eigen::Matrix<double, kNout, 1> wts = Eigen::Matrix<double, kNout, 1>::Zero();
   wts[0] = cost_weight;
   if (stage < num_stages()) wts.segment<kLandingNx>(1) = dynamics_weights;
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) wts[1 + kLandingNx + rows[r]] = path_weights[r];
-  hessian = model::ad::weighted_hessian<kNout, kLandingNw>(
-      [&](const auto& w) { return stage_outputs(model_, s_, v_impact_, stage, w); }, stack(x, p), wts);
-  return hessian.allFinite();
+  Eigen::Matrix<double, kNout, 1> y;
+  Eigen::Matrix<double, kNout, kLandingNw> J;
+  Eigen::Matrix<double, kLandingNw, kLandingNw> H;
+  model::ad::jacobian_and_weighted_hessian<kNout, kLandingNw>(
+      [&](const auto& w) { return stage_outputs(model_, s_, v_impact_, stage, w); }, stack(x, p), wts, y, J, H);
+  cost_gradient = J.row(0).transpose();
+  if (stage < num_stages()) dynamics_jacobian = J.middleRows<kLandingNx>(1);
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r) = J.row(1 + kLandingNx + rows[r]);
+  hessian = H;
+  return J.allFinite() && hessian.allFinite();
 }
 
 LandingGains LandingOcp::gains_of(const Eigen::VectorXd& z) const {

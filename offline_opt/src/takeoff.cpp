@@ -390,25 +390,57 @@ bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec 
 
 bool TakeoffOcp::evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                   sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) {
+  // The second-order pass yields the first derivatives too: one implementation of both.
+  const sqp::StageDimensions d = dimensions(stage);
+  const int nw = d.states + d.controls + kTakeoffNp;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNw, 1> cost_gradient(nw);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kTakeoffNx, kNw> dynamics_jacobian(stage < num_stages() ? kTakeoffNx : 0, nw);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumNodeQuantities, kNw> path_jacobian(d.path_constraints, nw);
+  return evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                          dynamics_jacobian, path_jacobian, hessian);
+}
+
+bool TakeoffOcp::evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p,
+                                                  double cost_weight, sqp::ConstVec dynamics_weights,
+                                                  sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                                  sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) {
   const Vec11 xs = x;
   const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();
   const auto& rows = constrained_quantities(stage);
   for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = path_weights[r];
+  Eigen::Matrix<double, kNumNodeQuantities, 1> nq;
+  Eigen::Matrix<double, kNumNodeQuantities, kTakeoffNx> dnq;
+  Eigen::Matrix<double, kTakeoffNx, kTakeoffNx> h_nq;
+  model::ad::jacobian_and_weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
+      [&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs, weights, nq, dnq, h_nq);
+  path_jacobian.setZero();
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r).head<kTakeoffNx>() = dnq.row(rows[r]);
   hessian.setZero();
-  hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = model::ad::weighted_hessian<kNumNodeQuantities, kTakeoffNx>(
-      [&](const auto& xx) { return scaled_node_quantities(model_, mu, s_.tracking, xx); }, xs, weights);
+  hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() = h_nq;
   if (stage == num_stages()) {
-    hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += model::ad::weighted_hessian<1, kTakeoffNx>(
-        [&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs, Eigen::Matrix<double, 1, 1>(cost_weight));
-    return hessian.allFinite();
+    Eigen::Matrix<double, 1, 1> c;
+    Eigen::Matrix<double, 1, kTakeoffNx> dc;
+    Eigen::Matrix<double, kTakeoffNx, kTakeoffNx> h_c;
+    model::ad::jacobian_and_weighted_hessian<1, kTakeoffNx>([&](const auto& xx) { return terminal_cost(model_, s_, xx); }, xs,
+                                                            Eigen::Matrix<double, 1, 1>(cost_weight), c, dc, h_c);
+    cost_gradient.setZero();
+    cost_gradient.head<kTakeoffNx>() = dc.transpose();
+    hessian.topLeftCorner<kTakeoffNx, kTakeoffNx>() += h_c;
+    return dnq.allFinite() && hessian.allFinite();
   }
   Eigen::Matrix<double, 1 + kTakeoffNx, 1> w_dyn;
   w_dyn << cost_weight, dynamics_weights;
   const bool stance = in_stance(stage);
-  hessian += model::ad::weighted_hessian<1 + kTakeoffNx, kNw>(
-      [&](const auto& w) { return cost_and_transition(model_, s_, stance, w); }, stack(x, u, p), w_dyn);
-  return hessian.allFinite();
+  Eigen::Matrix<double, 1 + kTakeoffNx, 1> y;
+  Eigen::Matrix<double, 1 + kTakeoffNx, kNw> dy;
+  Eigen::Matrix<double, kNw, kNw> h_y;
+  model::ad::jacobian_and_weighted_hessian<1 + kTakeoffNx, kNw>(
+      [&](const auto& w) { return cost_and_transition(model_, s_, stance, w); }, stack(x, u, p), w_dyn, y, dy, h_y);
+  cost_gradient = dy.row(0).transpose();
+  dynamics_jacobian = dy.bottomRows<kTakeoffNx>();
+  hessian += h_y;
+  return dnq.allFinite() && dy.allFinite() && hessian.allFinite();
 }
 
 TakeoffTrajectory TakeoffOcp::unpack(const Eigen::VectorXd& z) const {

@@ -75,13 +75,14 @@ bool OcpModel::evaluate_derivatives(ConstVec x, ConstVec lambda, Vec gradient) {
     const auto xk = x.segment(s.x_offset, s.nx);
     const auto uk = x.segment(s.x_offset + s.nx, s.nu);
     auto grad = cost_gradient_.head(nxu + np);
-    if (!ocp_.evaluate_derivatives(stage, xk, uk, p, grad, d.dynamics_jacobian, d.path_jacobian)) return false;
-    gradient.segment(s.x_offset, nxu) += grad.head(nxu);
-    gradient.tail(np) += grad.tail(np);
     // The defect is x_{k+1} - F, so F is weighted by minus its multiplier.
     auto weights = dynamics_weights_.head(s.nx_next);
     weights = -lambda.segment(s.d_offset, s.nx_next);
-    if (!ocp_.evaluate_hessian(stage, xk, uk, p, 1.0, weights, lambda.segment(s.g_offset, s.ng), d.hessian)) return false;
+    if (!ocp_.evaluate_derivatives_and_hessian(stage, xk, uk, p, 1.0, weights, lambda.segment(s.g_offset, s.ng), grad,
+                                               d.dynamics_jacobian, d.path_jacobian, d.hessian))
+      return false;
+    gradient.segment(s.x_offset, nxu) += grad.head(nxu);
+    gradient.tail(np) += grad.tail(np);
     if (!d.hessian.allFinite() || !d.dynamics_jacobian.allFinite() || !d.path_jacobian.allFinite()) return false;
   }
   return gradient.allFinite();

@@ -113,9 +113,12 @@ OcpAsNlp::OcpAsNlp(OcpProblem& ocp) : ocp_(ocp) {
   if (!validate_ocp(ocp).empty()) return;  // the model reports it; an empty layout stays harmless
   layout_ = OcpLayout(ocp);
   const int np = layout_.num_parameters;
+  values_at_.resize(layout_.num_variables);
+  derivatives_at_.resize(layout_.num_variables);
   for (const auto& s : layout_.stages) {
     const int nw = s.nx + s.nu + np;
     next_.emplace_back(s.nx_next);
+    dynamics_weights_.emplace_back(s.nx_next);
     path_.emplace_back(s.ng);
     grad_.emplace_back(nw);
     dyn_jac_.emplace_back(s.nx_next, nw);
@@ -124,8 +127,14 @@ OcpAsNlp::OcpAsNlp(OcpProblem& ocp) : ocp_(ocp) {
   }
 }
 
-void OcpAsNlp::bounds(Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi) const { ocp_bounds(ocp_, layout_, x_lo, x_hi, g_lo, g_hi); }
-void OcpAsNlp::initial_point(Vec x) const { ocp_initial_point(ocp_, layout_, x); }
+void OcpAsNlp::bounds(Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi) const {
+  drop_caches();
+  ocp_bounds(ocp_, layout_, x_lo, x_hi, g_lo, g_hi);
+}
+void OcpAsNlp::initial_point(Vec x) const {
+  drop_caches();
+  ocp_initial_point(ocp_, layout_, x);
+}
 
 // Column of entry j of w = (x_k, u_k, p) in the flat vector.
 static int w_column(const OcpLayout& L, const OcpLayout::Stage& s, int j) {
@@ -162,8 +171,12 @@ void OcpAsNlp::hessian_structure(std::vector<int>& rows, std::vector<int>& cols)
     for (int i = j; i < np; ++i) rows.push_back(layout_.p_offset + i), cols.push_back(layout_.p_offset + j);
 }
 
-bool OcpAsNlp::objective(ConstVec x, double& f) {
-  f = 0.0;
+bool OcpAsNlp::evaluate_values(ConstVec x) {
+  if (values_cached_ && values_at_ == x) return values_ok_;
+  values_at_ = x;
+  values_cached_ = true;
+  values_ok_ = false;
+  objective_ = 0.0;
   const auto p = x.tail(layout_.num_parameters);
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
@@ -171,20 +184,40 @@ bool OcpAsNlp::objective(ConstVec x, double& f) {
     if (!ocp_.evaluate(static_cast<int>(k), x.segment(s.x_offset, s.nx), x.segment(s.x_offset + s.nx, s.nu), p, cost, next_[k],
                        path_[k]))
       return false;
-    f += cost;
+    objective_ += cost;
   }
-  return std::isfinite(f);
+  values_ok_ = true;
+  return true;
 }
 
-bool OcpAsNlp::gradient(ConstVec x, Vec grad) {
-  grad.setZero();
-  const int np = layout_.num_parameters;
-  const auto p = x.tail(np);
+bool OcpAsNlp::evaluate_first_derivatives(ConstVec x) {
+  if (derivatives_cached_ && derivatives_at_ == x) return derivatives_ok_;
+  derivatives_at_ = x;
+  derivatives_cached_ = true;
+  derivatives_ok_ = false;
+  const auto p = x.tail(layout_.num_parameters);
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
     if (!ocp_.evaluate_derivatives(static_cast<int>(k), x.segment(s.x_offset, s.nx), x.segment(s.x_offset + s.nx, s.nu), p,
                                    grad_[k], dyn_jac_[k], path_jac_[k]))
       return false;
+  }
+  derivatives_ok_ = true;
+  return true;
+}
+
+bool OcpAsNlp::objective(ConstVec x, double& f) {
+  if (!evaluate_values(x)) return false;
+  f = objective_;
+  return std::isfinite(f);
+}
+
+bool OcpAsNlp::gradient(ConstVec x, Vec grad) {
+  if (!evaluate_first_derivatives(x)) return false;
+  grad.setZero();
+  const int np = layout_.num_parameters;
+  for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
+    const auto& s = layout_.stages[k];
     grad.segment(s.x_offset, s.nx + s.nu) += grad_[k].head(s.nx + s.nu);
     grad.tail(np) += grad_[k].tail(np);
   }
@@ -192,13 +225,9 @@ bool OcpAsNlp::gradient(ConstVec x, Vec grad) {
 }
 
 bool OcpAsNlp::constraints(ConstVec x, Vec g) {
-  const auto p = x.tail(layout_.num_parameters);
+  if (!evaluate_values(x)) return false;
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
-    double cost = 0.0;
-    if (!ocp_.evaluate(static_cast<int>(k), x.segment(s.x_offset, s.nx), x.segment(s.x_offset + s.nx, s.nu), p, cost, next_[k],
-                       path_[k]))
-      return false;
     g.segment(s.g_offset, s.ng) = path_[k];
     if (s.nx_next > 0) g.segment(s.d_offset, s.nx_next) = x.segment(layout_.stages[k + 1].x_offset, s.nx_next) - next_[k];
   }
@@ -206,14 +235,11 @@ bool OcpAsNlp::constraints(ConstVec x, Vec g) {
 }
 
 bool OcpAsNlp::jacobian(ConstVec x, Vec values) {
+  if (!evaluate_first_derivatives(x)) return false;
   const int np = layout_.num_parameters;
-  const auto p = x.tail(np);
   int e = 0;
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
-    if (!ocp_.evaluate_derivatives(static_cast<int>(k), x.segment(s.x_offset, s.nx), x.segment(s.x_offset + s.nx, s.nu), p,
-                                   grad_[k], dyn_jac_[k], path_jac_[k]))
-      return false;
     const int nw = s.nx + s.nu + np;
     for (int j = 0; j < nw; ++j)
       for (int i = 0; i < s.ng; ++i) values[e++] = path_jac_[k](i, j);
@@ -234,9 +260,9 @@ bool OcpAsNlp::hessian(ConstVec x, double objective_factor, ConstVec lambda, Vec
   for (std::size_t k = 0; k < layout_.stages.size(); ++k) {
     const auto& s = layout_.stages[k];
     // The defect is x_{k+1} - F, so F is weighted by minus its multiplier.
-    next_[k] = -lambda.segment(s.d_offset, s.nx_next);
+    dynamics_weights_[k] = -lambda.segment(s.d_offset, s.nx_next);
     if (!ocp_.evaluate_hessian(static_cast<int>(k), x.segment(s.x_offset, s.nx), x.segment(s.x_offset + s.nx, s.nu), p,
-                               objective_factor, next_[k], lambda.segment(s.g_offset, s.ng), hess_[k]))
+                               objective_factor, dynamics_weights_[k], lambda.segment(s.g_offset, s.ng), hess_[k]))
       return false;
     const int nxu = s.nx + s.nu;
     for (int j = 0; j < nxu; ++j)

@@ -445,6 +445,25 @@ template <class Derived, int NX, int NU, int NP, int NG> class AdOcp : public Oc
     hessian = ad::weighted_hessian<NOUT, NW>([this](const auto& v) { return stage_outputs(v); }, pack(x, u, p), w);
     return true;
   }
+  bool evaluate_derivatives_and_hessian(int k, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
+                                        ConstVec path_weights, Vec cost_gradient, Mat dynamics_jacobian, Mat path_jacobian,
+                                        Mat hessian) override {
+    if (k == stages_) {
+      cost_gradient.setZero();
+      hessian.setZero();
+      return true;
+    }
+    Eigen::Matrix<double, NOUT, 1> w, y;
+    w << cost_weight, dynamics_weights, path_weights;
+    Eigen::Matrix<double, NOUT, NW> J;
+    Eigen::Matrix<double, NW, NW> H;
+    ad::jacobian_and_weighted_hessian<NOUT, NW>([this](const auto& v) { return stage_outputs(v); }, pack(x, u, p), w, y, J, H);
+    cost_gradient = J.row(0).transpose();
+    dynamics_jacobian = J.template middleRows<NX>(1);
+    path_jacobian = J.template bottomRows<NG>();
+    hessian = H;
+    return true;
+  }
 
  protected:
   int stages_;

@@ -146,6 +146,9 @@ class LandingOcp final : public sqp::OcpProblem {
                             sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override;
   bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override;
+  bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                        sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override;
 
   /// The initial point: a rollout of the model from these gains.
   void set_start(const LandingGains& g);

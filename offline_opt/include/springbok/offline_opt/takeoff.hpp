@@ -175,6 +175,9 @@ class TakeoffOcp final : public sqp::OcpProblem {
                             sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override;
   bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override;
+  bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                        sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override;
 
   /// Use `guess` (same grid) as the initial point instead of the crouched pose.
   /// Kept as a copy: the problem refers to nothing of the caller's after this call.

@@ -40,6 +40,16 @@ class OcpProblem {
   /// Full symmetric nw x nw Hessian of  cost_weight l_k + dynamics_weights' F_k + path_weights' g_k.
   virtual bool evaluate_hessian(int stage, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
                                 ConstVec path_weights, Mat hessian) = 0;
+  /// evaluate_derivatives and evaluate_hessian at one point (what the SQP needs at each
+  /// accepted iterate). A problem whose second-order pass yields the first derivatives
+  /// too (springbok::model::ad::jacobian_and_weighted_hessian) overrides it to skip the
+  /// first-order pass; the results must equal the two calls' bit for bit.
+  virtual bool evaluate_derivatives_and_hessian(int stage, ConstVec x, ConstVec u, ConstVec p, double cost_weight,
+                                                ConstVec dynamics_weights, ConstVec path_weights, Vec cost_gradient,
+                                                Mat dynamics_jacobian, Mat path_jacobian, Mat hessian) {
+    return evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian) &&
+           evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian);
+  }
 };
 
 /// Where each stage lives in the flat NLP vectors.
@@ -85,10 +95,23 @@ class OcpAsNlp final : public Nlp {
   OcpProblem& ocp() { return ocp_; }
 
  private:
+  // Ipopt asks for f and g, and for grad f and the Jacobian, at the same x one after
+  // the other: one pass over the stages serves each pair (the stage values and first
+  // derivatives are kept with the x they belong to). Both caches are dropped when a
+  // solve starts (bounds, initial_point), so a problem changed between solves is
+  // evaluated afresh.
+  bool evaluate_values(ConstVec x);
+  bool evaluate_first_derivatives(ConstVec x);
+  void drop_caches() const { values_cached_ = derivatives_cached_ = false; }
+
   OcpProblem& ocp_;
   OcpLayout layout_;
-  std::vector<Eigen::VectorXd> next_, path_, grad_;
+  std::vector<Eigen::VectorXd> next_, path_, grad_, dynamics_weights_;
   std::vector<Eigen::MatrixXd> dyn_jac_, path_jac_, hess_;
+  Eigen::VectorXd values_at_, derivatives_at_;  ///< the x of the cached values / derivatives
+  mutable bool values_cached_ = false, derivatives_cached_ = false;
+  double objective_ = 0.0;
+  bool values_ok_ = false, derivatives_ok_ = false;
 };
 
 }  // namespace springbok::offline_opt::sqp
