@@ -108,18 +108,20 @@ void lower_transpose_solve(const LMat& L, BMat&& B) {
 }
 }  // namespace
 
-void StageElimination::resize(int m_max, int num_u, int num_z) {
+void StageElimination::resize(int m_max, int num_u, int num_z, ViewArena& arena) {
   nu = num_u;
   nz = num_z;
-  G.setZero(m_max, nu + nz);
-  E.setZero(m_max, m_max);
-  T.setZero(nu, nz);
-  N.setZero(nu, nu);
-  Tg.setZero(nu, m_max);
-  Y.setZero(nu, nu + nz + m_max);
+  arena.place(G, m_max, nu + nz);
+  arena.place(E, m_max, m_max);
+  arena.place(T, nu, nz);
+  arena.place(N, nu, nu);
+  arena.place(Tg, nu, m_max);
+  arena.place(Y, nu, nu + nz + m_max);
+  arena.place(scale, nu);
+  if (arena.counting) return;
   perm.assign(nu, 0);
   used_z.assign(nz, 0);
-  scale.setOnes(nu);
+  scale.setOnes();
   m = rank_u = rank_z = 0;
 }
 
@@ -241,26 +243,7 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
     const bool has_next = k + 1 < stages;
     // At most nz_{k+1} independent state constraints come back from the next stage.
     const int m_max = static_cast<int>(w.equality_rows.size() + w.fixed_columns.size()) + (has_next ? nz1 : 0);
-    w.elim.resize(m_max, nu, nz);
-    w.Q.setZero(nz, nz);
-    w.S.setZero(nu, nz);
-    w.R.setZero(nu, nu);
-    w.P.setZero(nz, nz);
-    w.M.setZero(nu, nz);
-    w.L.setZero(nu, nu);
-    w.RT.setZero(nu, nz);
-    w.RN.setZero(nu, nu);
-    w.A.setZero(has_next ? nz1 : 0, nz);
-    w.B.setZero(has_next ? nz1 : 0, nu);
-    if (has_next) w.A.bottomRightCorner(np, np).setIdentity();  // p_{k+1} = p_k
-    w.PA.setZero(w.A.rows(), nz);
-    w.PB.setZero(w.A.rows(), nu);
-    for (Eigen::VectorXd* v : {&w.gz, &w.q, &w.s, &w.z, &w.gamma, &w.mu}) v->setZero(nz);
-    for (Eigen::VectorXd* v : {&w.gu, &w.r, &w.t, &w.u, &w.v, &w.t0, &w.rt, &w.rho, &w.work}) v->setZero(nu);
-    w.b.setZero(w.A.rows());
-    w.h.setZero(w.A.rows());
-    w.g.setZero(m_max);
-    w.nu_rows.setZero(m_max);
+    w.m_max = m_max;
     for (int i = 0; i < s.nx_next; ++i) equality_[s.d_offset + i] = 1;
     const int nz1_rows = has_next ? nz1 : 0;
     w.shape = 0;
@@ -268,8 +251,28 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
       if (kStageShapes[j].nz == nz && kStageShapes[j].nu == nu && kStageShapes[j].nz1 == nz1_rows && kStageShapes[j].np == np)
         w.shape = j;
   }
+  // The stage matrices and vectors, all in one arena (counted, then placed).
   const int nz0 = layout_.stages.front().nx + np;
-  elim0_.resize(nz0, nz0, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) arena_.start_placing();
+    for (std::size_t k = 0; k < stages; ++k) {
+      const auto& s = layout_.stages[k];
+      const int nz = s.nx + np, nu = s.nu, nz1 = k + 1 < stages ? s.nx_next + np : 0;
+      Work& w = work_[k];
+      w.elim.resize(w.m_max, nu, nz, arena_);
+      for (MatView* m : {&w.Q, &w.P}) arena_.place(*m, nz, nz);
+      for (MatView* m : {&w.S, &w.M, &w.RT}) arena_.place(*m, nu, nz);
+      for (MatView* m : {&w.R, &w.L, &w.RN}) arena_.place(*m, nu, nu);
+      for (MatView* m : {&w.A, &w.PA}) arena_.place(*m, nz1, nz);
+      for (MatView* m : {&w.B, &w.PB}) arena_.place(*m, nz1, nu);
+      for (VecView* v : {&w.gz, &w.q, &w.s, &w.z, &w.gamma, &w.mu}) arena_.place(*v, nz);
+      for (VecView* v : {&w.gu, &w.r, &w.t, &w.u, &w.v, &w.t0, &w.rt, &w.rho, &w.work}) arena_.place(*v, nu);
+      for (VecView* v : {&w.b, &w.h}) arena_.place(*v, nz1);
+      for (VecView* v : {&w.g, &w.nu_rows}) arena_.place(*v, w.m_max);
+      if (pass == 1 && nz1 > 0) w.A.bottomRightCorner(np, np).setIdentity();  // p_{k+1} = p_k
+    }
+    elim0_.resize(nz0, nz0, 0, arena_);
+  }
   L0_.setZero(nz0, nz0);
   PN0_.setZero(nz0, nz0);
   for (Eigen::VectorXd* v : {&z0_t_, &z0_r_, &z0_v_, &z0_rho_, &z0_work_}) v->setZero(nz0);

@@ -11,6 +11,8 @@
 // All memory is taken at set-up; solve() does not allocate.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cstddef>
+#include <new>
 #include <vector>
 
 #include "springbok/offline_opt/sqp/nlp.hpp"
@@ -162,6 +164,35 @@ class SparseKkt final : public QpKktSystem {
   SparseLdl ldl_;
 };
 
+using MatView = Eigen::Map<Eigen::MatrixXd>;
+using VecView = Eigen::Map<Eigen::VectorXd>;
+inline MatView no_matrix() { return MatView(nullptr, 0, 0); }
+inline VecView no_vector() { return VecView(nullptr, 0); }
+
+/// One zeroed block of memory for many small matrices and vectors (views): a first
+/// pass only counts their sizes (`counting`), start_placing() allocates the block, a
+/// second pass points the views into it. One allocation instead of one per matrix: at
+/// ~40 matrices and vectors per stage, those allocations were a third of a
+/// double-integrator N = 1000 solve (set-up included).
+struct ViewArena {
+  std::vector<double> memory;
+  std::size_t used = 0;
+  bool counting = true;
+  void place(MatView& m, Eigen::Index rows, Eigen::Index cols) {
+    if (!counting) new (&m) MatView(memory.data() + used, rows, cols);
+    used += static_cast<std::size_t>(rows * cols);
+  }
+  void place(VecView& v, Eigen::Index size) {
+    if (!counting) new (&v) VecView(memory.data() + used, size);
+    used += static_cast<std::size_t>(size);
+  }
+  void start_placing() {
+    memory.assign(used, 0.0);
+    used = 0;
+    counting = false;
+  }
+};
+
 /// Rank-revealing elimination of a small equality system  G_u u + G_z z = g  (m rows):
 /// Gaussian elimination with complete pivoting on the u columns, then on the z columns
 /// of the rows left without u. Afterwards
@@ -170,14 +201,15 @@ class SparseKkt final : public QpKktSystem {
 /// and the remaining m - rank_u - rank_z rows are redundant. All storage is sized at
 /// set-up for at most m_max rows; run() does not allocate.
 struct StageElimination {
-  Eigen::MatrixXd G;  ///< m_max x (nu + nz): [G_u | G_z], overwritten by the eliminated rows
-  Eigen::MatrixXd E;  ///< m_max x m_max: the row operations (eliminated rows = E * original)
-  Eigen::MatrixXd T, N, Tg, Y;
+  MatView G = no_matrix();  ///< m_max x (nu + nz): [G_u | G_z], overwritten by the eliminated rows
+  MatView E = no_matrix();  ///< m_max x m_max: the row operations (eliminated rows = E * original)
+  MatView T = no_matrix(), N = no_matrix(), Tg = no_matrix(), Y = no_matrix();
   std::vector<int> perm;     ///< u column j of the eliminated rows is original u[perm[j]]
   std::vector<char> used_z;  ///< z columns already pivoted
-  Eigen::VectorXd scale;     ///< u_scale in pivot order
+  VecView scale = no_vector();  ///< u_scale in pivot order
   int nu = 0, nz = 0, m = 0, rank_u = 0, rank_z = 0;
-  void resize(int m_max, int num_u, int num_z);
+  /// Sizes for at most m_max rows, storage from `arena` (zeroed).
+  void resize(int m_max, int num_u, int num_z, ViewArena& arena);
   /// Eliminates the first m rows of G. Control pivots are chosen by |G_ij| * u_scale_j:
   /// with u_scale = R_jj^-1/2 the pivots are the controls that are cheap to move, so a
   /// control with a huge barrier weight (a fixed control) is not expressed through
@@ -211,6 +243,8 @@ class RiccatiKkt final : public QpKktSystem {
   /// e_i' w_k = c of their stage's elimination (a parameter at stage 0).
   explicit RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows = {},
                       const std::vector<char>& fixed_variables = {});
+  RiccatiKkt(const RiccatiKkt&) = delete;  // the stage views point into this object's arena
+  RiccatiKkt& operator=(const RiccatiKkt&) = delete;
   StageData& stage(int k) { return data_[k]; }
   const OcpLayout& layout() const { return layout_; }
   int num_variables() const override { return layout_.num_variables; }
@@ -228,14 +262,19 @@ class RiccatiKkt final : public QpKktSystem {
 
  private:
   struct Work {  // z = (x, p) augmented state, nz = nx + np; v: free control directions
-    Eigen::MatrixXd Q, S, R, A, B, P, PA, PB, M, L, RT, RN;
-    Eigen::VectorXd gz, gu, q, r, s, t, b, h, z, u, v, t0, rt, rho, g, gamma, mu, nu_rows, work;
+    MatView Q = no_matrix(), S = no_matrix(), R = no_matrix(), A = no_matrix(), B = no_matrix(), P = no_matrix(),
+            PA = no_matrix(), PB = no_matrix(), M = no_matrix(), L = no_matrix(), RT = no_matrix(), RN = no_matrix();
+    VecView gz = no_vector(), gu = no_vector(), q = no_vector(), r = no_vector(), s = no_vector(), t = no_vector(),
+            b = no_vector(), h = no_vector(), z = no_vector(), u = no_vector(), v = no_vector(), t0 = no_vector(),
+            rt = no_vector(), rho = no_vector(), g = no_vector(), gamma = no_vector(), mu = no_vector(),
+            nu_rows = no_vector(), work = no_vector();
     std::vector<int> equality_rows;  ///< local indices of the exact path rows
     // Fixed variables of the stage: their column in the elimination's [u | z] and their
     // flat index. Their rows follow the path equalities in the elimination.
     std::vector<int> fixed_columns, fixed_variables;
     StageElimination elim;
     int nv = 0;     ///< free control directions after the elimination
+    int m_max = 0;  ///< rows the elimination has room for
     int shape = 0;  ///< index of the stage's (nz, nu, nz_{k+1}) in kStageShapes, 0: other sizes
   };
   // Stage kernels: sizes fixed at compile time for the shapes of kStageShapes.
@@ -259,6 +298,7 @@ class RiccatiKkt final : public QpKktSystem {
   double delta_ = 0.0;
   std::vector<StageData> data_;
   std::vector<Work> work_;
+  ViewArena arena_;  ///< storage of the Work matrices and vectors and of elim0_
   std::vector<char> equality_, fixed_;
   // Initial augmented state: min 1/2 z'P_0 z + s_0'z  s.t. Gamma_0 z = gamma_0.
   StageElimination elim0_;
