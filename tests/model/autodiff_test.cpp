@@ -1,9 +1,13 @@
-// The second-order forward scalar ad::Dual2 against the nested first-order AutoDiff it
-// replaces (bit for bit: values, Jacobian, weighted Hessian), against ad::jacobian (bit
-// for bit) and against central differences of the exact gradient.
+// The forward scalars ad::Dual and ad::Dual2 against the Eigen AutoDiffScalar passes
+// they replace (bit for bit: values, Jacobians, weighted Hessians) and against central
+// differences of the exact gradient.
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include <Eigen/Core>
+// The references (AutoDiff needs Eigen/Core first).
+#include <unsupported/Eigen/AutoDiff>
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
@@ -47,16 +51,28 @@ Eigen::Matrix<S, 9, 1> every_operation(const Eigen::Matrix<S, 4, 1>& x) {
   return y;
 }
 
-// The reference: nested first-order AutoDiff, the Hessian pass this header used before.
-template <int N> using Nested = Eigen::AutoDiffScalar<Eigen::Matrix<Dual<N>, N, 1>>;
+// The references: Eigen's AutoDiffScalar, the first-order pass this header used
+// before, and nested AutoDiffScalar, the Hessian pass it used before.
+template <int N> using EigenDual = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+template <int N> using Nested = Eigen::AutoDiffScalar<Eigen::Matrix<EigenDual<N>, N, 1>>;
+template <int M, int N, class F>
+Eigen::Matrix<double, M, N> eigen_jacobian(F&& f, const Eigen::Matrix<double, N, 1>& x) {
+  Eigen::Matrix<EigenDual<N>, N, 1> xd;
+  for (int i = 0; i < N; ++i) xd[i] = EigenDual<N>(x[i], N, i);
+  const Eigen::Matrix<EigenDual<N>, M, 1> yd = f(xd);
+  Eigen::Matrix<double, M, N> J;
+  for (int r = 0; r < M; ++r) J.row(r) = yd[r].derivatives().transpose();
+  return J;
+}
 template <int M, int N, class F>
 Eigen::Matrix<double, N, N> nested_weighted_hessian(F&& f, const Eigen::Matrix<double, N, 1>& x,
                                                     const Eigen::Matrix<double, M, 1>& w) {
   Eigen::Matrix<Nested<N>, N, 1> xd;
   for (int i = 0; i < N; ++i) {
-    Eigen::Matrix<Dual<N>, N, 1> seed = Eigen::Matrix<Dual<N>, N, 1>::Constant(Dual<N>(0.0, Eigen::Matrix<double, N, 1>::Zero()));
-    seed[i] = Dual<N>(1.0, Eigen::Matrix<double, N, 1>::Zero());
-    xd[i] = Nested<N>(Dual<N>(x[i], N, i), seed);
+    Eigen::Matrix<EigenDual<N>, N, 1> seed =
+        Eigen::Matrix<EigenDual<N>, N, 1>::Constant(EigenDual<N>(0.0, Eigen::Matrix<double, N, 1>::Zero()));
+    seed[i] = EigenDual<N>(1.0, Eigen::Matrix<double, N, 1>::Zero());
+    xd[i] = Nested<N>(EigenDual<N>(x[i], N, i), seed);
   }
   const Eigen::Matrix<Nested<N>, M, 1> yd = f(xd);
   Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();
@@ -65,7 +81,8 @@ Eigen::Matrix<double, N, N> nested_weighted_hessian(F&& f, const Eigen::Matrix<d
   return H;
 }
 
-// Dual2 against the nested reference and against ad::jacobian, every bit.
+// Dual2 against the nested reference, ad::jacobian (Dual) and Dual2's Jacobian against
+// Eigen's first-order AutoDiffScalar, every bit.
 template <int M, int N, class F>
 void expect_same_bits_as_nested(F f, const Eigen::Matrix<double, N, 1>& x, const Eigen::Matrix<double, M, 1>& w) {
   Eigen::Matrix<double, M, 1> y1, y2;
@@ -74,10 +91,11 @@ void expect_same_bits_as_nested(F f, const Eigen::Matrix<double, N, 1>& x, const
   jacobian<M, N>(f, x, y1, J1);
   jacobian_and_weighted_hessian<M, N>(f, x, w, y2, J2, H);
   const Eigen::Matrix<double, N, N> H_nested = nested_weighted_hessian<M, N>(f, x, w);
+  const Eigen::Matrix<double, M, N> J_eigen = eigen_jacobian<M, N>(f, x);
   int differing = 0;
   for (int r = 0; r < M; ++r) {
     differing += y1[r] != y2[r];
-    for (int j = 0; j < N; ++j) differing += J1(r, j) != J2(r, j);
+    for (int j = 0; j < N; ++j) differing += (J1(r, j) != J2(r, j)) + (J1(r, j) != J_eigen(r, j));
   }
   for (int j = 0; j < N; ++j)
     for (int i = 0; i < N; ++i) differing += H(j, i) != H_nested(j, i);
@@ -89,7 +107,7 @@ Vec4 point(std::mt19937& rng) {
   return Vec4(u(rng), u(rng), u(rng), u(rng));
 }
 
-TEST(AutoDiff, Dual2EqualsNestedAutoDiffAndTheJacobianBitForBit) {
+TEST(AutoDiff, DualAndDual2EqualEigensAutoDiffBitForBit) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
@@ -119,7 +137,7 @@ Eigen::Matrix<S, 7, 1> leg_outputs(const Model& m, const Eigen::Matrix<S, 11, 1>
   return y;
 }
 
-TEST(AutoDiff, Dual2EqualsNestedAutoDiffOnTheLegModel) {
+TEST(AutoDiff, DualAndDual2EqualEigensAutoDiffOnTheLegModel) {
   const Model m = testing::shipped_leg();
   testing::RandomLegStates gen(13);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -15,17 +15,7 @@ namespace {
 
 constexpr double inf = kInfinity;
 
-// a * a evaluated into a plain scalar: AutoDiff expressions must not outlive operands.
-template <class T> struct PlainScalar {
-  using type = T;
-};
-template <class D> struct PlainScalar<Eigen::AutoDiffScalar<D>> {
-  using type = Eigen::AutoDiffScalar<typename Eigen::internal::remove_all<D>::type::PlainObject>;
-};
-template <class T> typename PlainScalar<T>::type sq(const T& a) {
-  const typename PlainScalar<T>::type p(a);
-  return p * p;
-}
+template <class T> T sq(const T& a) { return a * a; }
 
 // A small dense NLP whose derivatives come from forward-mode AD of P's templates.
 template <class P> class AdNlp final : public Nlp {

@@ -1,19 +1,131 @@
 #pragma once
 // Exact derivatives of any function templated on its scalar, by forward-mode
-// automatic differentiation (fixed sizes: no heap). First derivatives: Eigen's
-// AutoDiffScalar, one pass with N directions. Second derivatives: Dual2, one pass
+// automatic differentiation (fixed sizes: no heap). First derivatives: Dual, one
+// pass with N directions. Second derivatives: Dual2, one pass
 // giving values, the Jacobian and the Hessian of a weighted sum of outputs (what an
 // SQP's Lagrangian needs).
 #include <array>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Core>
-// AutoDiff needs Eigen/Core first.
-#include <unsupported/Eigen/AutoDiff>
 
 namespace springbok::model::ad {
 
-template <int N> using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+/// First-order forward dual number over N inputs: Eigen's AutoDiffScalar with fixed
+/// size N, without its expression templates. Every operation does AutoDiffScalar's
+/// floating-point operations in its order, so its derivatives are AutoDiffScalar's bit
+/// for bit (tests/model/autodiff_test.cpp); a constant carries no gradient array.
+template <int N>
+struct Dual {
+  double v = 0.0;
+  bool active = false;
+  std::array<double, N> g;
+
+  Dual() = default;
+  Dual(double value) : v(value) {}  // NOLINT: implicit, as AutoDiffScalar's, for S(x) and mixed arithmetic
+  static Dual variable(double x, int i) {
+    Dual d(x);
+    d.active = true;
+    d.g.fill(0.0);
+    d.g[i] = 1.0;
+    return d;
+  }
+
+  friend Dual operator-(const Dual& a) { return scaled_by(a, -a.v, -1.0); }
+  friend Dual operator+(const Dual& a, const Dual& b) {
+    if (!a.active) return with_value(b, a.v + b.v);
+    if (!b.active) return with_value(a, a.v + b.v);
+    Dual c = active_with(a.v + b.v);
+    for (int i = 0; i < N; ++i) c.g[i] = a.g[i] + b.g[i];
+    return c;
+  }
+  friend Dual operator-(const Dual& a, const Dual& b) {
+    if (!b.active) return with_value(a, a.v - b.v);
+    if (!a.active) return scaled_by(b, a.v - b.v, -1.0);
+    Dual c = active_with(a.v - b.v);
+    for (int i = 0; i < N; ++i) c.g[i] = a.g[i] - b.g[i];
+    return c;
+  }
+  friend Dual operator*(const Dual& a, const Dual& b) {
+    if (!a.active) return scaled_by(b, a.v * b.v, a.v);
+    if (!b.active) return scaled_by(a, a.v * b.v, b.v);
+    Dual c = active_with(a.v * b.v);
+    for (int i = 0; i < N; ++i) c.g[i] = a.g[i] * b.v + b.g[i] * a.v;
+    return c;
+  }
+  friend Dual operator/(const Dual& a, const Dual& b) {
+    if (!a.active && !b.active) return Dual(a.v / b.v);
+    Dual c = active_with(a.v / b.v);
+    const double r = 1.0 / (b.v * b.v);
+    if (!b.active)
+      for (int i = 0; i < N; ++i) c.g[i] = (a.g[i] * b.v) * r;
+    else if (!a.active)
+      for (int i = 0; i < N; ++i) c.g[i] = -(b.g[i] * a.v) * r;
+    else
+      for (int i = 0; i < N; ++i) c.g[i] = (a.g[i] * b.v - b.g[i] * a.v) * r;
+    return c;
+  }
+  friend Dual operator+(const Dual& a, double b) { return with_value(a, a.v + b); }
+  friend Dual operator+(double a, const Dual& b) { return with_value(b, a + b.v); }
+  friend Dual operator-(const Dual& a, double b) { return with_value(a, a.v - b); }
+  friend Dual operator-(double a, const Dual& b) { return scaled_by(b, a - b.v, -1.0); }
+  friend Dual operator*(const Dual& a, double b) { return scaled_by(a, a.v * b, b); }
+  friend Dual operator*(double a, const Dual& b) { return scaled_by(b, b.v * a, a); }
+  friend Dual operator/(const Dual& a, double b) { return scaled_by(a, a.v / b, 1.0 / b); }
+  friend Dual operator/(double a, const Dual& b) { return scaled_by(b, a / b.v, -a / (b.v * b.v)); }
+  Dual& operator+=(const Dual& b) { return *this = *this + b; }
+  Dual& operator-=(const Dual& b) { return *this = *this - b; }
+  Dual& operator*=(const Dual& b) { return *this = *this * b; }
+  Dual& operator/=(const Dual& b) { return *this = *this / b; }
+  Dual& operator+=(double b) { return *this = *this + b; }
+  Dual& operator-=(double b) { return *this = *this - b; }
+  Dual& operator*=(double b) { return *this = *this * b; }
+  Dual& operator/=(double b) { return *this = *this / b; }
+
+  friend bool operator<(const Dual& a, const Dual& b) { return a.v < b.v; }
+  friend bool operator>(const Dual& a, const Dual& b) { return a.v > b.v; }
+  friend bool operator<=(const Dual& a, const Dual& b) { return a.v <= b.v; }
+  friend bool operator>=(const Dual& a, const Dual& b) { return a.v >= b.v; }
+  friend bool operator==(const Dual& a, const Dual& b) { return a.v == b.v; }
+  friend bool operator!=(const Dual& a, const Dual& b) { return a.v != b.v; }
+
+  // AutoDiffScalar's factors f'(v).
+  friend Dual sqrt(const Dual& a) {
+    const double s = std::sqrt(a.v);
+    return scaled_by(a, s, 0.5 / s);
+  }
+  friend Dual sin(const Dual& a) { return scaled_by(a, std::sin(a.v), std::cos(a.v)); }
+  friend Dual cos(const Dual& a) { return scaled_by(a, std::cos(a.v), -std::sin(a.v)); }
+  friend Dual tanh(const Dual& a) {
+    const double ch = std::cosh(a.v);
+    return scaled_by(a, std::tanh(a.v), 1.0 / (ch * ch));
+  }
+  friend Dual exp(const Dual& a) {
+    const double e = std::exp(a.v);
+    return scaled_by(a, e, e);
+  }
+  friend Dual log(const Dual& a) { return scaled_by(a, std::log(a.v), 1.0 / a.v); }
+
+ private:
+  static Dual active_with(double value) {
+    Dual c(value);
+    c.active = true;
+    return c;
+  }
+  static Dual with_value(const Dual& a, double value) {
+    Dual c = a;
+    c.v = value;
+    return c;
+  }
+  static Dual scaled_by(const Dual& a, double value, double s) {
+    Dual c(value);
+    if (!a.active) return c;
+    c.active = true;
+    for (int i = 0; i < N; ++i) c.g[i] = a.g[i] * s;
+    return c;
+  }
+};
 
 /// Second-order forward dual number over N inputs. It is nested first-order AutoDiff
 /// (AutoDiffScalar over AutoDiffScalar, what this header used before) with the
@@ -235,11 +347,11 @@ struct Dual2 {
 template <int M, int N, class F>
 void jacobian(F&& f, const Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, M, 1>& y, Eigen::Matrix<double, M, N>& J) {
   Eigen::Matrix<Dual<N>, N, 1> xd;
-  for (int i = 0; i < N; ++i) xd[i] = Dual<N>(x[i], N, i);
+  for (int i = 0; i < N; ++i) xd[i] = Dual<N>::variable(x[i], i);
   const Eigen::Matrix<Dual<N>, M, 1> yd = f(xd);
   for (int r = 0; r < M; ++r) {
-    y[r] = yd[r].value();
-    J.row(r) = yd[r].derivatives().transpose();
+    y[r] = yd[r].v;
+    for (int j = 0; j < N; ++j) J(r, j) = yd[r].active ? yd[r].g[j] : 0.0;
   }
 }
 
@@ -281,6 +393,22 @@ Eigen::Matrix<double, N, N> weighted_hessian(F&& f, const Eigen::Matrix<double, 
 }  // namespace springbok::model::ad
 
 namespace Eigen {
+template <int N>
+struct NumTraits<springbok::model::ad::Dual<N>> : NumTraits<double> {
+  using Real = springbok::model::ad::Dual<N>;
+  using NonInteger = Real;
+  using Nested = Real;
+  using Literal = double;
+  enum { RequireInitialization = 1 };  // costs: double's, as AutoDiffScalar's (see Dual2's)
+};
+template <int N>
+struct ScalarBinaryOpTraits<springbok::model::ad::Dual<N>, double> {
+  using ReturnType = springbok::model::ad::Dual<N>;
+};
+template <int N>
+struct ScalarBinaryOpTraits<double, springbok::model::ad::Dual<N>> {
+  using ReturnType = springbok::model::ad::Dual<N>;
+};
 template <int N>
 struct NumTraits<springbok::model::ad::Dual2<N>> : NumTraits<double> {
   using Real = springbok::model::ad::Dual2<N>;
