@@ -135,7 +135,8 @@ struct Dual {
 /// against the nested type). Why not a cheaper symmetric Hessian: the take-off's path
 /// through both solvers turns last-bit changes of the Hessian into other iteration
 /// counts and other local optima (docs/sqp.md, Evaluation), and the tables must not
-/// move with a speed-up. ~10x faster than the nested Eigen type (no temporaries).
+/// move with a speed-up. 5-7x faster than the nested Eigen type on the take-off and
+/// landing stages (no expression temporaries; docs/sqp.md, Evaluation).
 ///
 /// Fields (the nested type's): value v with its gradient g (the inner derivatives of
 /// the value), and per input j the outer derivative G[j] with its gradient H[j][.].
