@@ -76,10 +76,13 @@ landing-table:
 
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
-# then the index of every table. Deterministic: the same commit gives the same bytes.
+# then the index of every table. Meant to be deterministic (the same commit, the same
+# bytes; session 5 saw two tables differ in their last digits: docs/takeoff.md).
 # The highest jump: coarse problem by our SQP (Riccati backend), the refined 1 kHz
-# re-solve by Ipopt (ours does not converge on it yet); the family: both by Ipopt (our
-# SQP fails on some heights). docs/takeoff.md; each table's provenance names the
+# re-solve (stance step 1 ms, flight step free within 10 %, the flight re-sampled at
+# 1 kHz by the table writer) by Ipopt (ours stalls on it); the family: both by Ipopt
+# (our SQP fails on some heights). A solution violating a row by more than 1e-6 is
+# refused, no table written. docs/takeoff.md; each table's provenance names the
 # solvers. The generating commit is read once, so that every table of a run names it.
 # TABLE_DIR: where they are written (a scratch directory to check them before they
 # replace the committed ones). "-dirty" is appended when the sources or inputs that make
