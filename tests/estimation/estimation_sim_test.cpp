@@ -132,6 +132,7 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
   model::Kinematics k;
   const Interval* current = nullptr;  // the flight whose touchdown is awaited
   double apex_time = -1, apex_height = -1e9;
+  std::size_t landing_start_tick = 0;  // the tick that entered Touchdown; 0 outside a landing
   for (std::size_t i = 1; i < n; ++i) {
     const double t = ticks[i]->time_s;
     const fsm::Outputs& o = ctl.outputs[i];
@@ -184,16 +185,16 @@ Analysis run_and_compare(const trajectories::ThrustTable& table, fsm::LandingMod
         apex_time = t;
       }
     }
-    // Landing energy, metered and true, from Touchdown to the end of Braking.
-    if (o.phase == Phase::kRecover && before == Phase::kBraking && !a.jumps.empty()) {
+    // Landing energy, metered and true, from Touchdown to the end of Braking. A braking
+    // that a stance-check abort began (Thrust -> Braking) is no landing: the executive
+    // restarts its landing count there, and the truth must not reach back to the last
+    // touchdown's tick.
+    if (o.phase == Phase::kTouchdown && before != Phase::kTouchdown) landing_start_tick = i;
+    if (o.phase == Phase::kBraking && before == Phase::kThrust) landing_start_tick = 0;
+    if (o.phase == Phase::kRecover && before == Phase::kBraking && landing_start_tick > 0 && !a.jumps.empty()) {
       a.jumps.back().landing_regen_j = o.landing_regen_energy_j;
-      double start_truth = 0;
-      for (std::size_t b = i; b > 0; --b)
-        if (ctl.outputs[b].phase == Phase::kTouchdown) {
-          start_truth = ticks[b]->energy.regen_j;
-          break;
-        }
-      a.jumps.back().landing_regen_truth_j = ticks[i]->energy.regen_j - start_truth;
+      a.jumps.back().landing_regen_truth_j = ticks[i]->energy.regen_j - ticks[landing_start_tick]->energy.regen_j;
+      landing_start_tick = 0;
     }
   }
   return a;
