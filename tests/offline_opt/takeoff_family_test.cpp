@@ -101,9 +101,10 @@ TEST(TakeoffFamily, ReachesExactlyTheRequestedApexWithLessEnergyThanTheHighestJu
   const auto rl = run_takeoff(low, "--apex-tip-height " + std::to_string(target));
   ASSERT_EQ(rl.exit_code, 0) << rl.output;
   const auto s = summary(low);
-  // An equality of the coarse problem at its last node (which the re-sampling keeps),
-  // met to Ipopt's unscaled constr_viol_tol 1e-4 m.
-  EXPECT_NEAR(s["apex_tip_height_m"].get<double>(), std::stod(std::to_string(target)), 1e-4);
+  // An equality at the last node of both problems, met to the solver's tolerance (Ipopt's
+  // unscaled constr_viol_tol is that tolerance since 842428d; the row is in metres).
+  EXPECT_NEAR(s["apex_tip_height_m"].get<double>(), std::stod(std::to_string(target)),
+              load_takeoff_settings(kCiProblem).tolerance);
   EXPECT_LT(s["battery_energy_drawn_j"].get<double>(), summary(top)["battery_energy_drawn_j"].get<double>());
 }
 
@@ -163,9 +164,9 @@ TEST(TakeoffCli, AnUnreachableStanceTipXExitsTwoNamingIt) {
 // The foot placement (config `stance.tip_x_from_hip_m`): the start pose puts the tip at
 // the configured x relative to the hip, and the stance keeps it there (the tip is still).
 // Asked 3 cm ahead of the hip on the small problem, the re-sampled table's first sample
-// is there: an equality of the coarse problem met to Ipopt's unscaled constr_viol_tol
-// 1e-4 (m); the stance tip offset is the transcription's (tip velocity held at every
-// node), well under a millimetre.
+// is there: an equality at node 0 of both problems, met to the solver's tolerance (m;
+// Ipopt's unscaled constr_viol_tol is that tolerance); the stance tip offset is the
+// transcription's (tip velocity held at every node), well under a millimetre.
 TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
   const fs::path d = fresh_dir("tip_x");
   const fs::path moved = d / "moved.yaml";
@@ -180,9 +181,9 @@ TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
   const auto r = run_takeoff(d, "", moved.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = summary(d);
-  EXPECT_NEAR(s["stance_tip_x_from_hip_m"].get<double>(), 0.03, 1e-4);
-  EXPECT_LE(s["max_stance_tip_offset_m"].get<double>(), 1e-3);
   const TakeoffSettings settings = load_takeoff_settings(moved.string());
+  EXPECT_NEAR(s["stance_tip_x_from_hip_m"].get<double>(), 0.03, settings.tolerance);
+  EXPECT_LE(s["max_stance_tip_offset_m"].get<double>(), 1e-3);
   EXPECT_DOUBLE_EQ(settings.stance_tip_x_from_hip_m, 0.03);
   const TakeoffSettings shipped = load_takeoff_settings(kCiProblem);
   EXPECT_NE(takeoff_settings_hash(settings), takeoff_settings_hash(shipped));  // in the tables' problem hash
@@ -193,9 +194,8 @@ TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
 // feasibility. Ipopt's "optimal" means a KKT error of 1e-6 on its internally scaled
 // problem (gradient-based row scaling, multipliers divided by up to |lambda| / 100)
 // and, unscaled, dual infeasibility <= dual_inf_tol = 1 and constraint violation <=
-// constr_viol_tol = 1e-4. Unscaled, our own evaluation finds 7e-2 and 7e-6 on this
-// problem (without the foot placement), so those two unscaled criteria are what is
-// asserted here, on the variables that are not fixed.
+// constr_viol_tol (our adapter sets it to the tolerance, 1e-6). Those two unscaled
+// criteria are what is asserted here, on the variables that are not fixed.
 TEST(TakeoffCoarse, IpoptOptimumSatisfiesKkt) {
   const model::Model m = testing::shipped_leg();
   const TakeoffSettings s = load_takeoff_settings(kCiProblem);
@@ -225,8 +225,8 @@ TEST(TakeoffCoarse, IpoptOptimumSatisfiesKkt) {
   EXPECT_GT(fixed, 0);
   EXPECT_LE(stationarity.cwiseAbs().maxCoeff(), 1.0);
   for (int i = 0; i < mc; ++i) {
-    EXPECT_GE(g[i], g_lo[i] - 1e-4) << "row " << i;
-    EXPECT_LE(g[i], g_hi[i] + 1e-4) << "row " << i;
+    EXPECT_GE(g[i], g_lo[i] - s.tolerance) << "row " << i;
+    EXPECT_LE(g[i], g_hi[i] + s.tolerance) << "row " << i;
   }
   const TakeoffAnalysis a = analyse_takeoff(m, ocp, r);
   // The current limit is what stops the jump: active at take-off, as in the paper's Fig. 9.
