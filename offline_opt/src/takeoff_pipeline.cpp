@@ -52,10 +52,12 @@ TakeoffMultipliers map_takeoff_multipliers(const TakeoffOcp& coarse, const OcpSo
   TakeoffMultipliers out;
   out.lambda = Eigen::VectorXd::Zero(lf.num_constraints);
   out.bound = Eigen::VectorXd::Zero(lf.num_variables);
-  const double dt_scale = kTakeoffScale[kTakeoffNx + kTakeoffNu];
-  const double dt_fine = fine.fixed_step_s();
-  const double ratio_stance = dt_fine / (solved.z[lc.p_offset] * dt_scale);
-  const double ratio_flight = dt_fine / (solved.z[lc.p_offset + 1] * dt_scale);
+  // The fine steps are the refined problem's start: the stance step fixed, the flight step
+  // the re-sampled flight's (it differs from the stance step since 5188163).
+  Eigen::Matrix<double, kTakeoffNp, 1> fine_steps;
+  fine.initial_parameters(fine_steps);
+  const double ratio_stance = fine_steps[0] / solved.z[lc.p_offset];
+  const double ratio_flight = fine_steps[1] / solved.z[lc.p_offset + 1];
   for (int i = 0; i <= fine.num_stages(); ++i) {
     const int k = coarse_stage_of(i, fine, coarse);
     const auto& sc = lc.stages[k];

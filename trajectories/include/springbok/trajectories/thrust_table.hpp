@@ -36,7 +36,7 @@ struct ThrustTable {
   TableProvenance provenance;
   double dt_s;                ///< sample period
   int stance_samples;         ///< samples before lift-off
-  int num_samples;            ///< up to and including the apex
+  int num_samples;            ///< up to the last sample at or before the apex (within one period)
   const ThrustSample* samples;
   double planned_apex_tip_height_m;
   double planned_impact_velocity_mps;  ///< falling from the apex tip height
