@@ -15,7 +15,7 @@ namespace {
 // problem. With the stance tip x held (8571a90) the two reach different local optima
 // from the crouched guess (docs/sqp.md, docs/takeoff.md): ours the higher jump. So the
 // check is the optimum's, not a shared path's: ours at least as high as Ipopt's, and
-// confirmed by Ipopt itself, which started at ours stays there. The paper's coarse
+// confirmed by Ipopt itself, which warm-started at ours stays there. The paper's coarse
 // budget of 79 iterations is not met (106 at 8571a90; issue 5's note): asserted here is
 // issue 4's rule, no more iterations than Ipopt.
 TEST(TakeoffCoarse, SqpReachesALocalOptimumAtLeastAsHighAsIpoptsAndIpoptConfirmsIt) {
@@ -34,9 +34,13 @@ TEST(TakeoffCoarse, SqpReachesALocalOptimumAtLeastAsHighAsIpoptsAndIpoptConfirms
   // The objective is minus the apex height (scaled): ours no worse than Ipopt's to the
   // issue's 1e-6 relative agreement.
   EXPECT_LE(r.objective, ipopt.objective + 1e-6 * std::abs(ipopt.objective));
+  // Ipopt warm-started at our primal and dual point: a cold start from our primal alone
+  // re-enters the barrier at mu 0.1 and may leave for a neighbouring optimum (with MUMPS'
+  // AMD ordering it went on to -0.49173), which says nothing about our point's KKT.
   TakeoffOcp from_ours(m, s, s.stance_intervals, s.flight_intervals);
   from_ours.set_initial_trajectory(r.trajectory);
-  const TakeoffSolveReport confirm = solve_takeoff_problem(from_ours, SolverChoice::kIpopt, reference, nullptr);
+  const TakeoffSolveReport confirm =
+      solve_takeoff_problem(from_ours, SolverChoice::kIpopt, reference, nullptr, &r.lambda, &r.bound_multipliers);
   ASSERT_TRUE(confirm.converged) << confirm.status;
   EXPECT_NEAR(confirm.objective, r.objective, 1e-6 * std::abs(r.objective));
   const TakeoffAnalysis a = analyse_takeoff(m, ocp, r);

@@ -120,6 +120,11 @@ IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
   // tolerance for both, never looser than Ipopt's default.
   o.SetNumericValue("constr_viol_tol", std::min(options.tolerance, 1e-4));
   o.SetIntegerValue("max_iter", options.max_iterations);
+  // MUMPS' fill-reducing ordering fixed to AMD: its automatic choice (Ipopt's default 7)
+  // picked, on the 1 ms take-off problems, an ordering that differs from run to run, and
+  // with it the last digits of the solution (apex_0p25's refined table differed in 3 of
+  // 3 regenerations; with AMD, three runs - one with MALLOC_PERTURB_ - gave the same bytes).
+  o.SetIntegerValue("mumps_pivot_order", 0);
   o.SetIntegerValue("print_level", options.print_level);
   o.SetStringValue("sb", "yes");
   o.SetStringValue("hessian_approximation", "exact");
