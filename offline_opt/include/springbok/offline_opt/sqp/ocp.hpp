@@ -97,9 +97,11 @@ class OcpAsNlp final : public Nlp {
  private:
   // Ipopt asks for f and g, and for grad f and the Jacobian, at the same x one after
   // the other: one pass over the stages serves each pair (the stage values and first
-  // derivatives are kept with the x they belong to). Both caches are dropped when a
-  // solve starts (bounds, initial_point), so a problem changed between solves is
-  // evaluated afresh.
+  // derivatives are kept with the x they belong to). Both caches are dropped in
+  // bounds() and initial_point(): Ipopt calls both at every solve's start, our SQP's
+  // general path only bounds() when its model is built and initial_point() on a cold
+  // start, so a problem changed between warm-started solves of one OcpAsNlp at the same
+  // x would be served stale values (nothing does that today: each solve builds its own).
   bool evaluate_values(ConstVec x);
   bool evaluate_first_derivatives(ConstVec x);
   void drop_caches() const { values_cached_ = derivatives_cached_ = false; }
