@@ -85,13 +85,10 @@ void InteriorPointQp::warm_start(Sides& s, double push) const {
   }
 }
 
-double InteriorPointQp::complementarity_sum(const Sides& s, int& count) const {
-  double sum = 0.0;
-  for (int i : s.active) {
-    if (s.has_lo[i]) sum += s.s_lo[i] * s.z_lo[i], ++count;
-    if (s.has_hi[i]) sum += s.s_hi[i] * s.z_hi[i], ++count;
-  }
-  return sum;
+int InteriorPointQp::finite_bound_sides(const Sides& s) const {
+  int count = 0;
+  for (int i : s.active) count += static_cast<int>(s.has_lo[i]) + static_cast<int>(s.has_hi[i]);
+  return count;
 }
 
 // Residuals and barrier weights; returns the largest primal residual and adds the
@@ -253,9 +250,7 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
     initialise(var_);
     initialise(row_);
   }
-  int count = 0;
-  complementarity_sum(var_, count);
-  complementarity_sum(row_, count);
+  const int count = finite_bound_sides(var_) + finite_bound_sides(row_);
   const double tol = options.tolerance;
   double primal_inf = 0.0;
   bool nearly_solved = false;

@@ -426,14 +426,12 @@ template <class Derived, int NX, int NU, int NP, int NG> class AdOcp : public Oc
   }
   bool evaluate_hessian(int k, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
                         ConstVec path_weights, Mat hessian) override {
-    if (k == stages_) {
-      hessian.setZero();
-      return true;
-    }
-    Eigen::Matrix<double, NOUT, 1> w;
-    w << cost_weight, dynamics_weights, path_weights;
-    hessian = ad::weighted_hessian<NOUT, NW>([this](const auto& v) { return stage_outputs(v); }, pack(x, u, p), w);
-    return true;
+    // The combined pass is the one implementation of the Hessian; its first derivatives go unused here.
+    Eigen::Matrix<double, NW, 1> cost_gradient;
+    Eigen::Matrix<double, NX, NW> dynamics_jacobian;
+    Eigen::Matrix<double, NG, NW> path_jacobian;
+    return evaluate_derivatives_and_hessian(k, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                            dynamics_jacobian, path_jacobian, hessian);
   }
   bool evaluate_derivatives_and_hessian(int k, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
                                         ConstVec path_weights, Vec cost_gradient, Mat dynamics_jacobian, Mat path_jacobian,

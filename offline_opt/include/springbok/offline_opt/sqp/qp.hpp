@@ -84,7 +84,7 @@ class InteriorPointQp {
   };
   void initialise(Sides& s) const;
   void warm_start(Sides& s, double push) const;
-  double complementarity_sum(const Sides& s, int& count) const;
+  int finite_bound_sides(const Sides& s) const;
   double residuals(Sides& s, double& complementarity) const;
   void condense(Sides& s) const;
   void recover(Sides& s, double& ap, double& ad) const;
