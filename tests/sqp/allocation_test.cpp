@@ -6,8 +6,11 @@
 #include <functional>
 
 #include "counting_allocator.hpp"
+#include "springbok/offline_opt/landing.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/offline_opt/takeoff.hpp"
+#include "test_leg.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
 
@@ -55,6 +58,55 @@ TEST(Allocation, PendulumOnRiccatiPath) {
   sqp::SqpSolver solver(model);
   ASSERT_EQ(solver.solve().status, sqp::SqpStatus::converged);
   EXPECT_EQ(allocations_during([&] { solver.solve(); }), 0);
+}
+
+// The product problems on the Riccati path: the CI take-off (its coarse solve passes
+// through the restoration phase, the general sparse path on the elastic NLP, created
+// on first use) and the landing at the paper's 2.7 m/s, as sqp_bench solves them.
+TEST(Allocation, TakeoffCiCoarseOnRiccatiPath) {
+  namespace oo = springbok::offline_opt;
+  const springbok::model::Model leg = springbok::testing::shipped_leg();
+  const oo::TakeoffSettings s = oo::load_takeoff_settings(SPRINGBOK_SOURCE_DIR "/tests/offline_opt/takeoff_ci.yaml");
+  oo::TakeoffOcp ocp(leg, s, s.stance_intervals, s.flight_intervals);
+  sqp::OcpModel model(ocp);
+  sqp::SqpOptions o;
+  o.tolerance = s.tolerance;
+  o.max_iterations = s.max_iterations;
+  sqp::SqpSolver solver(model, o);
+  const sqp::SqpResult first = solver.solve();
+  ASSERT_EQ(first.status, sqp::SqpStatus::converged);
+  const int iterations = first.iterations;
+  sqp::SqpStatus status{};
+  int again = 0;
+  EXPECT_EQ(allocations_during([&] {
+              const sqp::SqpResult& r = solver.solve();
+              status = r.status, again = r.iterations;
+            }),
+            0);
+  EXPECT_EQ(status, sqp::SqpStatus::converged);
+  EXPECT_EQ(again, iterations);  // the same path: nothing carried over between solves
+}
+
+TEST(Allocation, Landing2p7OnRiccatiPath) {
+  namespace oo = springbok::offline_opt;
+  const springbok::model::Model leg = springbok::testing::shipped_leg(/*rotor_inertia_in_mass_matrix=*/true);
+  const oo::LandingSettings s = oo::load_landing_settings(SPRINGBOK_CONFIG_DIR "/landing.yaml");
+  oo::LandingOcp ocp(leg, s, 2.7);
+  ocp.set_start(s.starts.front().gains);
+  sqp::OcpModel model(ocp);
+  sqp::SqpSolver solver(model);
+  const sqp::SqpResult first = solver.solve();
+  ASSERT_EQ(first.status, sqp::SqpStatus::converged);
+  const int iterations = first.iterations;
+  sqp::SqpStatus status{};
+  int again = 0;
+  EXPECT_EQ(allocations_during([&] {
+              const sqp::SqpResult& r = solver.solve();
+              status = r.status, again = r.iterations;
+            }),
+            0);
+  EXPECT_EQ(status, sqp::SqpStatus::converged);
+  EXPECT_EQ(again, iterations);
 }
 
 }  // namespace

@@ -250,6 +250,7 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
     for (int j = 1; j < static_cast<int>(std::size(kStageShapes)); ++j)
       if (kStageShapes[j].nz == nz && kStageShapes[j].nu == nu && kStageShapes[j].nz1 == nz1_rows && kStageShapes[j].np == np)
         w.shape = j;
+    w.fixed_shape = w.shape;
   }
   // The stage matrices and vectors, all in one arena (counted, then placed).
   const int nz0 = layout_.stages.front().nx + np;
@@ -282,6 +283,13 @@ RiccatiKkt::RiccatiKkt(OcpLayout layout, const std::vector<char>& equality_rows,
   check_rows_.setZero(layout_.num_constraints);
   for (Eigen::VectorXd* v : {&sigma_variables_, &ref_d_, &ref_fixed_, &ref_dd_, &ref_dz_, &ref_work_}) v->setZero(layout_.num_variables);
   for (Eigen::VectorXd* v : {&sigma_rows_, &ref_rows_, &ref_dy_, &ref_mult_}) v->setZero(layout_.num_constraints);
+}
+
+void RiccatiKkt::use_run_time_size_kernels(bool on) {
+  for (Work& w : work_) w.shape = on ? 0 : w.fixed_shape;
+}
+int RiccatiKkt::stages_on_fixed_size_kernels() const {
+  return static_cast<int>(std::count_if(work_.begin(), work_.end(), [](const Work& w) { return w.shape != 0; }));
 }
 
 // One stage of the backward recursion, with the stage's sizes (nz, nu, nz_{k+1}) fixed

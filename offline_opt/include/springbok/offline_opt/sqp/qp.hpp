@@ -247,6 +247,11 @@ class RiccatiKkt final : public QpKktSystem {
   RiccatiKkt& operator=(const RiccatiKkt&) = delete;
   StageData& stage(int k) { return data_[k]; }
   const OcpLayout& layout() const { return layout_; }
+  /// true: every stage runs the run-time-size kernels; false (as constructed): the
+  /// stages whose shape is in kStageShapes (riccati_kkt.cpp) run its fixed-size
+  /// instance. Both must give the same bits (tested); this switch exists for that test.
+  void use_run_time_size_kernels(bool on);
+  int stages_on_fixed_size_kernels() const;
   int num_variables() const override { return layout_.num_variables; }
   int num_rows() const override { return layout_.num_constraints; }
   bool row_is_equality(int row) const override { return equality_[row] != 0; }
@@ -276,6 +281,7 @@ class RiccatiKkt final : public QpKktSystem {
     int nv = 0;     ///< free control directions after the elimination
     int m_max = 0;  ///< rows the elimination has room for
     int shape = 0;  ///< index of the stage's (nz, nu, nz_{k+1}) in kStageShapes, 0: other sizes
+    int fixed_shape = 0;  ///< the shape matched at construction (shape is 0 or this)
   };
   // Stage kernels: sizes fixed at compile time for the shapes of kStageShapes.
   template <int Shape>
