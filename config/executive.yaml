@@ -58,9 +58,12 @@ thrust:
   stance_check_window_s: 0.01
   stance_min_force_n: 10.0
   # A stance the landing left elsewhere (the baseline landing's foot at -0.17 m) is not
-  # the plan's: the start blend lifts the foot across to the plan's pose (true force 0
-  # for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in (an impact spike of
-  # -600 N in the estimate) and the jump goes on (15/15, apex within 1.8 %). From a foot
+  # the plan's. Recover hops the foot across first (recover.replace_blend_s); if that
+  # timed out (or after Settle), the thrust's start blend lifts the foot across to the
+  # plan's pose (true force 0 for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in
+  # (an impact spike of -600 N in the estimate) and the jump goes on (e80be5d's tables:
+  # 15/15, apex within 1.8 %; c56d124's: the foot lifted again, every jump aborted once).
+  # The tolerance is also Recover's test of a placed foot. From a foot
   # further than the tolerance from the plan's start the check is armed only from
   # replaced_from_s after the thrust's start (measured: the 10 ms mean is back above
   # 380 N by 0.15 s); from the plan's foot it is armed from the start.
@@ -107,6 +110,17 @@ recover:
   # other way recovers through the straight leg, where the CoM's deceleration grows with
   # the joint speed squared: in 1 s that lifted the foot off (base rising at 1.5 m/s).
   max_unloading: 0.5
+  # The foot placement: a landing that leaves the foot elsewhere (the baseline landing's
+  # fixed q [0.6, 0.6] at tip x -0.17 m) is followed by a hop to the plan's stance after
+  # the move (the stuck foot lets the joints only part of the way): the set point moves
+  # to the start pose in a minimum-jerk of replace_blend_s under the thrust's gains, which
+  # lifts the foot across (the thrust's own start blend did the same hop from there: ~0.1
+  # s airborne, landing within ~6 cm, then the foot slides to the pose). Then the foot
+  # must be within thrust.stance_check_foot_tolerance_m, loaded (the stance check's force
+  # test) and still for hold_s; by replace_timeout_s after the hop began the leg goes to
+  # Stance anyway and the thrust treats the foot as misplaced (its stance check armed late).
+  replace_blend_s: 0.1
+  replace_timeout_s: 1.0
 
 safety:
   position_margin_rad: 0.01      # the tables keep 0.04 rad from the end stops

@@ -76,9 +76,10 @@ Executive::Executive(const model::Model& model, const ExecutiveConfig& config, c
   tables_ok_ = thrust_.provenance.leg_config_hash == leg && landing_table_.provenance.leg_config_hash == leg &&
                thrust_.num_samples > thrust_.stance_samples && thrust_.stance_samples > 0 && thrust_.dt_s > 0;
   // The baseline landing (issue 6's fixed q [0.6, 0.6]) places no foot: its stance is at
-  // tip x -0.17 m, and the next thrust re-places the foot in a hop the stance check waits
-  // out (stance_check_replaced_from_s); a table whose whole stance is shorter than that
-  // would lift off in the hop, so it is refused with the baseline landing.
+  // tip x -0.17 m. Recover hops the foot to the plan's stance; if that times out the next
+  // thrust re-places it in a hop the stance check waits out (stance_check_replaced_from_s),
+  // and a table whose whole stance is shorter than that would lift off in the hop, so it
+  // is refused with the baseline landing.
   const bool outlasts_replacement = thrust_.stance_samples * thrust_.dt_s >= stance_needed_to_replace_foot_s(config);
   placement_ok_ = placement == PlacementCheck::kWaived ||
                   (landing_mode_ == LandingMode::kBaseline
@@ -119,6 +120,9 @@ void Executive::reset() {
   move_from_q_.setZero();
   thrust_start_s_ = earliest_touchdown_s_ = ramp_start_s_ = ramp_end_s_ = rest_s_ = 0;
   recover_duration_s_ = 0;
+  replace_from_s_ = -1;
+  replace_from_q_.setZero();
+  placed_s_ = 0;
   observer_dt_s_ = 0;
   ramp_from_index_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
@@ -343,14 +347,18 @@ Vec2 Executive::stance_hold_torque(const Vec2& q) {
   return {data_.h[1] - data_.kin.J_tip(1, 1) * fz, data_.h[2] - data_.kin.J_tip(1, 2) * fz};
 }
 
-void Executive::move_to_start(const Vec2& from, double elapsed_s, double duration_s) {
+void Executive::move_to_start(const Vec2& from, double elapsed_s, double duration_s, const Gains& g) {
   double s, ds;
   min_jerk(elapsed_s, duration_s, s, ds);
   const Vec2 q = from + s * (start_q_ - from);
   const Vec2 v = ds * (start_q_ - from);
   const Vec2 ff = stance_hold_torque(q);
-  const Gains& g = config_.settle.gains;
   for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q[j], v[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff[j]};
+}
+
+bool Executive::foot_at_plan_stance() const {
+  return std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <=
+         config_.thrust.stance_check_foot_tolerance_m;
 }
 
 double Executive::thrust_feedforward(const trajectories::ThrustSample& s, int j) const {
@@ -392,14 +400,16 @@ void Executive::enter_settle() {
   start_pending_ = false;
   move_from_q_ = q_;
 }
-void Executive::run_settle() { move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.settle.duration_s); }
+void Executive::run_settle() {
+  move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.settle.duration_s, config_.settle.gains);
+}
 Event Executive::check_settle() {
   if (stop_pending_) return Event::kStop;
   return elapsed() >= config_.settle.duration_s + config_.settle.hold_s ? Event::kSettled : Event::kNone;
 }
 
 void Executive::enter_stance() {}
-void Executive::run_stance() { move_to_start(start_q_, 0.0, 1.0); }
+void Executive::run_stance() { move_to_start(start_q_, 0.0, 1.0, config_.settle.gains); }
 Event Executive::check_stance() {
   if (stop_pending_) return Event::kStop;
   if (request_ == Request::kJump) return Event::kJump;
@@ -411,9 +421,7 @@ void Executive::enter_thrust() {
   ++out_.jump_index;
   stance_abort_ = false;
   thrust_start_s_ = time_s_;
-  const bool plans_foot = std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <=
-                          config_.thrust.stance_check_foot_tolerance_m;
-  stance_check_from_s_ = time_s_ + (plans_foot ? 0.0 : config_.thrust.stance_check_replaced_from_s);
+  stance_check_from_s_ = time_s_ + (foot_at_plan_stance() ? 0.0 : config_.thrust.stance_check_replaced_from_s);
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
   out_.jump_regen_energy_j = 0;
@@ -632,10 +640,32 @@ void Executive::exit_braking() {
 void Executive::enter_recover() {
   move_from_q_ = q_;
   recover_duration_s_ = std::max(config_.recover.duration_s, unloading_duration_s(move_from_q_));
+  replace_from_s_ = -1;
+  placed_s_ = 0;
 }
-void Executive::run_recover() { move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, recover_duration_s_); }
+void Executive::run_recover() {
+  const double t = elapsed() + 0.5 * config_.tick_s;
+  if (replace_from_s_ < 0)
+    move_to_start(move_from_q_, t, recover_duration_s_, config_.settle.gains);
+  else  // the hop: stiff enough to lift the foot across, as the thrust's start blend does
+    move_to_start(replace_from_q_, t - replace_from_s_, config_.recover.replace_blend_s, config_.thrust.gains);
+}
 Event Executive::check_recover() {
-  return elapsed() >= recover_duration_s_ + config_.recover.hold_s ? Event::kRecovered : Event::kNone;
+  const auto& r = config_.recover;
+  const double t = elapsed();
+  if (replace_from_s_ < 0) {
+    if (t < recover_duration_s_ + r.hold_s) return Event::kNone;
+    if (foot_at_plan_stance()) return Event::kRecovered;
+    // The stuck foot kept the joints off the start pose: hop the foot across.
+    replace_from_s_ = t;
+    replace_from_q_ = q_;
+    return Event::kNone;
+  }
+  const bool still = std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s &&
+                     std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
+  const bool placed = t - replace_from_s_ >= r.replace_blend_s && foot_at_plan_stance() && !ground_force_lost() && still;
+  placed_s_ = placed ? placed_s_ + dt_s_ : 0.0;
+  return placed_s_ >= r.hold_s || t - replace_from_s_ >= r.replace_timeout_s ? Event::kRecovered : Event::kNone;
 }
 
 double Executive::unloading_duration_s(const Vec2& from) {

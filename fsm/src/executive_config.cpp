@@ -73,6 +73,8 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.recover.duration_s = recover.number("duration_s", Bound::kPositive);
   c.recover.hold_s = recover.number("hold_s", Bound::kNonNegative);
   c.recover.max_unloading = recover.number_in("max_unloading", 0.05, 0.95);
+  c.recover.replace_blend_s = recover.number("replace_blend_s", Bound::kPositive);
+  c.recover.replace_timeout_s = recover.number("replace_timeout_s", Bound::kPositive);
 
   const StrictNode safety = root.child("safety");
   c.safety.position_margin_rad = safety.number_in("position_margin_rad", 0.0, 0.5);

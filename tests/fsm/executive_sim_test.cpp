@@ -9,6 +9,7 @@
 #include "executive_sim.hpp"
 #include "springbok/sim/cyclic.hpp"
 #include "springbok/sim/sim_config.hpp"
+#include "springbok/trajectories/stance_placement.hpp"
 
 namespace springbok::fsm {
 namespace {
@@ -35,8 +36,16 @@ struct CyclicRun {
   sim::RunResult result;
   std::vector<Inputs> inputs;
   std::vector<std::array<unsigned char, sizeof(Outputs)>> output_bytes;
+  std::vector<Outputs> outputs;  ///< per tick, inputs[k] -> outputs[k]
   Outputs last{};
 };
+
+// The executive's phase at simulated time t (the tick at or before t).
+Phase phase_at(const CyclicRun& run, double t) {
+  std::size_t k = 0;
+  while (k + 1 < run.inputs.size() && run.inputs[k + 1].time_s <= t) ++k;
+  return run.outputs[k].phase;
+}
 
 // Two jumps from a pose away from the table's start: Settle, then the cycle twice.
 CyclicRun run_cyclic(LandingMode mode, bool drop_replies) {
@@ -53,6 +62,7 @@ CyclicRun run_cyclic(LandingMode mode, bool drop_replies) {
   run.result = simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 7.3, opt);
   run.inputs = ctl.inputs;
   run.output_bytes = ctl.output_bytes;
+  run.outputs = ctl.outputs;
   run.last = ctl.outputs.back();
   return run;
 }
@@ -68,14 +78,22 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
     EXPECT_EQ(run.result.end_stop_hits, 0);
     // Landings: touchdowns after more than 50 ms in the air (the simulator also reports
     // sub-millisecond lift-off/touchdown chatter as the extended leg leaves). Two, so
-    // no bounce: the landing impedance holds the leg down.
-    int landings = 0;
+    // no bounce: the landing impedance holds the leg down. The recorded push's stance is
+    // not the landing's (tip x 3-12 cm apart), so Recover hops the foot across after each
+    // landing: those lift-offs are Recover's, counted apart (one per landing).
+    int landings = 0, replacing_hops = 0;
     double last_liftoff = -1;
+    bool liftoff_in_recover = false;
     for (const sim::Event& e : run.result.events) {
-      if (e.kind == sim::EventKind::kLiftoff) last_liftoff = e.time_s;
-      if (e.kind == sim::EventKind::kTouchdown && last_liftoff >= 0 && e.time_s - last_liftoff > 0.05) ++landings;
+      if (e.kind == sim::EventKind::kLiftoff) {
+        last_liftoff = e.time_s;
+        liftoff_in_recover = phase_at(run, e.time_s) == Phase::kRecover;
+      }
+      if (e.kind == sim::EventKind::kTouchdown && last_liftoff >= 0 && e.time_s - last_liftoff > 0.05)
+        ++(liftoff_in_recover ? replacing_hops : landings);
     }
     EXPECT_EQ(landings, 2);
+    EXPECT_LE(replacing_hops, 2);
   }
 }
 
@@ -128,7 +146,8 @@ namespace {
 // The stance check on a real stance loss: the baseline landing leaves the foot ~0.17 m
 // from where the compiled table's start pose has it, and the start blend lifts the foot
 // across (true force 0 for ~0.1 s). Armed from the thrust's start whatever the foot
-// (tolerance 1 m), the check must abort that thrust into Braking (landing impedance where
+// (tolerance 1 m, which also keeps Recover from hopping the foot to the plan's stance
+// first), the check must abort that thrust into Braking (landing impedance where
 // the leg is), then Recover and Stance; every abort a true one (the simulator's foot off
 // the ground or its force below the threshold in the window), jump 1 (from the plan's own
 // stance) not aborted, no fall; and since every later thrust aborts, the
@@ -169,6 +188,50 @@ TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
   EXPECT_EQ(r.ticks.back().jump_index, static_cast<std::uint32_t>(r.jumps.size()));
   std::printf("baseline landing, stance check armed from the start: %d aborts (%d false), %u jumps completed\n",
               r.thrust_aborts, r.false_thrust_aborts, r.jumps_completed);
+}
+
+// The baseline landing (issue 6's fixed q [0.6, 0.6]) leaves the foot at tip x -0.17 m
+// from the hip, the compiled table's stance holds it at 0.0 m: Recover hops it across
+// (recover.replace_blend_s under the thrust's gains) and every thrust starts from the
+// plan's foot, so its stance check is armed from the start and no thrust aborts.
+TEST(ExecutiveSim, RecoverHopsTheBaselineLandingsFootToThePlansStance) {
+  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
+  ASSERT_NE(table, nullptr);
+  const ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
+  sim::CyclicSpec spec;
+  spec.jumps = 3;
+  spec.landing = LandingMode::kBaseline;
+  spec.keep_logs = true;
+  const sim::CyclicResult r =
+      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  EXPECT_FALSE(r.fell) << r.termination;
+  EXPECT_TRUE(r.faults.empty()) << r.faults.front();
+  EXPECT_EQ(r.jumps_completed, 3u);
+  EXPECT_EQ(r.thrust_aborts, 0);
+  const model::Model m = model::Model::from_config(leg());
+  const double plan_tip_x = trajectories::tip_x_from_hip_m(m, table->samples[0].q_rad);
+  // The true foot (the simulator's joints) at every thrust's first tick, and the hops:
+  // lift-offs of the simulated foot while the executive is in Recover.
+  int thrusts = 0, hops_in_recover = 0;
+  std::size_t row = 0;
+  for (std::size_t k = 1; k < r.ticks.size(); ++k) {
+    while (row + 1 < r.run.log.size() && r.run.log[row + 1].time_s <= r.ticks[k].time_s) ++row;
+    if (r.ticks[k - 1].phase != Phase::kThrust && r.ticks[k].phase == Phase::kThrust) {
+      ++thrusts;
+      const sim::LogRow& at = r.run.log[row];
+      const double q[2] = {at.q[1], at.q[2]};
+      EXPECT_NEAR(trajectories::tip_x_from_hip_m(m, q), plan_tip_x, cfg.thrust.stance_check_foot_tolerance_m)
+          << "thrust " << thrusts << " at t = " << r.ticks[k].time_s << " s";
+    }
+  }
+  for (const sim::Event& e : r.run.events) {
+    if (e.kind != sim::EventKind::kLiftoff) continue;
+    std::size_t k = 0;
+    while (k + 1 < r.ticks.size() && r.ticks[k + 1].time_s <= e.time_s) ++k;
+    hops_in_recover += r.ticks[k].phase == Phase::kRecover;
+  }
+  EXPECT_EQ(thrusts, 3);
+  EXPECT_GE(hops_in_recover, 2) << "one re-placing hop after each of the first two landings";
 }
 
 }  // namespace

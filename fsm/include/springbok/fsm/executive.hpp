@@ -119,7 +119,11 @@ class Executive {
   /// Joint torques that hold pose q with the tip on the ground, the ground force
   /// vertical (statics of model/'s gravity terms).
   model::Vec2 stance_hold_torque(const model::Vec2& q);
-  void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s);
+  /// Minimum-jerk set point from `from` to the start pose, with the stance hold torque.
+  void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s, const Gains& gains);
+  /// The foot is where the plan's stance holds it: tip x from the hip (model/'s
+  /// kinematics) within thrust.stance_check_foot_tolerance_m of the start pose's.
+  bool foot_at_plan_stance() const;
   int table_index() const;
   double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
   /// The shortest minimum-jerk move from `from` to the start pose that keeps the foot
@@ -175,6 +179,9 @@ class Executive {
   double thrust_start_s_ = 0;
   model::Vec2 start_error_ = model::Vec2::Zero();  ///< pose minus the table's start at Thrust entry
   double recover_duration_s_ = 0;
+  double replace_from_s_ = -1;  ///< Recover: when the foot's re-placing hop began (< 0: not re-placing)
+  model::Vec2 replace_from_q_ = model::Vec2::Zero();
+  double placed_s_ = 0;         ///< Recover: how long the foot has been placed, loaded and still
   double observer_dt_s_ = 0;  ///< time since the observer's last update (it skips missed replies)
   estimation::BallisticPrediction prediction_;
   trajectories::LandingGains landing_{};

@@ -85,6 +85,13 @@ struct ExecutiveConfig {
     double duration_s = 0;                ///< at least; longer when max_unloading asks
     double hold_s = 0;
     double max_unloading = 0;             ///< fraction of the weight the motion may take off the foot
+    /// A foot left further than thrust.stance_check_foot_tolerance_m from the plan's
+    /// stance (the baseline landing's) is re-placed after the move: a minimum-jerk move of
+    /// this length to the start pose under the thrust's gains hops it across.
+    double replace_blend_s = 0;
+    /// Placed = within the tolerance, loaded and still for hold_s. Not placed by this long
+    /// after the hop began: Stance anyway, and the thrust treats the foot as misplaced.
+    double replace_timeout_s = 0;
   } recover;
   struct {
     double position_margin_rad = 0;       ///< fault this close to an end stop
