@@ -70,13 +70,15 @@ bool cholesky_in_place(AMat&& A) {
 // C = alpha op(A) B (+ C when accumulating), op(A) = A or A': coefficient loops for
 // the stage sizes (1..20), where Eigen's product dispatch (lazyProduct included) costs
 // more than the flops.
-template <bool TransposeA, int Rows = -1, int Inner = -1, int Cols = -1, class AMat, class BMat, class CMat>
+// LowerOnly: only the entries i >= j (of a symmetric result whose upper triangle is
+// overwritten by its lower one afterwards), each by the same loop as in a full product.
+template <bool TransposeA, int Rows = -1, int Inner = -1, int Cols = -1, bool LowerOnly = false, class AMat, class BMat, class CMat>
 void small_product(const AMat& A, const BMat& B, CMat&& C, double alpha, bool accumulate) {
   const Eigen::Index rows = Rows >= 0 ? Rows : (TransposeA ? A.cols() : A.rows());
   const Eigen::Index inner = Inner >= 0 ? Inner : (TransposeA ? A.rows() : A.cols());
   const Eigen::Index cols = Cols >= 0 ? Cols : B.cols();
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (Eigen::Index i = 0; i < rows; ++i) {
+    for (Eigen::Index i = LowerOnly ? j : 0; i < rows; ++i) {
       double v = 0.0;
       for (Eigen::Index p = 0; p < inner; ++p) v += (TransposeA ? A(p, i) : A(i, p)) * B(p, j);
       C(i, j) = accumulate ? C(i, j) + alpha * v : alpha * v;
@@ -305,6 +307,10 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
   const int nx1 = NX1 >= 0 ? NX1 : s.nx_next, pw = nx + nu;  // p's first column in w
   // Stage Hessian reordered from w = (x, u, p) to z = (x, p) and u (coefficient loops:
   // Eigen's block assignments cost ~10% of a pendulum solve at these sizes).
+  // With exact rows at this stage (its own, its fixed variables, the next stage's state
+  // rows) P's upper triangle is overwritten by its lower one at the end, so the
+  // symmetric updates need only their lower triangle (same loops, same bits): e.m > 0.
+  const bool mirrored = !w.equality_rows.empty() || !w.fixed_columns.empty() || (w.A.rows() > 0 && work_[k + 1].elim.rank_z > 0);
   const auto& H = d.hessian;
   for (int c = 0; c < nx; ++c) {
     for (int r = 0; r < nx; ++r) w.Q(r, c) = H(r, c);
@@ -334,7 +340,7 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
     const int nz = nx + np;
     for (int c = 0; c < nz; ++c) {
       const double zc = w.gz[c];
-      for (int r = 0; r < nz; ++r) w.Q(r, c) += sigma * w.gz[r] * zc;
+      for (int r = mirrored ? c : 0; r < nz; ++r) w.Q(r, c) += sigma * w.gz[r] * zc;
       for (int r = 0; r < nu; ++r) w.S(r, c) += sigma * w.gu[r] * zc;
     }
     for (int c = 0; c < nu; ++c) {
@@ -365,7 +371,10 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
       for (int r = 0; r < nx1; ++r) w.B(r, c) = F(r, nx + c);
     small_product<false, NZ1, NZ1, NZ>(next.P, w.A, w.PA, 1.0, false);
     small_product<false, NZ1, NZ1, NU>(next.P, w.B, w.PB, 1.0, false);
-    small_product<true, NZ, NZ1, NZ>(w.A, w.PA, w.Q, 1.0, true);
+    if (mirrored)
+      small_product<true, NZ, NZ1, NZ, true>(w.A, w.PA, w.Q, 1.0, true);
+    else
+      small_product<true, NZ, NZ1, NZ>(w.A, w.PA, w.Q, 1.0, true);
     small_product<true, NU, NZ1, NZ>(w.B, w.PA, w.S, 1.0, true);
     small_product<true, NU, NZ1, NU>(w.B, w.PB, w.R, 1.0, true);
     // State constraints of the next stage, Gamma_{k+1} (A z + B u + b) = gamma_{k+1}.
@@ -395,8 +404,8 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
   const int nv = w.nv = nu - e.rank_u;
   small_product<false, NU, NU, NZ>(w.R, e.T, w.RT, 1.0, false);
   w.RT += w.S;  // S + R T
-  small_product<true, NZ, NU, NZ>(e.T, w.RT, w.P, 1.0, true);
-  small_product<true, NZ, NU, NZ>(w.S, e.T, w.P, 1.0, true);
+  small_product<true, NZ, NU, NZ, true>(e.T, w.RT, w.P, 1.0, true);
+  small_product<true, NZ, NU, NZ, true>(w.S, e.T, w.P, 1.0, true);
   if (nv > 0) {
     const auto N = e.N.leftCols(nv);
     auto RN = w.RN.leftCols(nv);
@@ -407,7 +416,7 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
     if (!cholesky_in_place(L)) return false;
     small_product<true>(N, w.RT, M, 1.0, false);
     lower_solve(L, M);
-    small_product<true>(M, M, w.P, -1.0, true);
+    small_product<true, -1, -1, -1, true>(M, M, w.P, -1.0, true);
   }
   w.P.triangularView<Eigen::StrictlyUpper>() = w.P.transpose();  // exact symmetry
   return true;
