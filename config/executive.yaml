@@ -67,7 +67,12 @@ thrust:
   # further than the tolerance from the plan's start the check is armed only from
   # replaced_from_s after the thrust's start (measured: the 10 ms mean is back above
   # 380 N by 0.15 s); from the plan's foot it is armed from the start.
-  stance_check_foot_tolerance_m: 0.01
+  # 2 cm: Recover's hop lands the foot a few cm over and the stiff hold slides it back
+  # until stiction holds it (measured: 11.7 mm off with f_x 50 N, so ~4.3 kN/m at the foot
+  # with the base free on its guide; mu 0.6 x 118 N = 71 N holds up to ~1.65 cm). From
+  # within 2 cm the start blend's 0.02 rad error does not lift the foot (the -0.17 m
+  # foot's 0.118 rad did).
+  stance_check_foot_tolerance_m: 0.02
   stance_check_replaced_from_s: 0.15
   # Aborts in a row (no lift-off between them) that latch Fault(stance_lost): one abort is
   # a stance the leg recovers from (campaign run 107), three in a row a leg that cannot
