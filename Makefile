@@ -96,7 +96,7 @@ TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_l
 .PHONY: thrust-tables
 thrust-tables:
 	@mkdir -p $(OUT_DIR)/takeoff/max_height
-	$(subst --solver ipopt,--solver sqp,$(TAKEOFF)) --out $(OUT_DIR)/takeoff/max_height \
+	$(subst --refine-solver ipopt,--refine-solver sqp,$(subst --solver ipopt,--solver sqp,$(TAKEOFF))) --out $(OUT_DIR)/takeoff/max_height \
 	  --json $(OUT_DIR)/takeoff/max_height/summary.json --table max_height
 	python3 scripts/plot_takeoff_family.py heights $(OUT_DIR)/takeoff/max_height/summary.json 0.10 0.05 | \
 	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --apex-tip-height $$(echo {} | tr p .) \

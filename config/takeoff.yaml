@@ -57,7 +57,13 @@ weights:
   force: 1.0e-8           # per (N)^2 s
   yank: 1.0e-10           # per (N/s)^2 s
   velocity: 1.0e-6        # per (rad/s)^2 s
-  acceleration: 1.0e-9    # per (rad/s^2)^2 s
+  # Acceleration: 1e-6, not the 1e-9 of sessions 1-5. With 1e-9 (~1e-8 per solver unit^2
+  # over a 1 ms step) the joint accelerations had almost no curvature: our SQP's QP steps
+  # on the refined 1 ms problem reshaped the start crouch (0.4 rad) and the flight swing
+  # at the full step and broke the guide rows, so it stalled (docs/takeoff.md). At 1e-6
+  # both solves converge on our SQP (coarse 83 + refined 7 iterations, was 106 + stall)
+  # and the apex costs 0.19 mm (0.50274 m vs 0.50293 m refined by Ipopt with 1e-9).
+  acceleration: 1.0e-6    # per (rad/s^2)^2 s
   jerk: 1.0e-10           # per (rad/s^3)^2 s
 
 initial_guess:
