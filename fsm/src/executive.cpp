@@ -356,6 +356,10 @@ void Executive::move_to_start(const Vec2& from, double elapsed_s, double duratio
   for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q[j], v[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff[j]};
 }
 
+bool Executive::joints_still() const {
+  return std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s && std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
+}
+
 bool Executive::foot_at_plan_stance() const {
   return std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <=
          config_.thrust.stance_check_foot_tolerance_m;
@@ -625,9 +629,7 @@ void Executive::enter_braking() {
 Event Executive::check_braking() {
   // After an abort the foot must be back on the ground by the time braking could end.
   if (stance_abort_ && elapsed() >= config_.braking.min_duration_s && ground_force_lost()) return Event::kStanceLost;
-  const bool still = std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s &&
-                     std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
-  rest_s_ = still ? rest_s_ + dt_s_ : 0.0;
+  rest_s_ = joints_still() ? rest_s_ + dt_s_ : 0.0;
   if (elapsed() >= config_.braking.min_duration_s && rest_s_ >= config_.braking.rest_hold_s) return Event::kAtRest;
   return elapsed() >= config_.braking.max_duration_s ? Event::kBrakingTimeout : Event::kNone;
 }
@@ -661,9 +663,8 @@ Event Executive::check_recover() {
     replace_from_q_ = q_;
     return Event::kNone;
   }
-  const bool still = std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s &&
-                     std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
-  const bool placed = t - replace_from_s_ >= r.replace_blend_s && foot_at_plan_stance() && !ground_force_lost() && still;
+  const bool placed =
+      t - replace_from_s_ >= r.replace_blend_s && foot_at_plan_stance() && !ground_force_lost() && joints_still();
   placed_s_ = placed ? placed_s_ + dt_s_ : 0.0;
   return placed_s_ >= r.hold_s || t - replace_from_s_ >= r.replace_timeout_s ? Event::kRecovered : Event::kNone;
 }

@@ -124,6 +124,8 @@ class Executive {
   /// The foot is where the plan's stance holds it: tip x from the hip (model/'s
   /// kinematics) within thrust.stance_check_foot_tolerance_m of the start pose's.
   bool foot_at_plan_stance() const;
+  /// Both joints slower than braking.rest_speed_rad_per_s (Braking's rest, Recover's placed foot).
+  bool joints_still() const;
   int table_index() const;
   double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
   /// The shortest minimum-jerk move from `from` to the start pose that keeps the foot
