@@ -68,10 +68,10 @@ weights:
 
 initial_guess:
   # Crouched start; the optimiser chooses the real one (with the tip at the stance tip x
-  # above). From this crouch our SQP finds the slow counter-movement (0.55 s stance: 880
-  # nodes at 1 kHz, 106 + 42 iterations with Ipopt's refinement); from [0.73, 1.2] (the
-  # tip near x = 0 already) a 0.35 s push 5 mm higher in 77 + 46, but 684 nodes
-  # (docs/takeoff.md).
+  # above). From this crouch, with the acceleration weight above, our SQP finds a 0.474 s
+  # stance (807 nodes at 1 kHz) in 83 + 7 iterations (coarse + refined, both ours); the
+  # stance duration is a flat direction of the apex, so the node count follows the local
+  # optimum (593-839 nodes at neighbouring weights; a 9 ms guess step fails: docs/takeoff.md).
   pose_rad: [1.0, 1.8]
   time_step_s: 0.005
 
