@@ -71,7 +71,7 @@ tables: build
 landing-table:
 	@mkdir -p $(OUT_DIR)
 	$(BUILD_DIR)/offline_opt/offline_opt landing-table --config config/awesome_leg.yaml --problem config/landing.yaml \
-	  --out-dir trajectories/generated --plot $(OUT_DIR)/landing_table.png --json $(OUT_DIR)/landing_table.json \
+	  --out-dir $(TABLE_DIR) --plot $(OUT_DIR)/landing_table.png --json $(OUT_DIR)/landing_table.json \
 	  --solver sqp
 
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
@@ -84,7 +84,7 @@ landing-table:
 # (our SQP fails on some heights). A solution violating a row by more than 1e-6 is
 # refused, no table written. docs/takeoff.md; each table's provenance names the
 # solvers. The generating commit is read once, so that every table of a run names it.
-# TABLE_DIR: where they are written (a scratch directory to check them before they
+# TABLE_DIR: where they (and the landing table) are written (a scratch directory to check them before they
 # replace the committed ones). "-dirty" is appended when the sources or inputs that make
 # the tables have uncommitted changes (as the landing table's provenance does).
 TABLES_DIRTY := $(shell test -z "$$(git status --porcelain --untracked-files=normal -- model offline_opt cli \
