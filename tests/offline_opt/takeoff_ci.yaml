@@ -44,7 +44,7 @@ weights:
   force: 1.0e-8           # per (N)^2 s
   yank: 1.0e-10           # per (N/s)^2 s
   velocity: 1.0e-6        # per (rad/s)^2 s
-  acceleration: 1.0e-9    # per (rad/s^2)^2 s
+  acceleration: 1.0e-6    # per (rad/s^2)^2 s; the shipped value (config/takeoff.yaml says why)
   jerk: 1.0e-10           # per (rad/s^3)^2 s
 
 initial_guess:
