@@ -42,7 +42,7 @@ double min_time_s(const std::function<void()>& f, double budget_s, int min_reps 
 struct Row {
   std::string name;
   int stages = 0, variables = 0, constraints = 0;
-  int sqp_iterations = 0, ipopt_iterations = 0, ipopt_iterations_reference = 0;
+  int sqp_iterations = 0, sqp_qp_iterations = 0, ipopt_iterations = 0, ipopt_iterations_reference = 0;
   double sqp_time_s = 0, ipopt_time_s = 0, ipopt_time_reference_s = 0, sqp_objective = 0, ipopt_objective = 0;
   bool sqp_converged = false, ipopt_converged = false, optima_agree = false;
 };
@@ -73,6 +73,7 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
   tight.tolerance = 1e-8;
   row.ipopt_time_reference_s = min_time_s([&] { reference = sqp::solve_with_ipopt(nlp, tight); }, budget_s, min_reps);
   row.sqp_iterations = ours.iterations;
+  row.sqp_qp_iterations = ours.qp_iterations;
   row.ipopt_iterations = ipopt.iterations;
   row.ipopt_iterations_reference = reference.iterations;
   row.sqp_objective = ours.objective;
@@ -153,15 +154,18 @@ int main(int argc, char** argv) {
                          0.0, log, 1));
   }
 
-  std::printf("%-38s %6s %6s %6s | %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
-              "ip_it", "ip8_it", "sqp_ms", "ipopt_ms", "ipopt8_ms", "speedup", "speedup8", "agree");
+  // qp_it: our interior-point iterations (one Riccati or LDL' factorisation each) over all
+  // QPs of the solve, restoration phase included; ip_it / ip8_it: Ipopt's iterations.
+  std::printf("%-38s %6s %6s %6s | %6s %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
+              "qp_it", "ip_it", "ip8_it", "sqp_ms", "ipopt_ms", "ipopt8_ms", "speedup", "speedup8", "agree");
   double worst_ocp = 1e300;
   bool all_agree = true, iterations_ok = true;
   nlohmann::json problems = nlohmann::json::array();
   for (const Row& r : rows) {
     const double speedup = r.ipopt_time_s / r.sqp_time_s, speedup8 = r.ipopt_time_reference_s / r.sqp_time_s;
-    std::printf("%-38s %6d %6d %6d | %6d %6d %6d | %10.3f %10.3f %10.3f | %7.1fx %7.1fx | %s\n", r.name.c_str(), r.stages,
-                r.variables, r.constraints, r.sqp_iterations, r.ipopt_iterations, r.ipopt_iterations_reference, 1e3 * r.sqp_time_s,
+    std::printf("%-38s %6d %6d %6d | %6d %6d %6d %6d | %10.3f %10.3f %10.3f | %7.1fx %7.1fx | %s\n", r.name.c_str(), r.stages,
+                r.variables, r.constraints, r.sqp_iterations, r.sqp_qp_iterations, r.ipopt_iterations, r.ipopt_iterations_reference,
+                1e3 * r.sqp_time_s,
                 1e3 * r.ipopt_time_s, 1e3 * r.ipopt_time_reference_s, speedup, speedup8, r.optima_agree ? "yes" : "NO");
     all_agree = all_agree && r.optima_agree;
     if (r.stages >= 100) {
@@ -173,6 +177,7 @@ int main(int argc, char** argv) {
                         {"variables", r.variables},
                         {"constraints", r.constraints},
                         {"sqp_iterations", r.sqp_iterations},
+                        {"sqp_qp_iterations", r.sqp_qp_iterations},
                         {"sqp_time_s", r.sqp_time_s},
                         {"ipopt_iterations", r.ipopt_iterations},
                         {"ipopt_time_s", r.ipopt_time_s},
