@@ -63,16 +63,11 @@ thrust:
   # plan's pose (true force 0 for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in
   # (an impact spike of -600 N in the estimate) and the jump goes on (e80be5d's tables:
   # 15/15, apex within 1.8 %; c56d124's: the foot lifted again, every jump aborted once).
-  # The tolerance is also Recover's test of a placed foot. From a foot
-  # further than the tolerance from the plan's start the check is armed only from
+  # From a foot
+  # further than foot_placement.tolerance_m from the plan's start (or one whose placement
+  # timed out) the check is armed only from
   # replaced_from_s after the thrust's start (measured: the 10 ms mean is back above
   # 380 N by 0.15 s); from the plan's foot it is armed from the start.
-  # 2 cm: Recover's hop lands the foot a few cm over and the stiff hold slides it back
-  # until stiction holds it (measured: 11.7 mm off with f_x 50 N, so ~4.3 kN/m at the foot
-  # with the base free on its guide; mu 0.6 x 118 N = 71 N holds up to ~1.65 cm). From
-  # within 2 cm the start blend's 0.02 rad error does not lift the foot (the -0.17 m
-  # foot's 0.118 rad did).
-  stance_check_foot_tolerance_m: 0.02
   stance_check_replaced_from_s: 0.15
   # Aborts in a row (no lift-off between them) that latch Fault(stance_lost): one abort is
   # a stance the leg recovers from (campaign run 107), three in a row a leg that cannot
@@ -115,17 +110,30 @@ recover:
   # other way recovers through the straight leg, where the CoM's deceleration grows with
   # the joint speed squared: in 1 s that lifted the foot off (base rising at 1.5 m/s).
   max_unloading: 0.5
-  # The foot placement: a landing that leaves the foot elsewhere (the baseline landing's
-  # fixed q [0.6, 0.6] at tip x -0.17 m) is followed by a hop to the plan's stance after
-  # the move (the stuck foot lets the joints only part of the way): the set point moves
-  # to the start pose in a minimum-jerk of replace_blend_s under the thrust's gains, which
-  # lifts the foot across (the thrust's own start blend did the same hop from there: ~0.1
-  # s airborne, landing within ~6 cm, then the foot slides to the pose). Then the foot
-  # must be within thrust.stance_check_foot_tolerance_m, loaded (the stance check's force
-  # test) and still for hold_s; by replace_timeout_s after the hop began the leg goes to
-  # Stance anyway and the thrust treats the foot as misplaced (its stance check armed late).
-  replace_blend_s: 0.1
-  replace_timeout_s: 1.0
+
+# Settle and Recover end with the foot where the plan's stance has it. On the guide the
+# hip moves vertically only, so with the foot stuck the joints reach the start pose only
+# if the foot stands at its tip x: a landing that leaves it elsewhere (the baseline
+# landing's fixed q [0.6, 0.6] at tip x -0.17 m) or a start from another pose is followed,
+# after the move and its hold, by a hop: the set point moves to the start pose in a
+# minimum-jerk of hop_blend_s under the thrust's gains, which lifts the foot across (the
+# thrust's own start blend made the same hop from there: ~0.1 s airborne, landing a few cm
+# over, then the foot slides back). Placed: within tolerance_m (tip x from the hip by
+# model/'s kinematics), loaded (the stance check's force test) and the joints still for
+# hold_s. Not placed by timeout_s after the hop began: on to Stance, and the thrust treats
+# the foot as misplaced (its check armed late); a foot still unloaded then is
+# Fault(stance_lost). Not hopped when a Stop is pending (Stance then honours it).
+foot_placement:
+  # 2 cm: the hop lands the foot a few cm over and the stiff hold slides it back until
+  # stiction holds it (measured: 11.7 mm off with f_x 50 N, so ~4.3 kN/m at the foot with
+  # the base free on its guide; mu 0.6 x 118 N = 71 N holds up to ~1.65 cm, a friction
+  # coefficient above ~0.73 up to more than 2 cm: then every placement times out). From
+  # 11.7 mm off the thrust's foot slid 3.8-4.0 mm in its first 0.25 s and the jumps went
+  # on (apex +2.4 %); from the -0.17 m foot (0.118 rad of start error) it lifted.
+  tolerance_m: 0.02
+  hop_blend_s: 0.1
+  hold_s: 0.2
+  timeout_s: 1.0
 
 safety:
   position_margin_rad: 0.01      # the tables keep 0.04 rad from the end stops

@@ -59,8 +59,9 @@ constexpr DoubleField kOutputDoubles[] = {
 };
 constexpr int kNumOutputDoubles = sizeof kOutputDoubles / sizeof kOutputDoubles[0];
 // joints (10 doubles) + phase, fault, jumps_completed (one word) + contact (one word) + the
-// scalars + jump_index, thrust_aborts (one word, logged after the scalars).
-static_assert(sizeof(fsm::Outputs) == sizeof(double) * (10 + 2 + kNumOutputDoubles + 1),
+// scalars + jump_index, thrust_aborts (one word) + foot_hops, foot_placement_timeouts (one
+// word), logged after the scalars.
+static_assert(sizeof(fsm::Outputs) == sizeof(double) * (10 + 2 + kNumOutputDoubles + 2),
               "fsm::Outputs changed: log every field in kOutputDoubles (run_log.cpp) so replay stays bit-exact");
 
 // Appends to a fixed buffer; `ok` turns false on overflow.
@@ -101,7 +102,7 @@ std::string csv_header() {
     for (const char* c : {"_q_ref_rad", "_v_ref_rad_per_s", "_kp_nm_per_rad", "_kd_nm_s_per_rad", "_tau_ff_nm"}) h += std::string(",") + j + c;
   h += ",phase,fault,jumps_completed,contact";
   for (const DoubleField& f : kOutputDoubles) h += std::string(",") + f.name;
-  h += ",jump_index,thrust_aborts,supervisor_trips,mode,late_ns,compute_ns";
+  h += ",jump_index,thrust_aborts,foot_hops,foot_placement_timeouts,supervisor_trips,mode,late_ns,compute_ns";
   return h;
 }
 
@@ -125,7 +126,8 @@ std::size_t format_csv_row(const TickRecord& r, char* out, std::size_t size) {
   row.put(",%s,%s,%u,%d", name_of(kPhases, static_cast<unsigned>(o.phase)), fault_name(o.fault, fbuf),
           static_cast<unsigned>(o.jumps_completed), o.contact ? 1 : 0);
   for (const DoubleField& f : kOutputDoubles) row.num(o.*f.member);
-  row.put(",%u,%u", static_cast<unsigned>(o.jump_index), static_cast<unsigned>(o.thrust_aborts));
+  row.put(",%u,%u,%u,%u", static_cast<unsigned>(o.jump_index), static_cast<unsigned>(o.thrust_aborts),
+          static_cast<unsigned>(o.foot_hops), static_cast<unsigned>(o.foot_placement_timeouts));
   row.put(",%u,%s,%" PRId64 ",%" PRId64 "\n", static_cast<unsigned>(r.supervisor_trips), to_string(r.mode), r.late_ns, r.compute_ns);
   return row.ok ? size - row.left : 0;
 }
@@ -133,7 +135,7 @@ std::size_t format_csv_row(const TickRecord& r, char* out, std::size_t size) {
 namespace {
 
 struct Fields {
-  static constexpr int kCount = 32 + kNumOutputDoubles;
+  static constexpr int kCount = 34 + kNumOutputDoubles;
   const char* s[kCount];
   std::size_t len[kCount];
   int n = 0;
@@ -228,7 +230,12 @@ bool parse_csv_row(const std::string& line_in, TickRecord& r, std::string* error
   o.jump_index = static_cast<std::uint32_t>(k);
   if (!integer(f, u + 1, k) || k < 0 || k > 0xFFFFFFFFll) return fail("column thrust_aborts: expected a non-negative integer");
   o.thrust_aborts = static_cast<std::uint32_t>(k);
-  const int t = u + 2;
+  if (!integer(f, u + 2, k) || k < 0 || k > 0xFFFFFFFFll) return fail("column foot_hops: expected a non-negative integer");
+  o.foot_hops = static_cast<std::uint32_t>(k);
+  if (!integer(f, u + 3, k) || k < 0 || k > 0xFFFFFFFFll)
+    return fail("column foot_placement_timeouts: expected a non-negative integer");
+  o.foot_placement_timeouts = static_cast<std::uint32_t>(k);
+  const int t = u + 4;
   if (!integer(f, t, k) || k < 0 || k > 0xFFFFFFFFll) return fail("column supervisor_trips: expected a non-negative integer");
   r.supervisor_trips = static_cast<std::uint32_t>(k);
   if (!index_of(kModes, f.s[t + 1], f.len[t + 1], e)) return fail("column mode: expected Run, Damp, Exit or Done");

@@ -120,9 +120,10 @@ void Executive::reset() {
   move_from_q_.setZero();
   thrust_start_s_ = earliest_touchdown_s_ = ramp_start_s_ = ramp_end_s_ = rest_s_ = 0;
   recover_duration_s_ = 0;
-  replace_from_s_ = -1;
-  replace_from_q_.setZero();
+  hop_from_s_ = -1;
+  hop_from_q_.setZero();
   placed_s_ = 0;
+  foot_unplaced_ = false;
   observer_dt_s_ = 0;
   ramp_from_index_ = 0;
   jump_energy_start_j_ = landing_energy_start_j_ = 0;
@@ -149,7 +150,7 @@ const Outputs& Executive::step(const Inputs& in) {
     // The phase events that lead to Fault carry their own reason.
     if (e == Event::kLiftoffMissed) fault_ = FaultCode::kLiftoffNotDetected;
     if (e == Event::kTouchdownMissed) fault_ = FaultCode::kTouchdownNotDetected;
-    if (e == Event::kStanceLost && phase_ == Phase::kBraking) fault_ = FaultCode::kStanceLost;
+    if (e == Event::kStanceLost && phase_ != Phase::kThrust) fault_ = FaultCode::kStanceLost;
     if (e == Event::kStanceLost && phase_ == Phase::kThrust &&
         ++consecutive_aborts_ >= config_.thrust.max_consecutive_aborts) {
       fault_ = FaultCode::kStanceLost;
@@ -362,7 +363,7 @@ bool Executive::joints_still() const {
 
 bool Executive::foot_at_plan_stance() const {
   return std::abs(trajectories::tip_x_from_hip_m(model_, q_.data()) - start_tip_x_m_) <=
-         config_.thrust.stance_check_foot_tolerance_m;
+         config_.foot_placement.tolerance_m;
 }
 
 double Executive::thrust_feedforward(const trajectories::ThrustSample& s, int j) const {
@@ -402,14 +403,12 @@ Event Executive::check_passive() {
 
 void Executive::enter_settle() {
   start_pending_ = false;
-  move_from_q_ = q_;
+  begin_move_to_start();
 }
-void Executive::run_settle() {
-  move_to_start(move_from_q_, elapsed() + 0.5 * config_.tick_s, config_.settle.duration_s, config_.settle.gains);
-}
+void Executive::run_settle() { move_then_hop(config_.settle.duration_s); }
 Event Executive::check_settle() {
   if (stop_pending_) return Event::kStop;
-  return elapsed() >= config_.settle.duration_s + config_.settle.hold_s ? Event::kSettled : Event::kNone;
+  return place_foot(elapsed() >= config_.settle.duration_s + config_.settle.hold_s, Event::kSettled);
 }
 
 void Executive::enter_stance() {}
@@ -425,7 +424,8 @@ void Executive::enter_thrust() {
   ++out_.jump_index;
   stance_abort_ = false;
   thrust_start_s_ = time_s_;
-  stance_check_from_s_ = time_s_ + (foot_at_plan_stance() ? 0.0 : config_.thrust.stance_check_replaced_from_s);
+  const bool placed = foot_at_plan_stance() && !foot_unplaced_;
+  stance_check_from_s_ = time_s_ + (placed ? 0.0 : config_.thrust.stance_check_replaced_from_s);
   start_error_ = q_ - start_q_;
   jump_energy_start_j_ = meter_.total_j();
   out_.jump_regen_energy_j = 0;
@@ -640,33 +640,52 @@ void Executive::exit_braking() {
 }
 
 void Executive::enter_recover() {
-  move_from_q_ = q_;
+  begin_move_to_start();
   recover_duration_s_ = std::max(config_.recover.duration_s, unloading_duration_s(move_from_q_));
-  replace_from_s_ = -1;
+}
+void Executive::run_recover() { move_then_hop(recover_duration_s_); }
+Event Executive::check_recover() {
+  return place_foot(elapsed() >= recover_duration_s_ + config_.recover.hold_s, Event::kRecovered);
+}
+
+void Executive::begin_move_to_start() {
+  move_from_q_ = q_;
+  hop_from_s_ = -1;
   placed_s_ = 0;
 }
-void Executive::run_recover() {
+void Executive::move_then_hop(double move_s) {
   const double t = elapsed() + 0.5 * config_.tick_s;
-  if (replace_from_s_ < 0)
-    move_to_start(move_from_q_, t, recover_duration_s_, config_.settle.gains);
+  if (hop_from_s_ < 0)
+    move_to_start(move_from_q_, t, move_s, config_.settle.gains);
   else  // the hop: stiff enough to lift the foot across, as the thrust's start blend does
-    move_to_start(replace_from_q_, t - replace_from_s_, config_.recover.replace_blend_s, config_.thrust.gains);
+    move_to_start(hop_from_q_, t - hop_from_s_, config_.foot_placement.hop_blend_s, config_.thrust.gains);
 }
-Event Executive::check_recover() {
-  const auto& r = config_.recover;
+Event Executive::place_foot(bool move_held, Event placed_event) {
+  const auto& f = config_.foot_placement;
   const double t = elapsed();
-  if (replace_from_s_ < 0) {
-    if (t < recover_duration_s_ + r.hold_s) return Event::kNone;
-    if (foot_at_plan_stance()) return Event::kRecovered;
+  if (hop_from_s_ < 0) {
+    if (!move_held) return Event::kNone;
+    foot_unplaced_ = !foot_at_plan_stance();
+    // No hop while a Stop waits: Stance honours it, and the hop prepares a jump.
+    if (!foot_unplaced_ || stop_pending_) return placed_event;
     // The stuck foot kept the joints off the start pose: hop the foot across.
-    replace_from_s_ = t;
-    replace_from_q_ = q_;
+    hop_from_s_ = t;
+    hop_from_q_ = q_;
+    ++out_.foot_hops;
     return Event::kNone;
   }
-  const bool placed =
-      t - replace_from_s_ >= r.replace_blend_s && foot_at_plan_stance() && !ground_force_lost() && joints_still();
+  const double since = t - hop_from_s_;
+  const bool placed = since >= f.hop_blend_s && foot_at_plan_stance() && !ground_force_lost() && joints_still();
   placed_s_ = placed ? placed_s_ + dt_s_ : 0.0;
-  return placed_s_ >= r.hold_s || t - replace_from_s_ >= r.replace_timeout_s ? Event::kRecovered : Event::kNone;
+  if (placed && placed_s_ >= f.hold_s) {
+    foot_unplaced_ = false;
+    return placed_event;
+  }
+  if (since < f.timeout_s) return Event::kNone;
+  // Timed out (foot_unplaced_ stays set): a foot still without ground force is not
+  // understood, as after a thrust's abort.
+  ++out_.foot_placement_timeouts;
+  return ground_force_lost() ? Event::kStanceLost : placed_event;
 }
 
 double Executive::unloading_duration_s(const Vec2& from) {

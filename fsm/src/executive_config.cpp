@@ -45,7 +45,6 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
       thrust.number_in("stance_check_window_s", c.tick_s, kMaxStanceCheckWindowTicks * c.tick_s);
   // A force threshold at or below zero would never see a foot leave: the check off.
   c.thrust.stance_min_force_n = thrust.number("stance_min_force_n", Bound::kPositive);
-  c.thrust.stance_check_foot_tolerance_m = thrust.number("stance_check_foot_tolerance_m", Bound::kNonNegative);
   c.thrust.stance_check_replaced_from_s = thrust.number("stance_check_replaced_from_s", Bound::kNonNegative);
   c.thrust.max_consecutive_aborts = thrust.integer("max_consecutive_aborts", 1, 100);
 
@@ -73,8 +72,15 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.recover.duration_s = recover.number("duration_s", Bound::kPositive);
   c.recover.hold_s = recover.number("hold_s", Bound::kNonNegative);
   c.recover.max_unloading = recover.number_in("max_unloading", 0.05, 0.95);
-  c.recover.replace_blend_s = recover.number("replace_blend_s", Bound::kPositive);
-  c.recover.replace_timeout_s = recover.number("replace_timeout_s", Bound::kPositive);
+
+  const StrictNode placement = root.child("foot_placement");
+  c.foot_placement.tolerance_m = placement.number("tolerance_m", Bound::kPositive);
+  c.foot_placement.hop_blend_s = placement.number("hop_blend_s", Bound::kPositive);
+  c.foot_placement.hold_s = placement.number("hold_s", Bound::kPositive);
+  c.foot_placement.timeout_s = placement.number("timeout_s", Bound::kPositive);
+  if (c.foot_placement.timeout_s < c.foot_placement.hop_blend_s + c.foot_placement.hold_s)
+    placement.fail("timeout_s", "expected at least hop_blend_s + hold_s (" +
+                                    std::to_string(c.foot_placement.hop_blend_s + c.foot_placement.hold_s) + " s)");
 
   const StrictNode safety = root.child("safety");
   c.safety.position_margin_rad = safety.number_in("position_margin_rad", 0.0, 0.5);

@@ -18,6 +18,7 @@ constexpr Edge kEdges[] = {
 
     {Phase::kSettle, Event::kSettled, Phase::kStance},
     {Phase::kSettle, Event::kStop, Phase::kPassive},
+    {Phase::kSettle, Event::kStanceLost, Phase::kFault},  // the foot's placement timed out, unloaded
     {Phase::kSettle, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kStance, Event::kJump, Phase::kThrust},
@@ -43,6 +44,7 @@ constexpr Edge kEdges[] = {
     {Phase::kBraking, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kRecover, Event::kRecovered, Phase::kStance},
+    {Phase::kRecover, Event::kStanceLost, Phase::kFault},  // the foot's placement timed out, unloaded
     {Phase::kRecover, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kFault, Event::kReset, Phase::kPassive},

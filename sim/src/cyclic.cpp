@@ -217,6 +217,8 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     res.jumps.push_back(j);
   }
   res.jumps_completed = n > 0 ? ticks[n - 1].jumps_completed : 0;
+  res.foot_hops = n > 0 ? ticks[n - 1].foot_hops : 0;
+  res.foot_placement_timeouts = n > 0 ? ticks[n - 1].foot_placement_timeouts : 0;
   // Stance-check aborts (Thrust -> Braking) against the truth over the check's window of
   // ticks ending at the abort's tick: true when the foot was off the ground at one of
   // them (campaign run 107: airborne for 7 ms, the abort came on the re-contact) or the

@@ -33,6 +33,8 @@ JointCommands ExecutiveController::step(const SensorReadings& r) {
   t.jumps_completed = out.jumps_completed;
   t.jump_index = out.jump_index;
   t.thrust_aborts = out.thrust_aborts;
+  t.foot_hops = out.foot_hops;
+  t.foot_placement_timeouts = out.foot_placement_timeouts;
   t.base_height_m = out.base_height_m;
   t.base_velocity_mps = out.base_velocity_mps;
   t.normal_force_n = out.normal_force_n;

@@ -62,6 +62,8 @@ nlohmann::ordered_json run_json(const sim::CyclicResult& r) {
   j["end_stop_hits"] = r.end_stop_hits;
   j["thrust_aborts"] = r.thrust_aborts;
   j["false_thrust_aborts"] = r.false_thrust_aborts;
+  j["foot_hops"] = r.foot_hops;
+  j["foot_placement_timeouts"] = r.foot_placement_timeouts;
   j["abort_true_min_force_n"] = r.abort_true_min_force_n;
   j["max_tip_depth_in_flight_m"] = r.max_tip_depth_in_flight_m;
   j["speed_limit_violations"] = r.speed_limit_violations;
@@ -86,11 +88,13 @@ void print_run(const sim::CyclicResult& r, int jumps) {
   }
   if (min_delay > max_delay) min_delay = 0;
   std::printf("%-9s  jumps %2u/%-2d  regen %7.3f J  touchdown delay %.1f-%.1f ms  apex error max %4.1f %%  "
-              "faults %zu  aborts %d  false detections %d  end stops %d  rows above the rated speed %d (max %.2f rad/s)  "
+              "faults %zu  aborts %d  foot hops %u (%u timed out)  false detections %d  end stops %d  "
+              "rows above the rated speed %d (max %.2f rad/s)  "
               "(%.1f s simulated in %.1f s)\n",
               r.landing.c_str(), r.jumps_completed, jumps, r.total_regen_energy_j, 1e3 * min_delay, 1e3 * max_delay,
               100 * max_apex_err,
-              r.faults.size(), r.thrust_aborts, r.false_touchdown_detections + r.false_liftoff_detections, r.end_stop_hits,
+              r.faults.size(), r.thrust_aborts, r.foot_hops, r.foot_placement_timeouts,
+              r.false_touchdown_detections + r.false_liftoff_detections, r.end_stop_hits,
               r.speed_limit_violations, r.max_joint_speed_rad_per_s, r.simulated_s, r.wall_time_s);
   for (const std::string& f : r.faults) std::printf("           fault: %s\n", f.c_str());
   if (r.fell) std::printf("           FELL (%s) with the executive not in Fault\n", r.termination.c_str());

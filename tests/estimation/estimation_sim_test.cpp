@@ -251,9 +251,10 @@ TEST(EstimationSim, RecordedPushJumpsWithNoise) {
   ASSERT_GT(table->table.num_samples, 0);
   // A table within what a plan may use (0.95 of the 20 rad/s limit).
   ASSERT_LT(table->max_speed_rad_per_s, 0.95 * leg().joints[1].velocity_limit_rad_per_s);
-  // Settle 1.8 s, then a cycle of ~2.7 s: three jumps in 10 s.
-  check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 10.0, false), 3, "push table, optimized landing");
-  check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 10.0, false), 3, "push table, baseline landing");
+  // Settle 1.8 s and its foot hop (the push's stance is not the start pose's), then a
+  // cycle of ~3 s with Recover's hop: three jumps in 11 s (a fourth is not done by then).
+  check(run_and_compare(table->table, fsm::LandingMode::kOptimized, 11.0, false), 3, "push table, optimized landing");
+  check(run_and_compare(table->table, fsm::LandingMode::kBaseline, 11.0, false), 3, "push table, baseline landing");
 }
 
 // The campaign's worst corners (issue 7): masses +-10 %, joint friction +-30 %, sensor

@@ -1,6 +1,6 @@
 // No allocation in the tick: the counting allocator of tests/support, switched on only inside
 // Executive::step, over a full simulated jump (settle, thrust, flight, touchdown,
-// braking, recover) with missed replies.
+// braking, recover and its foot hop, stance again) with missed replies.
 #include <gtest/gtest.h>
 
 #include "counting_allocator.hpp"
@@ -21,9 +21,9 @@ TEST(ExecutiveAllocation, NoTickAllocatesOverAFullJump) {
   Executive ex(simulator.model(), config, table->table, trajectories::landing_table(), LandingMode::kOptimized,
                PlacementCheck::kWaived);  // a recorded push, paired with no landing table
   testing::ExecutiveController ctl(ex);
-  ctl.inputs.reserve(6000);
-  ctl.outputs.reserve(6000);
-  ctl.output_bytes.reserve(6000);
+  ctl.inputs.reserve(8000);
+  ctl.outputs.reserve(8000);
+  ctl.output_bytes.reserve(8000);
   ctl.drop_reply = [](long k, int j) { return k % 100 == 50 && j == 0; };
   long ticks = 0;
   ctl.around_step = [&](bool entering) {
@@ -41,9 +41,20 @@ TEST(ExecutiveAllocation, NoTickAllocatesOverAFullJump) {
   sim::RunOptions opt;
   opt.stop_when_settled = false;
   opt.record_log = false;
-  simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 5.0, opt);
-  EXPECT_GT(ticks, 4900);
-  EXPECT_EQ(ctl.outputs.back().jumps_completed, 1u) << to_string(ctl.outputs.back().fault);
+  simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 7.0, opt);
+  EXPECT_GT(ticks, 6900);
+  EXPECT_GE(ctl.outputs.back().jumps_completed, 1u) << to_string(ctl.outputs.back().fault);
+  EXPECT_EQ(ctl.outputs.back().fault, FaultCode::kNone) << to_string(ctl.outputs.back().fault);
+  // The counted ticks include a foot hop in Recover and the way on to Stance after it (the
+  // recorded push's stance is not the landing's).
+  bool hop_in_recover = false, stance_after_recover = false;
+  for (std::size_t k = 1; k < ctl.outputs.size(); ++k) {
+    const Outputs& o = ctl.outputs[k];
+    hop_in_recover |= o.phase == Phase::kRecover && o.joints[0].kp_nm_per_rad == config.thrust.gains.kp_nm_per_rad[0];
+    stance_after_recover |= hop_in_recover && ctl.outputs[k - 1].phase == Phase::kRecover && o.phase == Phase::kStance;
+  }
+  EXPECT_TRUE(hop_in_recover);
+  EXPECT_TRUE(stance_after_recover);
   EXPECT_EQ(springbok::testing::allocations(), 0) << "allocations inside Executive::step";
 }
 

@@ -68,6 +68,9 @@ TEST(ExecutiveConfig, BadValuesNameTheKeyAndWhatWasExpected) {
       {"bus_voltage_range_v: [40.0, 60.0]", "bus_voltage_range_v: [60.0, 40.0]", "safety.bus_voltage_range_v", ""},
       {"max_duration_s: 1.5", "max_duration_s: 0.1", "braking.max_duration_s", "min_duration_s"},
       {"observer_gain_per_s: 1000.0", "observer_gain_per_s: .nan", "estimation.observer_gain_per_s", ""},
+      {"\n  timeout_s: 1.0", "\n  timeout_s: 0.25", "foot_placement.timeout_s", "hop_blend_s + hold_s"},
+      {"tolerance_m: 0.02", "tolerance_m: 0.0", "foot_placement.tolerance_m", ""},
+      {"  hold_s: 0.2\n  timeout_s", "  hold_s: 0.0\n  timeout_s", "foot_placement.hold_s", ""},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);
@@ -81,6 +84,8 @@ TEST(ExecutiveConfig, BadValuesNameTheKeyAndWhatWasExpected) {
 TEST(ExecutiveConfig, MissingKeyIsRefused) {
   const std::string e = error_of(replaced(shipped_text(), "  liftoff_window_s: 0.04", ""));
   EXPECT_NE(e.find("thrust.liftoff_window_s"), std::string::npos) << e;
+  const std::string h = error_of(replaced(shipped_text(), "  hop_blend_s: 0.1", ""));
+  EXPECT_NE(h.find("foot_placement.hop_blend_s"), std::string::npos) << h;
 }
 
 TEST(ExecutiveConfig, MissingFileIsNamed) {

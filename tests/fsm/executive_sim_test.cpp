@@ -79,21 +79,25 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
     // Landings: touchdowns after more than 50 ms in the air (the simulator also reports
     // sub-millisecond lift-off/touchdown chatter as the extended leg leaves). Two, so
     // no bounce: the landing impedance holds the leg down. The recorded push's stance is
-    // not the landing's (tip x 3-12 cm apart), so Recover hops the foot across after each
-    // landing: those lift-offs are Recover's, counted apart (one per landing).
-    int landings = 0, replacing_hops = 0;
+    // not the start pose's nor the landing's (tip x 3-12 cm apart), so Settle and Recover
+    // hop the foot across: lift-offs in those phases are the hops, not jumps.
+    int landings = 0;
     double last_liftoff = -1;
-    bool liftoff_in_recover = false;
+    bool liftoff_in_a_hop = false;
     for (const sim::Event& e : run.result.events) {
       if (e.kind == sim::EventKind::kLiftoff) {
         last_liftoff = e.time_s;
-        liftoff_in_recover = phase_at(run, e.time_s) == Phase::kRecover;
+        const Phase p = phase_at(run, e.time_s);
+        liftoff_in_a_hop = p == Phase::kSettle || p == Phase::kRecover;
       }
-      if (e.kind == sim::EventKind::kTouchdown && last_liftoff >= 0 && e.time_s - last_liftoff > 0.05)
-        ++(liftoff_in_recover ? replacing_hops : landings);
+      if (e.kind == sim::EventKind::kTouchdown && last_liftoff >= 0 && e.time_s - last_liftoff > 0.05 &&
+          !liftoff_in_a_hop)
+        ++landings;
     }
     EXPECT_EQ(landings, 2);
-    EXPECT_LE(replacing_hops, 2);
+    // Settle's hop and one after the first landing (the run ends in the second's Recover).
+    EXPECT_GE(run.last.foot_hops, 2u);
+    EXPECT_EQ(run.last.foot_placement_timeouts, 0u);
   }
 }
 
@@ -120,9 +124,14 @@ TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenGoesPassive) {
   EXPECT_EQ(o.phase, Phase::kPassive);
   EXPECT_EQ(o.fault, FaultCode::kNone);
   EXPECT_EQ(o.jumps_completed, 1u);  // landed, braked and recovered before stopping
-  bool recovered = false;
-  for (const Outputs& x : ctl.outputs) recovered |= x.phase == Phase::kRecover;
+  bool recovered = false, hopped_in_recover = false;
+  for (const Outputs& x : ctl.outputs) {
+    recovered |= x.phase == Phase::kRecover;
+    // No foot hop (thrust gains) after the Stop: the hop prepares a jump that is not coming.
+    hopped_in_recover |= x.phase == Phase::kRecover && x.joints[0].kp_nm_per_rad == cyclic_config().thrust.gains.kp_nm_per_rad[0];
+  }
   EXPECT_TRUE(recovered);
+  EXPECT_FALSE(hopped_in_recover);
 }
 
 TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
@@ -159,7 +168,7 @@ TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
   const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
   ASSERT_NE(table, nullptr);
   ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
-  cfg.thrust.stance_check_foot_tolerance_m = 1.0;
+  cfg.foot_placement.tolerance_m = 1.0;
   sim::CyclicSpec spec;
   spec.jumps = 2;
   spec.landing = LandingMode::kBaseline;
@@ -201,6 +210,31 @@ TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
               r.faults.empty() ? "no fault" : r.faults.front().c_str());
 }
 
+// The abort counter's latch, whatever the table: with max_consecutive_aborts 1 the first
+// abort goes from Thrust to Fault(stance_lost), damped, and the leg does not fall. As
+// above, the foot left by the baseline landing is not hopped first (tolerance 1 m), so the
+// second thrust's start blend lifts it with the check armed.
+TEST(ExecutiveSim, TheConsecutiveAbortLimitLatchesStanceLostFromThrust) {
+  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
+  ASSERT_NE(table, nullptr);
+  ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
+  cfg.foot_placement.tolerance_m = 1.0;
+  cfg.thrust.max_consecutive_aborts = 1;
+  sim::CyclicSpec spec;
+  spec.jumps = 2;
+  spec.landing = LandingMode::kBaseline;
+  spec.keep_logs = true;
+  const sim::CyclicResult r =
+      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  EXPECT_FALSE(r.fell) << r.termination;
+  EXPECT_EQ(r.jumps_completed, 1u);
+  EXPECT_EQ(r.thrust_aborts, 0);  // the latching abort goes to Fault, not Braking
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_NE(r.faults.front().find("stance_lost in thrust"), std::string::npos) << r.faults.front();
+  EXPECT_TRUE(r.fault_latched_and_damped);
+  EXPECT_EQ(r.ticks.back().phase, Phase::kFault);
+}
+
 // The baseline landing (issue 6's fixed q [0.6, 0.6]) leaves the foot at tip x -0.17 m
 // from the hip, the compiled table's stance holds it at 0.0 m: Recover hops it across
 // (recover.replace_blend_s under the thrust's gains) and every thrust starts from the
@@ -223,7 +257,7 @@ TEST(ExecutiveSim, RecoverHopsTheBaselineLandingsFootToThePlansStance) {
   const double plan_tip_x = trajectories::tip_x_from_hip_m(m, table->samples[0].q_rad);
   // The true foot (the simulator's joints) at every thrust's first tick, and the hops:
   // lift-offs of the simulated foot while the executive is in Recover.
-  int thrusts = 0, hops_in_recover = 0;
+  int thrusts = 0;
   std::size_t row = 0;
   for (std::size_t k = 1; k < r.ticks.size(); ++k) {
     while (row + 1 < r.run.log.size() && r.run.log[row + 1].time_s <= r.ticks[k].time_s) ++row;
@@ -231,18 +265,15 @@ TEST(ExecutiveSim, RecoverHopsTheBaselineLandingsFootToThePlansStance) {
       ++thrusts;
       const sim::LogRow& at = r.run.log[row];
       const double q[2] = {at.q[1], at.q[2]};
-      EXPECT_NEAR(trajectories::tip_x_from_hip_m(m, q), plan_tip_x, cfg.thrust.stance_check_foot_tolerance_m)
+      EXPECT_NEAR(trajectories::tip_x_from_hip_m(m, q), plan_tip_x, cfg.foot_placement.tolerance_m)
           << "thrust " << thrusts << " at t = " << r.ticks[k].time_s << " s";
     }
   }
-  for (const sim::Event& e : r.run.events) {
-    if (e.kind != sim::EventKind::kLiftoff) continue;
-    std::size_t k = 0;
-    while (k + 1 < r.ticks.size() && r.ticks[k + 1].time_s <= e.time_s) ++k;
-    hops_in_recover += r.ticks[k].phase == Phase::kRecover;
-  }
   EXPECT_EQ(thrusts, 3);
-  EXPECT_GE(hops_in_recover, 2) << "one re-placing hop after each of the first two landings";
+  // One hop after each landing (the run ends back in Stance), each placing the foot in
+  // time: none timed out.
+  EXPECT_EQ(r.foot_hops, r.jumps_completed);
+  EXPECT_EQ(r.foot_placement_timeouts, 0u);
 }
 
 }  // namespace

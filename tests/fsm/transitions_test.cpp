@@ -18,6 +18,7 @@ Phase specified(Phase p, Event e) {
     case Phase::kSettle:
       if (e == Event::kSettled) return Phase::kStance;
       if (e == Event::kStop) return Phase::kPassive;
+      if (e == Event::kStanceLost) return Phase::kFault;  // the foot's placement timed out, unloaded
       return p;
     case Phase::kStance:
       if (e == Event::kJump || e == Event::kDwellElapsed) return Phase::kThrust;
@@ -37,7 +38,10 @@ Phase specified(Phase p, Event e) {
       if (e == Event::kAtRest || e == Event::kBrakingTimeout) return Phase::kRecover;
       if (e == Event::kStanceLost) return Phase::kFault;  // after an abort, the foot not back
       return p;
-    case Phase::kRecover: return e == Event::kRecovered ? Phase::kStance : p;
+    case Phase::kRecover:
+      if (e == Event::kRecovered) return Phase::kStance;
+      if (e == Event::kStanceLost) return Phase::kFault;  // the foot's placement timed out, unloaded
+      return p;
     case Phase::kFault: return e == Event::kReset ? Phase::kPassive : p;
   }
   return Phase::kFault;
@@ -55,7 +59,7 @@ TEST(Transitions, EveryPhaseEventPairAnswersAsSpecified) {
       moves += to != from;
     }
   EXPECT_EQ(pairs, 9 * 17);
-  EXPECT_EQ(moves, 25);  // the edges of docs/executive.md's diagram
+  EXPECT_EQ(moves, 27);  // the edges of docs/executive.md's diagram
 }
 
 TEST(Transitions, FaultIsReachableFromEveryPhaseAndLeftOnlyByReset) {

@@ -122,8 +122,15 @@ class Executive {
   /// Minimum-jerk set point from `from` to the start pose, with the stance hold torque.
   void move_to_start(const model::Vec2& from, double elapsed_s, double duration_s, const Gains& gains);
   /// The foot is where the plan's stance holds it: tip x from the hip (model/'s
-  /// kinematics) within thrust.stance_check_foot_tolerance_m of the start pose's.
+  /// kinematics) within foot_placement.tolerance_m of the start pose's.
   bool foot_at_plan_stance() const;
+  /// Settle / Recover: the move to the start pose from where the leg is, then (place_foot)
+  /// a hop of a misplaced foot. place_foot answers `placed_event` once the move is held
+  /// (`move_held`) and the foot placed, or the hop timed out; kStanceLost when it timed
+  /// out with the foot unloaded.
+  void begin_move_to_start();
+  void move_then_hop(double move_s);
+  Event place_foot(bool move_held, Event placed_event);
   /// Both joints slower than braking.rest_speed_rad_per_s (Braking's rest, Recover's placed foot).
   bool joints_still() const;
   int table_index() const;
@@ -181,9 +188,10 @@ class Executive {
   double thrust_start_s_ = 0;
   model::Vec2 start_error_ = model::Vec2::Zero();  ///< pose minus the table's start at Thrust entry
   double recover_duration_s_ = 0;
-  double replace_from_s_ = -1;  ///< Recover: when the foot's re-placing hop began (< 0: not re-placing)
-  model::Vec2 replace_from_q_ = model::Vec2::Zero();
-  double placed_s_ = 0;         ///< Recover: how long the foot has been placed, loaded and still
+  double hop_from_s_ = -1;      ///< Settle / Recover: when the foot's re-placing hop began (< 0: none)
+  model::Vec2 hop_from_q_ = model::Vec2::Zero();
+  double placed_s_ = 0;         ///< how long the hopped foot has been placed, loaded and still
+  bool foot_unplaced_ = false;  ///< the last Settle / Recover ended without a placed foot
   double observer_dt_s_ = 0;  ///< time since the observer's last update (it skips missed replies)
   estimation::BallisticPrediction prediction_;
   trajectories::LandingGains landing_{};

@@ -51,10 +51,8 @@ struct ExecutiveConfig {
     /// this window below stance_min_force_n aborts the thrust (Event::kStanceLost).
     double stance_check_window_s = 0;
     double stance_min_force_n = 0;
-    /// A thrust from a foot further than this (tip x relative to the hip) from the plan's
-    /// start is a re-placement: the start blend lifts the foot across, so the check is
-    /// armed only from stance_check_replaced_from_s after the thrust's start.
-    double stance_check_foot_tolerance_m = 0;
+    /// A thrust from a foot not placed (foot_placement) is a re-placement: the start blend
+    /// lifts the foot across, so the check is armed only this long after the thrust's start.
     double stance_check_replaced_from_s = 0;
     /// This many aborts in a row (no thrust in between that lifted off) latch
     /// Fault(kStanceLost): a leg whose every thrust aborts stops and says so.
@@ -85,14 +83,14 @@ struct ExecutiveConfig {
     double duration_s = 0;                ///< at least; longer when max_unloading asks
     double hold_s = 0;
     double max_unloading = 0;             ///< fraction of the weight the motion may take off the foot
-    /// A foot left further than thrust.stance_check_foot_tolerance_m from the plan's
-    /// stance (the baseline landing's) is re-placed after the move: a minimum-jerk move of
-    /// this length to the start pose under the thrust's gains hops it across.
-    double replace_blend_s = 0;
-    /// Placed = within the tolerance, loaded and still for hold_s. Not placed by this long
-    /// after the hop began: Stance anyway, and the thrust treats the foot as misplaced.
-    double replace_timeout_s = 0;
   } recover;
+  /// Settle and Recover end with the foot at the plan's stance (config/executive.yaml).
+  struct {
+    double tolerance_m = 0;   ///< placed: tip x from the hip within this of the start pose's
+    double hop_blend_s = 0;   ///< a misplaced foot: minimum-jerk to the start pose under the thrust's gains
+    double hold_s = 0;        ///< placed, loaded and still this long
+    double timeout_s = 0;     ///< after the hop began: on without a placed foot (Fault if unloaded)
+  } foot_placement;
   struct {
     double position_margin_rad = 0;       ///< fault this close to an end stop
     double speed_limit_factor = 0;        ///< fault above this times the joint's speed limit

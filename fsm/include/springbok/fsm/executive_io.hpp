@@ -102,6 +102,10 @@ struct Outputs {
   /// before the first), so a log names its jump without inferring it from phases.
   std::uint32_t jump_index = 0;
   std::uint32_t thrust_aborts = 0;       ///< thrusts aborted by the stance check (kStanceLost)
+  /// Settle / Recover: hops of a misplaced foot to the plan's stance (foot_placement), and
+  /// of those the ones that timed out without a placed foot.
+  std::uint32_t foot_hops = 0;
+  std::uint32_t foot_placement_timeouts = 0;
 };
 
 }  // namespace springbok::fsm

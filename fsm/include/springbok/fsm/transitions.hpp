@@ -16,7 +16,7 @@ enum class Event : std::uint8_t {
   kJump,              ///< Request::kJump
   kStop,              ///< Request::kStop (pending until a phase can honour it)
   kReset,             ///< Request::kReset
-  kSettled,           ///< Settle: move done and held
+  kSettled,           ///< Settle: move done and held, the foot placed (or its placement timed out)
   kDwellElapsed,      ///< Stance, cyclic mode
   kLiftoff,           ///< the contact detector released (gated)
   kLiftoffMissed,     ///< the thrust table ended without lift-off
@@ -25,10 +25,11 @@ enum class Event : std::uint8_t {
   kTouchdownDone,     ///< Touchdown lasts one tick
   kAtRest,            ///< Braking: joints still long enough
   kBrakingTimeout,    ///< Braking: max duration reached
-  kRecovered,         ///< Recover: move done and held
+  kRecovered,         ///< Recover: move done and held, the foot placed (or its placement timed out)
   /// Thrust: the observer's ground force, averaged over thrust.stance_check_window_s,
   /// fell below thrust.stance_min_force_n before the lift-off window (the plan assumes
-  /// the foot loaded); Braking after such an abort: the force is still not back.
+  /// the foot loaded); Braking after such an abort: the force is still not back;
+  /// Settle / Recover: the foot's placement timed out with no ground force.
   kStanceLost,
 };
 inline constexpr int kNumEvents = static_cast<int>(Event::kStanceLost) + 1;

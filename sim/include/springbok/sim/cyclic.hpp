@@ -80,6 +80,9 @@ struct CyclicResult {
   /// ones: over the check's window ending at the abort's tick the foot stayed on the
   /// ground and its true normal force averaged at or above thrust.stance_min_force_n.
   int thrust_aborts = 0, false_thrust_aborts = 0;
+  /// The executive's hops of a misplaced foot in Settle / Recover, and of them the ones
+  /// that timed out without placing it (fsm::Outputs).
+  std::uint32_t foot_hops = 0, foot_placement_timeouts = 0;
   /// Per abort: the lowest true normal force over the check's window before it [N].
   std::vector<double> abort_true_min_force_n;
   bool collapsed_after_fault = false;

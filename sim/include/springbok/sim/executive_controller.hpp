@@ -22,6 +22,7 @@ struct ExecutiveTick {
   std::array<bool, 2> fresh{};
   std::uint32_t jumps_completed = 0;
   std::uint32_t jump_index = 0, thrust_aborts = 0;
+  std::uint32_t foot_hops = 0, foot_placement_timeouts = 0;  ///< Settle / Recover (fsm::Outputs)
   double base_height_m = 0, base_velocity_mps = 0;
   double normal_force_n = 0, tip_height_m = 0;
   double regen_energy_j = 0;            ///< metered by the executive since the start
