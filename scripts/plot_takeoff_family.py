@@ -2,13 +2,20 @@
 """The family of jumps (docs/takeoff.md).
 
 usage: plot_takeoff_family.py heights MAX_SUMMARY.json FIRST STEP
-           prints the family's table suffixes (0p10, 0p15, ...) from FIRST up to the
-           highest jump's apex tip height, one a line
+           prints the family's table suffixes (0p10, 0p15, ...) from FIRST up to
+           TOP_MARGIN_M below the highest jump's apex tip height, one a line
        plot_takeoff_family.py plot OUT.png SUMMARY.json...
            battery energy drawn against the apex tip height of each jump
 """
 import json
 import sys
+
+
+# A family member this close to the highest jump is that jump (max_height's table): the
+# least-energy jump to exactly H has almost no feasible set left. Measured (session 6,
+# acceleration weight 1e-6): 0.50 m, 2.7 mm below the maximum 0.50274 m, ended at Ipopt's
+# 1500-iteration limit (still inf_pr 3.8e-3 after 4000) and infeasible on our SQP.
+TOP_MARGIN_M = 0.01
 
 
 def heights(summary, first, step):
@@ -17,7 +24,7 @@ def heights(summary, first, step):
     n = int((top - first) / step + 1e-9)
     for i in range(n + 1):
         h = round(first + i * step, 2)
-        if h < top:
+        if h <= top - TOP_MARGIN_M:
             print(("%.2f" % h).replace(".", "p"))
 
 

@@ -11,12 +11,11 @@ extern const ThrustTable thrust_apex_0p30;
 extern const ThrustTable thrust_apex_0p35;
 extern const ThrustTable thrust_apex_0p40;
 extern const ThrustTable thrust_apex_0p45;
-extern const ThrustTable thrust_apex_0p50;
 extern const ThrustTable thrust_max_height;
 
 extern const ThrustTable* const kThrustTables[];
-const ThrustTable* const kThrustTables[] = {&thrust_apex_0p10, &thrust_apex_0p15, &thrust_apex_0p20, &thrust_apex_0p25, &thrust_apex_0p30, &thrust_apex_0p35, &thrust_apex_0p40, &thrust_apex_0p45, &thrust_apex_0p50, &thrust_max_height};
+const ThrustTable* const kThrustTables[] = {&thrust_apex_0p10, &thrust_apex_0p15, &thrust_apex_0p20, &thrust_apex_0p25, &thrust_apex_0p30, &thrust_apex_0p35, &thrust_apex_0p40, &thrust_apex_0p45, &thrust_max_height};
 extern const int kNumThrustTables;
-const int kNumThrustTables = 10;
+const int kNumThrustTables = 9;
 
 }  // namespace springbok::trajectories::generated
