@@ -78,10 +78,10 @@ landing-table:
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
 # then the index of every table. Meant to be deterministic (the same commit, the same
 # bytes; session 5 saw two tables differ in their last digits: docs/takeoff.md).
-# The highest jump: coarse problem by our SQP (Riccati backend), the refined 1 kHz
-# re-solve (stance step 1 ms, flight step free within 10 %, the flight re-sampled at
-# 1 kHz by the table writer) by Ipopt (ours stalls on it); the family: both by Ipopt
-# (our SQP fails on some heights). A solution violating a row by more than 1e-6 is
+# The highest jump: coarse problem and the refined 1 kHz re-solve (stance step 1 ms,
+# flight step free within 10 %, the flight re-sampled at 1 kHz by the table writer) by
+# our SQP (Riccati backend); the family: both by Ipopt (our SQP fails on most heights),
+# up to 1 cm below the highest jump (scripts/plot_takeoff_family.py). A solution violating a row by more than 1e-6 is
 # refused, no table written. docs/takeoff.md; each table's provenance names the
 # solvers. The generating commit is read once, so that every table of a run names it.
 # TABLE_DIR: where they (and the landing table) are written (a scratch directory to check them before they

@@ -48,7 +48,7 @@ std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffS
     t << "NOT re-solved at " << s.refined_dt_s << " s: the coarse optimum re-sampled (its interval defects at the "
       << "phase stretch are not repaired)";
   else
-    t << "re-solved by " << (o.refine_solver.empty() ? "ipopt" : o.refine_solver) << " on the " << s.refined_dt_s
+    t << "re-solved by " << (o.refine_solver.empty() ? o.solver : o.refine_solver) << " on the " << s.refined_dt_s
       << " s grid (stance step fixed, flight step within +-" << offline_opt::kRefinedFlightStepRange * 100
       << " %), warm-started; flight re-sampled at " << s.refined_dt_s << " s from the exact between-node trajectory";
   return t.str();
@@ -105,9 +105,8 @@ int run_takeoff(const TakeoffOptions& o) {
   }
   const auto solver = o.solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
   std::ostream* log = o.quiet ? nullptr : &std::cout;
-  // The refined 1 ms problem is Ipopt's unless asked: our SQP makes no progress on it
-  // yet (docs/takeoff.md).
-  const std::string refine_name = o.refine_solver.empty() ? "ipopt" : o.refine_solver;
+  // The refined problem is solved by the coarse problem's solver unless asked otherwise.
+  const std::string refine_name = o.refine_solver.empty() ? o.solver : o.refine_solver;
   const auto refine_solver = refine_name == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
   const offline_opt::TakeoffResult r = offline_opt::solve_takeoff(m, s, solver, refine_solver, log, !o.no_refine);
   if (!r.coarse.acceptable) {
@@ -217,7 +216,7 @@ Command add_takeoff_command(CLI::App& app) {
   c->add_option("--table", o->table, "Also write the compiled thrust table NAME (trajectories/generated/thrust_NAME.cpp)");
   c->add_option("--table-dir", o->table_dir, "Directory of the generated tables")->capture_default_str();
   c->add_option("--commit", o->commit, "Generating commit recorded in the table's provenance (with --table)");
-  c->add_option("--refine-solver", o->refine_solver, "Solver of the refined problem (default: ipopt; ours does not converge on it yet)")
+  c->add_option("--refine-solver", o->refine_solver, "Solver of the refined problem (default: the --solver)")
       ->check(CLI::IsMember({"sqp", "ipopt"}));
   c->add_flag("--no-refine", o->no_refine,
               "Skip the refined solve: the summary and the table are the coarse optimum re-sampled at the refined step");
