@@ -3,6 +3,7 @@
 // bit-identical replay of the recorded inputs. The synthetic table is a feasible jump,
 // not the optimised one: these tests check the machine, not the jump's performance.
 #include <cstring>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -152,6 +153,17 @@ TEST(ExecutiveSim, ReplayOfTheRecordedInputsIsBitIdentical) {
 namespace springbok::fsm {
 namespace {
 
+// `jumps` cycles of the compiled max_height table with the baseline landing, logs kept.
+sim::CyclicResult baseline_cycles(const ExecutiveConfig& cfg, int jumps) {
+  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
+  if (!table) throw std::runtime_error("no compiled thrust table max_height");
+  sim::CyclicSpec spec;
+  spec.jumps = jumps;
+  spec.landing = LandingMode::kBaseline;
+  spec.keep_logs = true;
+  return sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+}
+
 // The stance check on a real stance loss: the baseline landing leaves the foot ~0.17 m
 // from where the compiled table's start pose has it, and the start blend lifts the foot
 // across (true force 0 for ~0.1 s). Armed from the thrust's start whatever the foot
@@ -165,16 +177,9 @@ namespace {
 // Which one follows depends on the table (e80be5d's max_height: the Fault; b7fa984's:
 // the third thrust completes), so both are checked as they come.
 TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
-  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
-  ASSERT_NE(table, nullptr);
   ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   cfg.foot_placement.tolerance_m = 1.0;
-  sim::CyclicSpec spec;
-  spec.jumps = 2;
-  spec.landing = LandingMode::kBaseline;
-  spec.keep_logs = true;
-  const sim::CyclicResult r =
-      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  const sim::CyclicResult r = baseline_cycles(cfg, 2);
   EXPECT_FALSE(r.fell) << r.termination;
   EXPECT_TRUE(r.simulator_failure.empty()) << r.simulator_failure;
   EXPECT_GE(r.thrust_aborts, 1);
@@ -215,17 +220,10 @@ TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
 // above, the foot left by the baseline landing is not hopped first (tolerance 1 m), so the
 // second thrust's start blend lifts it with the check armed.
 TEST(ExecutiveSim, TheConsecutiveAbortLimitLatchesStanceLostFromThrust) {
-  const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
-  ASSERT_NE(table, nullptr);
   ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   cfg.foot_placement.tolerance_m = 1.0;
   cfg.thrust.max_consecutive_aborts = 1;
-  sim::CyclicSpec spec;
-  spec.jumps = 2;
-  spec.landing = LandingMode::kBaseline;
-  spec.keep_logs = true;
-  const sim::CyclicResult r =
-      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  const sim::CyclicResult r = baseline_cycles(cfg, 2);
   EXPECT_FALSE(r.fell) << r.termination;
   EXPECT_EQ(r.jumps_completed, 1u);
   EXPECT_EQ(r.thrust_aborts, 0);  // the latching abort goes to Fault, not Braking
@@ -237,18 +235,13 @@ TEST(ExecutiveSim, TheConsecutiveAbortLimitLatchesStanceLostFromThrust) {
 
 // The baseline landing (issue 6's fixed q [0.6, 0.6]) leaves the foot at tip x -0.17 m
 // from the hip, the compiled table's stance holds it at 0.0 m: Recover hops it across
-// (recover.replace_blend_s under the thrust's gains) and every thrust starts from the
+// (foot_placement.hop_blend_s under the thrust's gains) and every thrust starts from the
 // plan's foot, so its stance check is armed from the start and no thrust aborts.
 TEST(ExecutiveSim, RecoverHopsTheBaselineLandingsFootToThePlansStance) {
   const trajectories::ThrustTable* table = trajectories::find_thrust_table("max_height");
   ASSERT_NE(table, nullptr);
   const ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
-  sim::CyclicSpec spec;
-  spec.jumps = 3;
-  spec.landing = LandingMode::kBaseline;
-  spec.keep_logs = true;
-  const sim::CyclicResult r =
-      sim::run_cyclic(leg(), sim_config(), leg(), cfg, *table, trajectories::landing_table(), spec);
+  const sim::CyclicResult r = baseline_cycles(cfg, 3);
   EXPECT_FALSE(r.fell) << r.termination;
   EXPECT_TRUE(r.faults.empty()) << r.faults.front();
   EXPECT_EQ(r.jumps_completed, 3u);
