@@ -88,18 +88,20 @@ landing-table:
 # replace the committed ones). "-dirty" is appended when the sources or inputs that make
 # the tables have uncommitted changes (as the landing table's provenance does).
 TABLES_DIRTY := $(shell test -z "$$(git status --porcelain --untracked-files=normal -- model offline_opt cli \
-	  config/awesome_leg.yaml config/takeoff.yaml 2>/dev/null)" || echo -dirty)
+	  config/awesome_leg.yaml config/takeoff.yaml scripts/plot_takeoff_family.py Makefile 2>/dev/null)" || echo -dirty)
 TABLES_COMMIT := $(shell git rev-parse HEAD)$(TABLES_DIRTY)
 TABLE_DIR ?= trajectories/generated
 TAKEOFF = $(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
-	  --solver ipopt --refine-solver ipopt --quiet --commit $(TABLES_COMMIT) --table-dir $(TABLE_DIR)
+	  --quiet --commit $(TABLES_COMMIT) --table-dir $(TABLE_DIR)
 .PHONY: thrust-tables
 thrust-tables:
 	@mkdir -p $(OUT_DIR)/takeoff/max_height
-	$(subst --refine-solver ipopt,--refine-solver sqp,$(subst --solver ipopt,--solver sqp,$(TAKEOFF))) --out $(OUT_DIR)/takeoff/max_height \
+	$(TAKEOFF) --solver sqp --out $(OUT_DIR)/takeoff/max_height \
 	  --json $(OUT_DIR)/takeoff/max_height/summary.json --table max_height
+	@# The family is made anew: a member of an older, higher maximum must not stay indexed.
+	rm -f $(TABLE_DIR)/thrust_apex_*.cpp
 	python3 scripts/plot_takeoff_family.py heights $(OUT_DIR)/takeoff/max_height/summary.json 0.10 0.05 | \
-	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --apex-tip-height $$(echo {} | tr p .) \
+	  xargs -P $(JOBS) -I{} sh -c 'mkdir -p $(OUT_DIR)/takeoff/apex_{} && $(TAKEOFF) --solver ipopt --apex-tip-height $$(echo {} | tr p .) \
 	    --out $(OUT_DIR)/takeoff/apex_{} --json $(OUT_DIR)/takeoff/apex_{}/summary.json --table apex_{}'
 	$(BUILD_DIR)/offline_opt/offline_opt thrust-index --table-dir $(TABLE_DIR)
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "springbok/firmware_app/mit_codec.hpp"
 #include "springbok/firmware_app/supervisor.hpp"
@@ -66,6 +68,14 @@ std::string compare_outputs(const fsm::Outputs& a, const fsm::Outputs& b) {
   if (a.fault != b.fault) return "fault: logged " + std::to_string(static_cast<int>(a.fault)) + ", replayed " + std::to_string(static_cast<int>(b.fault));
   if (a.jumps_completed != b.jumps_completed) return "jumps_completed differs";
   if (a.contact != b.contact) return "contact differs";
+  const std::pair<const char*, std::uint32_t fsm::Outputs::*> counters[] = {
+      {"jump_index", &fsm::Outputs::jump_index},
+      {"thrust_aborts", &fsm::Outputs::thrust_aborts},
+      {"foot_hops", &fsm::Outputs::foot_hops},
+      {"foot_placement_timeouts", &fsm::Outputs::foot_placement_timeouts}};
+  for (const auto& [name, member] : counters)
+    if (a.*member != b.*member)
+      return std::string(name) + ": logged " + std::to_string(a.*member) + ", replayed " + std::to_string(b.*member);
   for (const OutputScalar& f : output_scalars())
     if (!same(a.*f.member, b.*f.member)) return both(f.name, a.*f.member, b.*f.member);
   return {};

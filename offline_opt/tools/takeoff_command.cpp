@@ -48,7 +48,7 @@ std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffS
     t << "NOT re-solved at " << s.refined_dt_s << " s: the coarse optimum re-sampled (its interval defects at the "
       << "phase stretch are not repaired)";
   else
-    t << "re-solved by " << (o.refine_solver.empty() ? o.solver : o.refine_solver) << " on the " << s.refined_dt_s
+    t << "re-solved by " << o.refine_solver << " on the " << s.refined_dt_s
       << " s grid (stance step fixed, flight step within +-" << offline_opt::kRefinedFlightStepRange * 100
       << " %), warm-started; flight re-sampled at " << s.refined_dt_s << " s from the exact between-node trajectory";
   return t.str();
@@ -105,9 +105,7 @@ int run_takeoff(const TakeoffOptions& o) {
   }
   const auto solver = o.solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
   std::ostream* log = o.quiet ? nullptr : &std::cout;
-  // The refined problem is solved by the coarse problem's solver unless asked otherwise.
-  const std::string refine_name = o.refine_solver.empty() ? o.solver : o.refine_solver;
-  const auto refine_solver = refine_name == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
+  const auto refine_solver = o.refine_solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
   const offline_opt::TakeoffResult r = offline_opt::solve_takeoff(m, s, solver, refine_solver, log, !o.no_refine);
   if (!r.coarse.acceptable) {
     if (s.targets_height()) {
@@ -169,7 +167,7 @@ int run_takeoff(const TakeoffOptions& o) {
       offline_opt::node_quantities<double>(m, m.config.friction_coefficient, r.refined.trajectory.x[0])[offline_opt::kTipXFromHip];
   j["resimulated_apex_tip_height_m"] = a.resimulated_apex_tip_height_m;
   j["solver"] = o.solver;
-  j["refine_solver"] = refine_name;
+  j["refine_solver"] = o.refine_solver;
   j["coarse_status"] = r.coarse.status;
   j["refined_status"] = r.refined.status;
   json.stream() << j.dump(2) << "\n";
@@ -225,7 +223,11 @@ Command add_takeoff_command(CLI::App& app) {
   CLI::App* ic = app.add_subcommand("thrust-index", "Regenerate the index of the compiled thrust tables (after make tables)");
   ic->add_option("--table-dir", *index_dir, "Directory of the generated tables (trajectories/generated)")->required();
   return [o, c, ic, index_dir]() {
-    if (c->parsed()) return run_takeoff(*o);
+    if (c->parsed()) {
+      // The refined problem is solved by the coarse problem's solver unless asked otherwise.
+      if (o->refine_solver.empty()) o->refine_solver = o->solver;
+      return run_takeoff(*o);
+    }
     if (ic->parsed()) {
       if (!std::filesystem::is_directory(*index_dir)) throw cli::UsageError("--table-dir: no such directory: " + *index_dir);
       cli::OutputFile index("--table-dir", *index_dir + "/index.cpp");

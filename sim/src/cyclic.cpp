@@ -1,8 +1,10 @@
 #include "springbok/sim/cyclic.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <ostream>
 
 #include "springbok/fsm/transitions.hpp"
@@ -138,6 +140,15 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     model::forward_kinematics<double>(nominal, model::Vec3(a.z_base_m, a.q_rad[0], a.q_rad[1]), model::Vec3::Zero(), kin);
     plan_com_above_tip_at_apex = kin.com.y() - kin.tip.y();
   }
+  // The executive places the foot (Settle / Recover) at simulated time t: the phase of
+  // the last tick at or before t.
+  auto placing_foot_at = [&ticks](double t) {
+    const auto after = std::upper_bound(ticks.begin(), ticks.end(), t,
+                                        [](double x, const ExecutiveTick& k) { return x < k.time_s; });
+    if (after == ticks.begin()) return false;
+    const fsm::Phase p = std::prev(after)->phase;
+    return p == fsm::Phase::kSettle || p == fsm::Phase::kRecover;
+  };
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const std::size_t k0 = starts[s], k1 = s + 1 < starts.size() ? starts[s + 1] : n - 1;
     const double t0 = ticks[k0].time_s, t1 = ticks[k1].time_s;
@@ -147,7 +158,9 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     j.planned_apex_tip_height_m = thrust.planned_apex_tip_height_m;
     // The jump's flight: the longest airborne interval in its span (a true lift-off to
     // the next true touchdown). Shorter ones are hops: chatter at the lift-off or a
-    // loss of contact during the thrust.
+    // loss of contact during the thrust. The executive's own foot hops (lift-offs in
+    // Settle / Recover: the foot placement, counted by fsm::Outputs::foot_hops) are
+    // neither.
     int td_index = -1;
     {
       int lo = -1;
@@ -155,7 +168,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
       for (std::size_t e = 0; e < r.events.size(); ++e) {
         const Event& ev = r.events[e];
         if (ev.time_s < t0 || ev.time_s > t1) continue;
-        if (ev.kind == EventKind::kLiftoff) lo = static_cast<int>(e);
+        if (ev.kind == EventKind::kLiftoff) lo = placing_foot_at(ev.time_s) ? -1 : static_cast<int>(e);
         if (ev.kind == EventKind::kTouchdown && lo >= 0) {
           const double airborne = ev.time_s - r.events[lo].time_s;
           if (airborne > best) {

@@ -124,6 +124,11 @@ TEST(RunLog, RowsRoundTripExactly) {
   r.outputs.jumps_completed = 7;
   r.outputs.contact = false;
   r.outputs.regen_energy_j = 123.456789012345678;
+  // The counters all different, so two swapped columns cannot pass.
+  r.outputs.jump_index = 11;
+  r.outputs.thrust_aborts = 2;
+  r.outputs.foot_hops = 5;
+  r.outputs.foot_placement_timeouts = 1;
   r.supervisor_trips = trip::kBusOff;
   r.mode = ControlMode::kDamp;
   r.late_ns = -5;
@@ -135,6 +140,10 @@ TEST(RunLog, RowsRoundTripExactly) {
   ASSERT_TRUE(parse_csv_row(std::string(buf, n), back, &why)) << why;
   EXPECT_EQ(std::memcmp(&back.inputs.time_s, &r.inputs.time_s, sizeof(double)), 0);
   EXPECT_TRUE(compare_outputs(r.outputs, back.outputs).empty()) << compare_outputs(r.outputs, back.outputs);
+  EXPECT_EQ(back.outputs.foot_hops, 5u);
+  fsm::Outputs other = r.outputs;
+  other.foot_placement_timeouts = 0;
+  EXPECT_NE(compare_outputs(r.outputs, other).find("foot_placement_timeouts"), std::string::npos);
   EXPECT_EQ(back.inputs.request, fsm::Request::kJump);
   EXPECT_EQ(back.inputs.joints[0].velocity_rad_per_s, 2.5e-300);
   EXPECT_TRUE(std::signbit(back.inputs.joints[0].current_a));

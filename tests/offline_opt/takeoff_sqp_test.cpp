@@ -21,7 +21,7 @@ namespace {
 // (config/takeoff.yaml, session 6) ours is the lower of the two on the coarse problem
 // (objective -0.48186 vs Ipopt's -0.48443, apex 0.4959 vs 0.4977 m); refined, ours is
 // the higher (0.50274 vs Ipopt's coarse + refined 0.50270 m, docs/takeoff.md).
-TEST(TakeoffCoarse, SqpReachesALocalOptimumIpoptConfirmsAndAsHighAsIpopts) {
+TEST(TakeoffCoarse, SqpReachesALocalOptimumIpoptConfirmsWithinACentimetreOfIpoptsApex) {
   const model::Model m = testing::shipped_leg();
   const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_CONFIG_DIR "/takeoff.yaml");
   TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <iterator>
 #include <type_traits>
@@ -385,6 +386,9 @@ bool RiccatiKkt::factor_stage(int k, ConstVec sigma_variables, ConstVec sigma_ro
       e.m += q1;
     }
   }
+  // The symmetric updates above filled only the lower triangle where this stage's exact
+  // rows mirror P at the end: the two tests of "has exact rows" must agree.
+  assert(mirrored == (e.m > 0));
   w.P = w.Q;
   if (e.m == 0) {
     e.rank_u = e.rank_z = 0;

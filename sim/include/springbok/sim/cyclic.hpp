@@ -56,7 +56,7 @@ struct JumpRecord {
   double cycle_regen_energy_j = 0;    ///< ledger, Thrust start -> next Thrust start (or run end)
   double metered_landing_regen_j = 0; ///< the executive's own meter, same span as regen_energy_j
   int bounces = 0;                    ///< true lift-offs during the landing (before Recover)
-  int hops = 0;                       ///< airborne intervals other than the flight and the bounces
+  int hops = 0;                       ///< airborne intervals other than the flight, the bounces and the executive's foot hops
   bool completed = false;             ///< the executive counted it
   bool aborted = false;               ///< the stance check aborted its thrust (no apex is scored)
 };
