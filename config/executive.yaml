@@ -15,7 +15,8 @@ fault:
 settle:                          # minimum-jerk move to the thrust table's start pose
   duration_s: 1.5
   hold_s: 0.3
-  # Also the Stance and Recover impedance (with the static stance torque as feed-forward):
+  # Also the Stance and Recover impedance (with the static stance torque as feed-forward;
+  # the foot placement's hop uses the thrust's gains):
   # 300 Nm/rad leaves ~1 mm tip error against a 3 Nm torque error.
   kp_nm_per_rad: [300.0, 300.0]
   kd_nm_s_per_rad: [8.0, 8.0]
@@ -58,16 +59,15 @@ thrust:
   stance_check_window_s: 0.01
   stance_min_force_n: 10.0
   # A stance the landing left elsewhere (the baseline landing's foot at -0.17 m) is not
-  # the plan's. Recover hops the foot across first (recover.replace_blend_s); if that
-  # timed out (or after Settle), the thrust's start blend lifts the foot across to the
-  # plan's pose (true force 0 for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in
-  # (an impact spike of -600 N in the estimate) and the jump goes on (e80be5d's tables:
-  # 15/15, apex within 1.8 %; c56d124's: the foot lifted again, every jump aborted once).
-  # From a foot
-  # further than foot_placement.tolerance_m from the plan's start (or one whose placement
-  # timed out) the check is armed only from
-  # replaced_from_s after the thrust's start (measured: the 10 ms mean is back above
-  # 380 N by 0.15 s); from the plan's foot it is armed from the start.
+  # the plan's. Settle and Recover hop the foot across first (foot_placement, below); if
+  # that timed out, the thrust's start blend lifts the foot across to the plan's pose
+  # (true force 0 for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in (an impact
+  # spike of -600 N in the estimate) and the jump goes on (e80be5d's tables: 15/15, apex
+  # within 1.8 %; c56d124's: the foot lifted again, every jump aborted once). From a foot
+  # not placed (further than foot_placement.tolerance_m from the plan's start, or its
+  # placement timed out) the check is armed only from replaced_from_s after the thrust's
+  # start (measured: the 10 ms mean is back above 380 N by 0.15 s); from the plan's foot
+  # it is armed from the start.
   stance_check_replaced_from_s: 0.15
   # Aborts in a row (no lift-off between them) that latch Fault(stance_lost): one abort is
   # a stance the leg recovers from (campaign run 107), three in a row a leg that cannot

@@ -286,9 +286,10 @@ TEST(EstimationSim, CompiledThrustTablesWithNoise) {
   if (trajectories::thrust_tables().empty()) GTEST_SKIP() << "no compiled thrust table yet";
   // Every table with the landing table it is paired with (the foot placed where its
   // thrust starts), and with the baseline landing (issue 6's fixed comparison), which
-  // leaves the foot at tip x -0.17 m: the next thrust re-places it in a hop that the
+  // leaves the foot at tip x -0.17 m: Recover hops it to the plan's stance (the foot
+  // placement), and should that time out the next thrust re-places it in a hop that the
   // stance check waits out (stance_check_replaced_from_s). A table whose whole stance is
-  // shorter (apex_0p10: 68 ms) would lift off in the hop itself, so the executive refuses
+  // shorter (apex_0p10: 69 ms) would lift off in that hop itself, so the executive refuses
   // it with the baseline landing at Start, before anything moves (docs/executive.md).
   const fsm::ExecutiveConfig cfg = fsm::load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   const double replaced_by_s = fsm::stance_needed_to_replace_foot_s(cfg);

@@ -38,8 +38,10 @@ enum class FaultCode : std::uint8_t {
   kLiftoffNotDetected,  ///< the thrust table ended with the contact detector still attached
   kTouchdownNotDetected,  ///< no touchdown long after the predicted one
   kCommandOutOfRange,   ///< checked after the tick: gains, torque or set point beyond limits
-  /// A thrust aborted because the foot was not loaded (kStanceLost), and the ground force
-  /// still not back when the abort's braking could end: the stance is not understood.
+  /// The foot not loaded where the plan needs it and the stance not understood: a thrust
+  /// aborted (kStanceLost) and the ground force still not back when the abort's braking
+  /// could end; thrust.max_consecutive_aborts aborts in a row; or a foot placement
+  /// (Settle / Recover) that timed out with no ground force.
   kStanceLost,
   /// The thrust and landing tables put the stance foot at different places (tip x from
   /// the hip beyond trajectories::kStancePlacementToleranceM): refused at Start.
