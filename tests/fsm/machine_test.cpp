@@ -176,6 +176,36 @@ TEST_F(Machine, SettleHoldsTheStartPoseWithTheStaticTorque) {
   EXPECT_TRUE(o.contact);
 }
 
+// The foot placement's timeout: the leg reports a pose whose tip x is off the plan's
+// stance and never moves (a foot that stays stuck). After Settle's move and hold the
+// executive hops the foot (thrust gains), waits foot_placement.timeout_s, counts the
+// timeout and, the foot being loaded (the standing currents), goes on to Stance.
+TEST_F(Machine, AFootThatCannotBePlacedTimesOutIntoStanceAndIsCounted) {
+  const double off[2] = {kCrouch[0] + 0.1, kCrouch[1]};
+  ASSERT_GT(std::abs(trajectories::tip_x_from_hip_m(model_, off) - trajectories::tip_x_from_hip_m(model_, kCrouch)),
+            config_.foot_placement.tolerance_m);
+  auto ex = make(table_.table);
+  double t = 0;
+  auto stand = [&](int n, Request first = Request::kNone) {
+    for (int k = 0; k < n; ++k, t += 0.001) ex->step(standing(t, off, k == 0 ? first : Request::kNone));
+  };
+  stand(1, Request::kStart);
+  ASSERT_EQ(ex->phase(), Phase::kSettle);
+  const int moved = static_cast<int>((config_.settle.duration_s + config_.settle.hold_s) / 0.001);
+  stand(moved + 2);
+  // The hop: still Settle, on the thrust's gains, counted.
+  EXPECT_EQ(ex->phase(), Phase::kSettle);
+  EXPECT_EQ(ex->outputs().joints[0].kp_nm_per_rad, config_.thrust.gains.kp_nm_per_rad[0]);
+  EXPECT_EQ(ex->outputs().foot_hops, 1u);
+  stand(static_cast<int>(config_.foot_placement.timeout_s / 0.001) - 10);
+  EXPECT_EQ(ex->phase(), Phase::kSettle);
+  EXPECT_EQ(ex->outputs().foot_placement_timeouts, 0u);
+  stand(20);
+  EXPECT_EQ(ex->phase(), Phase::kStance);
+  EXPECT_EQ(ex->outputs().foot_placement_timeouts, 1u);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kNone);
+}
+
 TEST_F(Machine, StopInStanceGoesPassive) {
   auto ex = make(table_.table);
   double t = 0;
