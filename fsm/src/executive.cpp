@@ -122,6 +122,7 @@ void Executive::reset() {
   recover_duration_s_ = 0;
   hop_from_s_ = -1;
   hop_from_q_.setZero();
+  hop_duration_s_ = 0;
   placed_s_ = 0;
   foot_unplaced_ = false;
   observer_dt_s_ = 0;
@@ -658,7 +659,7 @@ void Executive::move_then_hop(double move_s) {
   if (hop_from_s_ < 0)
     move_to_start(move_from_q_, t, move_s, config_.settle.gains);
   else  // the hop: stiff enough to lift the foot across, as the thrust's start blend does
-    move_to_start(hop_from_q_, t - hop_from_s_, config_.foot_placement.hop_blend_s, config_.thrust.gains);
+    move_to_start(hop_from_q_, t - hop_from_s_, hop_duration_s_, config_.thrust.gains);
 }
 Event Executive::place_foot(bool move_held, Event placed_event) {
   const auto& f = config_.foot_placement;
@@ -671,17 +672,24 @@ Event Executive::place_foot(bool move_held, Event placed_event) {
     // The stuck foot kept the joints off the start pose: hop the foot across.
     hop_from_s_ = t;
     hop_from_q_ = q_;
+    // The minimum jerk's set point peaks at 1.875 |dq| / T: a far hop takes longer, so no
+    // joint is asked above the speed guard's fraction of its rating.
+    hop_duration_s_ = f.hop_blend_s;
+    for (int j = 0; j < 2; ++j)
+      hop_duration_s_ = std::max(hop_duration_s_, 1.875 * std::abs(start_q_[j] - q_[j]) /
+                                                      (config_.thrust.speed_guard_fraction *
+                                                       model::speed_limit_rad_per_s(model_, j)));
     ++out_.foot_hops;
     return Event::kNone;
   }
   const double since = t - hop_from_s_;
-  const bool placed = since >= f.hop_blend_s && foot_at_plan_stance() && !ground_force_lost() && joints_still();
+  const bool placed = since >= hop_duration_s_ && foot_at_plan_stance() && !ground_force_lost() && joints_still();
   placed_s_ = placed ? placed_s_ + dt_s_ : 0.0;
   if (placed && placed_s_ >= f.hold_s) {
     foot_unplaced_ = false;
     return placed_event;
   }
-  if (since < f.timeout_s) return Event::kNone;
+  if (since < std::max(f.timeout_s, hop_duration_s_ + f.hold_s)) return Event::kNone;
   // Timed out (foot_unplaced_ stays set): a foot still without ground force is not
   // understood, as after a thrust's abort.
   ++out_.foot_placement_timeouts;

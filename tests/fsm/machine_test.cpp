@@ -206,6 +206,27 @@ TEST_F(Machine, AFootThatCannotBePlacedTimesOutIntoStanceAndIsCounted) {
   EXPECT_EQ(ex->outputs().fault, FaultCode::kNone);
 }
 
+// A far hop takes longer: 1.5 rad of knee in foot_placement.hop_blend_s (0.1 s) would command
+// 28 rad/s, above the safety's 25 (kCommandOutOfRange); the hop is stretched so that no
+// set-point speed exceeds the speed guard's fraction of the rating, and nothing faults.
+TEST_F(Machine, AFarFootHopsNoFasterThanTheSpeedGuard) {
+  const double off[2] = {kCrouch[0], kCrouch[1] + 1.5};
+  auto ex = make(table_.table);
+  double t = 0;
+  double fastest = 0;
+  bool hopped = false;
+  for (int k = 0; k < 4000; ++k, t += 0.001) {
+    const Outputs& o = ex->step(standing(t, off, k == 0 ? Request::kStart : Request::kNone));
+    if (o.joints[0].kp_nm_per_rad != config_.thrust.gains.kp_nm_per_rad[0]) continue;
+    hopped = true;
+    for (int j = 0; j < 2; ++j) fastest = std::max(fastest, std::abs(o.joints[j].velocity_rad_per_s));
+  }
+  EXPECT_TRUE(hopped);
+  EXPECT_EQ(ex->outputs().fault, FaultCode::kNone) << to_string(ex->outputs().fault);
+  EXPECT_LE(fastest, config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, 0) + 1e-9);
+  EXPECT_GT(fastest, 0.5 * config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, 0));
+}
+
 TEST_F(Machine, StopInStanceGoesPassive) {
   auto ex = make(table_.table);
   double t = 0;

@@ -190,6 +190,7 @@ class Executive {
   double recover_duration_s_ = 0;
   double hop_from_s_ = -1;      ///< Settle / Recover: when the foot's re-placing hop began (< 0: none)
   model::Vec2 hop_from_q_ = model::Vec2::Zero();
+  double hop_duration_s_ = 0;   ///< foot_placement.hop_blend_s, longer for a far hop (speed guard)
   double placed_s_ = 0;         ///< how long the hopped foot has been placed, loaded and still
   bool foot_unplaced_ = false;  ///< the last Settle / Recover ended without a placed foot
   double observer_dt_s_ = 0;  ///< time since the observer's last update (it skips missed replies)
