@@ -60,6 +60,23 @@ TEST(Allocation, PendulumOnRiccatiPath) {
   EXPECT_EQ(allocations_during([&] { solver.solve(); }), 0);
 }
 
+// A converged solve, then the same solve again counted: no allocation, and the same
+// path (status and iterations: nothing carried over between solves).
+void expect_a_second_solve_allocates_nothing(sqp::SqpSolver& solver) {
+  const sqp::SqpResult first = solver.solve();
+  ASSERT_EQ(first.status, sqp::SqpStatus::converged);
+  const int iterations = first.iterations;
+  sqp::SqpStatus status{};
+  int again = 0;
+  EXPECT_EQ(allocations_during([&] {
+              const sqp::SqpResult& r = solver.solve();
+              status = r.status, again = r.iterations;
+            }),
+            0);
+  EXPECT_EQ(status, sqp::SqpStatus::converged);
+  EXPECT_EQ(again, iterations);
+}
+
 // The product problems on the Riccati path: the CI take-off (its coarse solve passes
 // through the restoration phase, the general sparse path on the elastic NLP, created
 // on first use) and the landing at the paper's 2.7 m/s, as sqp_bench solves them.
@@ -73,18 +90,7 @@ TEST(Allocation, TakeoffCiCoarseOnRiccatiPath) {
   o.tolerance = s.tolerance;
   o.max_iterations = s.max_iterations;
   sqp::SqpSolver solver(model, o);
-  const sqp::SqpResult first = solver.solve();
-  ASSERT_EQ(first.status, sqp::SqpStatus::converged);
-  const int iterations = first.iterations;
-  sqp::SqpStatus status{};
-  int again = 0;
-  EXPECT_EQ(allocations_during([&] {
-              const sqp::SqpResult& r = solver.solve();
-              status = r.status, again = r.iterations;
-            }),
-            0);
-  EXPECT_EQ(status, sqp::SqpStatus::converged);
-  EXPECT_EQ(again, iterations);  // the same path: nothing carried over between solves
+  expect_a_second_solve_allocates_nothing(solver);
 }
 
 TEST(Allocation, Landing2p7OnRiccatiPath) {
@@ -95,18 +101,7 @@ TEST(Allocation, Landing2p7OnRiccatiPath) {
   ocp.set_start(s.starts.front().gains);
   sqp::OcpModel model(ocp);
   sqp::SqpSolver solver(model);
-  const sqp::SqpResult first = solver.solve();
-  ASSERT_EQ(first.status, sqp::SqpStatus::converged);
-  const int iterations = first.iterations;
-  sqp::SqpStatus status{};
-  int again = 0;
-  EXPECT_EQ(allocations_during([&] {
-              const sqp::SqpResult& r = solver.solve();
-              status = r.status, again = r.iterations;
-            }),
-            0);
-  EXPECT_EQ(status, sqp::SqpStatus::converged);
-  EXPECT_EQ(again, iterations);
+  expect_a_second_solve_allocates_nothing(solver);
 }
 
 }  // namespace
