@@ -358,6 +358,10 @@ void Executive::move_to_start(const Vec2& from, double elapsed_s, double duratio
   for (int j = 0; j < 2; ++j) cmd_[j] = JointCommand{q[j], v[j], g.kp_nm_per_rad[j], g.kd_nm_s_per_rad[j], ff[j]};
 }
 
+double Executive::min_jerk_within_speed_guard_s(int j, double dq_rad) const {
+  return 1.875 * dq_rad / (config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, j));
+}
+
 bool Executive::joints_still() const {
   return std::abs(v_[0]) < config_.braking.rest_speed_rad_per_s && std::abs(v_[1]) < config_.braking.rest_speed_rad_per_s;
 }
@@ -546,7 +550,7 @@ void Executive::plan_landing() {
   double ramp_s = config_.flight.min_ramp_s;
   for (int j = 0; j < 2; ++j) {
     const double dq = std::abs(landing_.q_landing_rad[j] - last.q_rad[j]);
-    ramp_s = std::max(ramp_s, 1.875 * dq / (config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, j)));
+    ramp_s = std::max(ramp_s, min_jerk_within_speed_guard_s(j, dq));
     ramp_s = std::max(ramp_s, std::sqrt(10.0 / std::sqrt(3.0) * dq / config_.flight.ramp_max_acceleration_rad_per_s2));
   }
   const double table_end_s = thrust_start_s_ + (thrust_.num_samples - 1) * thrust_.dt_s;
@@ -676,9 +680,7 @@ Event Executive::place_foot(bool move_held, Event placed_event) {
     // joint is asked above the speed guard's fraction of its rating.
     hop_duration_s_ = f.hop_blend_s;
     for (int j = 0; j < 2; ++j)
-      hop_duration_s_ = std::max(hop_duration_s_, 1.875 * std::abs(start_q_[j] - q_[j]) /
-                                                      (config_.thrust.speed_guard_fraction *
-                                                       model::speed_limit_rad_per_s(model_, j)));
+      hop_duration_s_ = std::max(hop_duration_s_, min_jerk_within_speed_guard_s(j, std::abs(start_q_[j] - q_[j])));
     ++out_.foot_hops;
     return Event::kNone;
   }

@@ -133,6 +133,9 @@ class Executive {
   Event place_foot(bool move_held, Event placed_event);
   /// Both joints slower than braking.rest_speed_rad_per_s (Braking's rest, Recover's placed foot).
   bool joints_still() const;
+  /// The shortest minimum-jerk move of joint j by dq_rad (>= 0) whose peak speed,
+  /// 1.875 dq / T, stays within thrust.speed_guard_fraction of the joint's rating.
+  double min_jerk_within_speed_guard_s(int j, double dq_rad) const;
   int table_index() const;
   double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
   /// The shortest minimum-jerk move from `from` to the start pose that keeps the foot
