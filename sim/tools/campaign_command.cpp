@@ -175,7 +175,7 @@ int run_campaign(const CampaignOptions& o) {
     c.sensors.seed = p.sensor_seed;
     sim::CyclicSpec spec;
     spec.jumps = jumps;
-    spec.landing = o.landing == "optimized" ? fsm::LandingMode::kOptimized : fsm::LandingMode::kBaseline;
+    spec.landing = landing_mode(o.landing);
     spec.keep_logs = !o.log_dir.empty();
     const sim::CyclicResult r = sim::run_cyclic(perturbed_leg(l.leg, p), c, l.leg, ecfg, table, trajectories::landing_table(), spec);
     if (!o.log_dir.empty()) {
@@ -273,9 +273,7 @@ Command add_campaign_command(CLI::App& app) {
   add_executive_flags(c, o->executive);
   c->add_option("--runs", o->runs, "runs, in [1, 100000]")->capture_default_str();
   c->add_option("--jumps", o->jumps, "jumps per run, in [1, 100]")->capture_default_str();
-  c->add_option("--landing", o->landing, "optimized or baseline")
-      ->check(CLI::IsMember({"optimized", "baseline"}))
-      ->capture_default_str();
+  add_landing_flag(c, o->landing)->capture_default_str();
   c->add_option("--json", o->json_path, "summary and per-run JSON");
   c->add_option("--only-run", o->only_run, "run only this run index of the campaign (same draws as in the full one)");
   c->add_option("--log-dir", o->log_dir, "with --only-run: write its simulator and executive logs (CSV) here");

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "springbok/fsm/executive.hpp"
 #include "springbok/model/leg_config.hpp"
 #include "springbok/sim/sim_config.hpp"
 #include "springbok/trajectories/landing_table.hpp"
@@ -44,6 +45,12 @@ struct Loaded {
 };
 /// Loads both configs (strict loaders) and applies --seed.
 Loaded load(const Common& c);
+
+/// `--landing optimized|baseline` (drop, cyclic, campaign): one help text and one check of
+/// the value; each command states and enforces its own extra rules on top.
+CLI::Option* add_landing_flag(CLI::App* app, std::string& landing);
+/// The executive's landing mode for a --landing value add_landing_flag has checked.
+fsm::LandingMode landing_mode(const std::string& landing);
 
 /// The landing of `--landing optimized|baseline` at `impact_velocity_mps`: the compiled
 /// landing table's entry (piecewise-linear between entries) or the fixed baseline.

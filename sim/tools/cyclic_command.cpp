@@ -125,7 +125,7 @@ int run_cyclic_command(const CyclicOptions& o) {
   for (const std::string& which : landings) {
     sim::CyclicSpec spec;
     spec.jumps = jumps;
-    spec.landing = which == "optimized" ? fsm::LandingMode::kOptimized : fsm::LandingMode::kBaseline;
+    spec.landing = landing_mode(which);
     spec.keep_logs = !o.log_dir.empty();
     results.push_back(sim::run_cyclic(l.leg, l.sim, l.leg, ecfg, table, trajectories::landing_table(), spec));
   }
@@ -211,9 +211,8 @@ Command add_cyclic_command(CLI::App& app) {
   add_common(c, o->common);
   add_executive_flags(c, o->executive);
   c->add_option("--jumps", o->jumps, "jumps to run, in [1, 100]")->capture_default_str();
-  c->add_option("--landing", o->landing, "optimized (landing table) or baseline")
-      ->check(CLI::IsMember({"optimized", "baseline"}))
-      ->capture_default_str();
+  CLI::Option* landing = add_landing_flag(c, o->landing)->capture_default_str();
+  landing->description(landing->get_description() + "; not with --compare");
   c->add_flag("--compare", o->compare, "run both landings and report the ratio of their regenerated energies");
   c->add_option("--json", o->json_path, "summary JSON (one object per run)");
   c->add_option("--csv", o->csv_path, "per-jump table CSV");

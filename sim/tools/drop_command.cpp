@@ -306,9 +306,8 @@ Command add_drop_command(CLI::App& app) {
   drop->add_option("--q-landing", o->q_landing, "landing configuration 'hip,knee' [rad], within the joint limits");
   drop->add_option("--kp", o->kp, "joint stiffness 'hip,knee' [Nm/rad], >= 0");
   drop->add_option("--kd", o->kd, "joint damping 'hip,knee' [Nm s/rad], >= 0");
-  drop->add_option("--landing", o->landing, "optimized (landing table at this height's impact velocity) or baseline, "
-                                            "instead of --q-landing/--kp/--kd")
-      ->check(CLI::IsMember({"optimized", "baseline"}));
+  CLI::Option* landing = add_landing_flag(drop, o->landing);
+  landing->description(landing->get_description() + "; instead of --q-landing/--kp/--kd");
   drop->add_option("--duration", o->duration, "simulated time at most [s], in (0, 60]")->capture_default_str();
   drop->add_option("--json", o->json_path, "summary JSON");
   drop->add_option("--csv", o->csv_path, "log CSV");

@@ -77,6 +77,18 @@ Loaded load(const Common& c) {
   return l;
 }
 
+CLI::Option* add_landing_flag(CLI::App* app, std::string& landing) {
+  return app
+      ->add_option("--landing", landing,
+                   "optimized (the landing table's gains at the impact velocity) or baseline (the table's fixed "
+                   "baseline gains)")
+      ->check(CLI::IsMember({"optimized", "baseline"}));
+}
+
+fsm::LandingMode landing_mode(const std::string& landing) {
+  return landing == "optimized" ? fsm::LandingMode::kOptimized : fsm::LandingMode::kBaseline;
+}
+
 trajectories::LandingGains landing_gains(const std::string& which, const model::LegConfig& leg,
                                          double impact_velocity_mps) {
   namespace tr = springbok::trajectories;

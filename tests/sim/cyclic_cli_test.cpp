@@ -172,6 +172,7 @@ TEST_F(CyclicCli, BadInputIsRefusedWithExit2AndNoOutput) {
       {"cyclic --config /nonexistent/leg.yaml" + out, "--config"},
       {"campaign" + leg() + " --runs 0" + out, "--runs"},
       {"campaign" + leg() + " --runs 1 --jumps 0" + out, "--jumps"},
+      {"campaign" + leg() + " --runs 1 --landing fast" + out, "--landing"},
       {"excite" + leg() + " --duration 1 --out " + dir_ + "/ex.csv", "[5, 600]"},
       {"excite" + leg() + " --out /nonexistent/dir/ex.csv", "--out"},
   };

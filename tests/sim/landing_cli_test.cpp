@@ -89,6 +89,7 @@ TEST_F(LandingCli, RefusesDropsOutsideTheTableAndMixedFlags) {
   EXPECT_NE(r.output.find("--landing"), std::string::npos) << r.output;
   r = drop(" --height 0.3716 --landing fancy");
   EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--landing"), std::string::npos) << r.output;
   r = drop(" --height 0.3716");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--q-landing"), std::string::npos) << r.output;
