@@ -84,6 +84,11 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
     return ticks[k].phase == p && (k == 0 || ticks[k - 1].phase != p);
   };
   auto left = [&](std::size_t k, fsm::Phase p) { return k > 0 && ticks[k - 1].phase == p && ticks[k].phase != p; };
+  // A stance-check abort at tick k: Thrust -> Braking, the transition table's one edge
+  // from Thrust to Braking (the landing impedance where the leg is).
+  auto thrust_aborted_at = [&](std::size_t k) {
+    return k > 0 && ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking;
+  };
 
   // Faults, and whether each stayed latched and damped to the end.
   for (std::size_t k = 0; k < n; ++k) {
@@ -201,7 +206,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
         if (td_index >= 0) j.regen_energy_j = tick_rows[k]->energy.regen_j - regen_at_event(r, td_index);
       }
       if (ticks[k].jumps_completed > ticks[k0].jumps_completed) j.completed = true;
-      if (k > k0 && ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking) j.aborted = true;
+      if (k > k0 && thrust_aborted_at(k)) j.aborted = true;
     }
     if (j.touchdown_true_s >= 0 && j.touchdown_detected_s >= 0) j.detection_delay_s = j.touchdown_detected_s - j.touchdown_true_s;
     if (j.touchdown_true_s >= 0 && j.touchdown_detected_s < 0) ++res.missed_touchdowns;
@@ -240,7 +245,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
   {
     const long window = std::lround(ecfg.thrust.stance_check_window_s * sim_config.control_rate_hz);
     for (std::size_t k = 1; k < n; ++k) {
-      if (!(ticks[k - 1].phase == fsm::Phase::kThrust && ticks[k].phase == fsm::Phase::kBraking)) continue;
+      if (!thrust_aborted_at(k)) continue;
       ++res.thrust_aborts;
       double lowest = 1e300, sum = 0;
       long count = 0;
