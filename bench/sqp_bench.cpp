@@ -12,6 +12,7 @@
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <vector>
 
 #include "springbok/model/leg_model.hpp"
@@ -39,19 +40,123 @@ double min_time_s(const std::function<void()>& f, double budget_s, int min_reps 
   return best;
 }
 
+// An OCP that forwards every call to another and adds up the wall time spent in its stage
+// functions: the same evaluation code serves both solvers, so this splits each solver's
+// time into evaluation and everything else (its own linear algebra and logic).
+class EvaluationTimedOcp final : public sqp::OcpProblem {
+ public:
+  explicit EvaluationTimedOcp(sqp::OcpProblem& inner) : inner_(inner) {}
+  double evaluation_s = 0.0;
+
+  std::string name() const override { return inner_.name(); }
+  int num_stages() const override { return inner_.num_stages(); }
+  int num_parameters() const override { return inner_.num_parameters(); }
+  sqp::StageDimensions dimensions(int stage) const override { return inner_.dimensions(stage); }
+  void stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
+                    sqp::Vec g_hi) const override {
+    inner_.stage_bounds(stage, x_lo, x_hi, u_lo, u_hi, g_lo, g_hi);
+  }
+  void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override { inner_.parameter_bounds(p_lo, p_hi); }
+  void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override { inner_.initial_guess(stage, x, u); }
+  void initial_parameters(sqp::Vec p) const override { inner_.initial_parameters(p); }
+  bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next_state,
+                sqp::Vec path) override {
+    return timed([&] { return inner_.evaluate(stage, x, u, p, cost, next_state, path); });
+  }
+  bool evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, sqp::Vec cost_gradient,
+                            sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override {
+    return timed([&] { return inner_.evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian); });
+  }
+  bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override {
+    return timed([&] { return inner_.evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian); });
+  }
+  bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                        sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
+                                        sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override {
+    return timed([&] {
+      return inner_.evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                                     dynamics_jacobian, path_jacobian, hessian);
+    });
+  }
+
+ private:
+  template <class F>
+  bool timed(const F& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = f();
+    evaluation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return ok;
+  }
+  sqp::OcpProblem& inner_;
+};
+
+// One solve by each solver through EvaluationTimedOcp (outside the timed repetitions: the
+// clock calls add a few per cent to the small problems' evaluation).
+struct EvaluationSplit {
+  double sqp_total_s = 0, sqp_evaluation_s = 0, ipopt_total_s = 0, ipopt_evaluation_s = 0;
+  int sqp_iterations = 0, ipopt_iterations = 0;  ///< must equal the timed solves' (the decorator only forwards)
+  /// The speed-up if the evaluation cost nothing for both solvers, and if everything but
+  /// the evaluation cost nothing. Scaling the evaluation's cost by any factor c gives
+  /// (I_rest + c I_eval) / (S_rest + c S_eval), which is monotone in c: the speed-up at
+  /// any evaluation speed lies between these two.
+  double speedup_without_evaluation() const {
+    return (ipopt_total_s - ipopt_evaluation_s) / (sqp_total_s - sqp_evaluation_s);
+  }
+  double speedup_of_evaluation_alone() const { return ipopt_evaluation_s / sqp_evaluation_s; }
+  /// The speed-up if everything of ours but the evaluation (QP, SQP logic) cost nothing:
+  /// the ceiling of any QP-side work at these iteration counts.
+  double speedup_with_a_free_solver() const { return ipopt_total_s / sqp_evaluation_s; }
+};
+
+sqp::SqpOptions bench_sqp_options() {
+  sqp::SqpOptions options;
+  options.max_iterations = 300;  // the take-off problem needs ~200 (Ipopt: 192)
+  return options;
+}
+
+// Of `reps` solves by each solver, the one of least wall time.
+EvaluationSplit split_evaluation(sqp::OcpProblem& ocp, int reps) {
+  EvaluationTimedOcp timed(ocp);
+  sqp::OcpAsNlp nlp(timed);
+  EvaluationSplit split;
+  split.sqp_total_s = split.ipopt_total_s = 1e300;
+  for (int rep = 0; rep < reps; ++rep) {
+    timed.evaluation_s = 0.0;
+    auto t0 = std::chrono::steady_clock::now();
+    split.sqp_iterations = sqp::solve_sqp(timed, bench_sqp_options()).iterations;
+    double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (total_s < split.sqp_total_s) {
+      split.sqp_total_s = total_s;
+      split.sqp_evaluation_s = timed.evaluation_s;
+    }
+    timed.evaluation_s = 0.0;
+    t0 = std::chrono::steady_clock::now();
+    split.ipopt_iterations = sqp::solve_with_ipopt(nlp).iterations;
+    total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (total_s < split.ipopt_total_s) {
+      split.ipopt_total_s = total_s;
+      split.ipopt_evaluation_s = timed.evaluation_s;
+    }
+  }
+  return split;
+}
+
 struct Row {
   std::string name;
   int stages = 0, variables = 0, constraints = 0;
   int sqp_iterations = 0, sqp_qp_iterations = 0, ipopt_iterations = 0, ipopt_iterations_reference = 0;
   double sqp_time_s = 0, ipopt_time_s = 0, ipopt_time_reference_s = 0, sqp_objective = 0, ipopt_objective = 0;
   bool sqp_converged = false, ipopt_converged = false, optima_agree = false;
+  bool has_split = false;  ///< OCPs only
+  EvaluationSplit split;
 };
 
 using SqpSolve = std::function<sqp::SqpResult(const sqp::SqpOptions&)>;
 
 // Solves taking seconds (the take-off problem) are timed once: budget_s = 0, min_reps = 1.
 Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& solve_sqp, double budget_s, bool log,
-          int min_reps = 3) {
+          int min_reps = 3, sqp::OcpProblem* ocp = nullptr) {
   Row row;
   row.name = name;
   row.stages = stages;
@@ -64,9 +169,7 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
     std::cout << "== " << name << "\n";
     solve_sqp(logged);
   }
-  sqp::SqpOptions options;
-  options.max_iterations = 300;  // the take-off problem needs ~200 (Ipopt: 192)
-  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(options); }, budget_s, min_reps);
+  row.sqp_time_s = min_time_s([&] { ours = solve_sqp(bench_sqp_options()); }, budget_s, min_reps);
   sqp::IpoptResult ipopt, reference;
   row.ipopt_time_s = min_time_s([&] { ipopt = sqp::solve_with_ipopt(nlp); }, budget_s, min_reps);
   sqp::IpoptOptions tight;
@@ -82,6 +185,12 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
   row.ipopt_converged = ipopt.converged && reference.converged;
   row.optima_agree = row.sqp_converged && row.ipopt_converged &&
                      std::abs(ours.objective - reference.objective) <= 1e-6 * std::max(1.0, std::abs(reference.objective));
+  if (ocp) {
+    row.has_split = true;
+    row.split = split_evaluation(*ocp, min_reps);
+    if (row.split.sqp_iterations != row.sqp_iterations || row.split.ipopt_iterations != row.ipopt_iterations)
+      throw std::logic_error(name + ": the evaluation-timed solves took other iterations than the timed ones");
+  }
   return row;
 }
 
@@ -123,14 +232,15 @@ int main(int argc, char** argv) {
       {"min_time_double_integrator_energy", [] { return suite::make_min_time_double_integrator(500, 0.8, 0.1); }},
   };
   for (const auto& c : ocps) {
-    if (!selected(c.name)) continue;
     auto ocp = c.make();
+    const std::string name = c.name + "_N" + std::to_string(ocp->num_stages());
+    if (!selected(name)) continue;
     sqp::OcpAsNlp nlp(*ocp);
-    rows.push_back(bench(c.name + "_N" + std::to_string(ocp->num_stages()), ocp->num_stages(), nlp,
-                         [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log));
+    rows.push_back(bench(name, ocp->num_stages(), nlp,
+                         [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log, 3, ocp.get()));
   }
 
-  if (takeoff && selected("takeoff_coarse")) {
+  if (takeoff && selected("takeoff_coarse_riccati")) {
     // The take-off coarse problem (docs/takeoff.md) on the Riccati backend (solve_ocp's
     // default), timed once. (The sparse backend on it: docs/sqp.md, Take-off.)
     const springbok::model::Model leg = springbok::model::Model::from_config(springbok::model::load_leg_config(leg_config));
@@ -138,10 +248,10 @@ int main(int argc, char** argv) {
     springbok::offline_opt::TakeoffOcp ocp(leg, settings, settings.stance_intervals, settings.flight_intervals);
     sqp::OcpAsNlp nlp(ocp);
     rows.push_back(bench("takeoff_coarse_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
-                         0.0, log, 1));
+                         0.0, log, 1, &ocp));
   }
 
-  if (takeoff && selected("landing_2p7")) {
+  if (takeoff && selected("landing_2p7_riccati")) {
     // The landing problem (docs/landing.md) at the paper's 2.7 m/s from landing.yaml's first
     // start, Riccati backend (as offline_opt landing), timed once: ~15 s for our SQP.
     const springbok::model::Model leg = springbok::model::Model::from_config(
@@ -151,9 +261,13 @@ int main(int argc, char** argv) {
     ocp.set_start(settings.starts.front().gains);
     sqp::OcpAsNlp nlp(ocp);
     rows.push_back(bench("landing_2p7_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
-                         0.0, log, 1));
+                         0.0, log, 1, &ocp));
   }
 
+  if (rows.empty()) {
+    std::cerr << "sqp_bench: no problem's name contains '" << only << "' (--only)\n";
+    return 2;
+  }
   // qp_it: our interior-point iterations (one Riccati or LDL' factorisation each) over all
   // QPs of the solve, restoration phase included; ip_it / ip8_it: Ipopt's iterations.
   std::printf("%-38s %6s %6s %6s | %6s %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
@@ -186,9 +300,31 @@ int main(int argc, char** argv) {
                         {"sqp_objective", r.sqp_objective},
                         {"ipopt_objective", r.ipopt_objective},
                         {"optima_agree", r.optima_agree}});
+    if (r.has_split) {
+      problems.back()["sqp_evaluation_fraction"] = r.split.sqp_evaluation_s / r.split.sqp_total_s;
+      problems.back()["ipopt_evaluation_fraction"] = r.split.ipopt_evaluation_s / r.split.ipopt_total_s;
+      problems.back()["speedup_without_evaluation"] = r.split.speedup_without_evaluation();
+      problems.back()["speedup_of_evaluation_alone"] = r.split.speedup_of_evaluation_alone();
+      problems.back()["speedup_with_a_free_solver"] = r.split.speedup_with_a_free_solver();
+    }
+  }
+  // Where the time goes (one extra solve each, stage functions timed): the share of the
+  // evaluation in each solver's time; the speed-up without evaluation (no_eval) and of the
+  // evaluation alone (eval_only), between which it lies at any evaluation speed; and with
+  // our solver's own work free (free_solver), the most any QP-side work could reach.
+  if (std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.has_split; }))
+    std::printf("\n%-38s | %9s %10s | %9s %9s %11s\n", "OCP", "sqp_eval", "ipopt_eval", "no_eval", "eval_only", "free_solver");
+  for (const Row& r : rows) {
+    if (!r.has_split) continue;
+    std::printf("%-38s | %8.0f%% %9.0f%% | %8.1fx %8.1fx %10.1fx\n", r.name.c_str(),
+                100.0 * r.split.sqp_evaluation_s / r.split.sqp_total_s, 100.0 * r.split.ipopt_evaluation_s / r.split.ipopt_total_s,
+                r.split.speedup_without_evaluation(), r.split.speedup_of_evaluation_alone(), r.split.speedup_with_a_free_solver());
   }
   std::printf("\noptima agree on all %zu problems: %s\n", rows.size(), all_agree ? "yes" : "NO");
-  std::printf("worst speed-up on OCPs with >= 100 stages (vs Ipopt at tol 1e-6): %.1fx (target >= 10x)\n", worst_ocp);
+  if (worst_ocp < 1e300)
+    std::printf("worst speed-up on OCPs with >= 100 stages (vs Ipopt at tol 1e-6): %.1fx (target >= 10x)\n", worst_ocp);
+  else
+    std::printf("no OCP with >= 100 stages among the problems run\n");
   std::printf("SQP iterations <= Ipopt iterations on those OCPs: %s\n", iterations_ok ? "yes" : "NO");
   if (!json_path.empty()) {
     std::ofstream out(json_path);
