@@ -39,6 +39,15 @@ demo: build
 	@python3 scripts/landing_summary.py $(OUT_DIR)/drop_optimized.json $(OUT_DIR)/drop_baseline.json
 	@echo "demo: wrote $(OUT_DIR)/impact_map.{csv,png} (paper Fig. 5), $(OUT_DIR)/drop_sweep/ (paper Figs. 6-7),"
 	@echo "      $(OUT_DIR)/drop_{optimized,baseline}.{json,png} (landing at 2.7 m/s: optimised vs baseline)"
+	@mkdir -p $(OUT_DIR)/takeoff
+	$(BUILD_DIR)/offline_opt/offline_opt takeoff --config config/awesome_leg.yaml --problem config/takeoff.yaml \
+	  --out $(OUT_DIR)/takeoff --json $(OUT_DIR)/takeoff/takeoff.json
+	$(BUILD_DIR)/sim/leg_sim replay --config config/awesome_leg.yaml --table max_height --check \
+	  --json $(OUT_DIR)/takeoff/replay.json > /dev/null
+	@python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); print("replay max_height: apex tip %.4f m, planned %.4f m (%+.2f %%), stance slips %d" % \
+	  (r["apex_tip_height_m"], r["planned_apex_tip_height_m"], 100 * r["apex_error_fraction"], r["stance_slips"]))' $(OUT_DIR)/takeoff/replay.json
+	@echo "demo: wrote $(OUT_DIR)/takeoff/ (the highest take-off by our SQP, coarse and refined: takeoff.png is paper"
+	@echo "      Fig. 9; replay.json: the shipped max_height table played on the simulated leg, apex against the plan)"
 	@mkdir -p $(OUT_DIR)/cyclic
 	$(BUILD_DIR)/sim/leg_sim cyclic --config config/awesome_leg.yaml --jumps 15 --compare \
 	  --json $(OUT_DIR)/cyclic/cyclic.json --csv $(OUT_DIR)/cyclic/jumps.csv --plot $(OUT_DIR)/cyclic/fig11_regen.png \
