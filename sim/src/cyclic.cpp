@@ -308,22 +308,23 @@ void write_cyclic_csv(std::ostream& out, const std::vector<const CyclicResult*>&
 }
 
 void write_executive_csv(std::ostream& out, const std::vector<ExecutiveTick>& ticks) {
-  out << "time_s,phase,fault,contact,fresh_hip,fresh_knee,jumps_completed,jump_index,thrust_aborts,base_height_m,base_velocity_mps,normal_force_n,"
+  out << "time_s,phase,fault,contact,fresh_hip,fresh_knee,jumps_completed,jump_index,thrust_aborts,foot_hops,"
+         "foot_placement_timeouts,base_height_m,base_velocity_mps,normal_force_n,"
          "tip_height_m,regen_energy_j,landing_regen_energy_j,last_liftoff_time_s,last_touchdown_time_s,"
          "predicted_touchdown_time_s,predicted_impact_velocity_mps";
   for (const char* j : {"hip", "knee"})
     out << ",cmd_" << j << "_position_rad,cmd_" << j << "_velocity_rad_per_s,cmd_" << j << "_kp_nm_per_rad,cmd_" << j
         << "_kd_nm_s_per_rad,cmd_" << j << "_torque_ff_nm";
   out << "\n";
-  char b[96];
+  char b[192];  // a row's first fields: the time (%.17g: <= 24), two names, three flags, five counters (<= 10 digits)
   auto num = [&](double x) {
     std::snprintf(b, sizeof b, ",%.17g", x);
     out << b;
   };
   for (const ExecutiveTick& t : ticks) {
-    std::snprintf(b, sizeof b, "%.17g,%s,%s,%d,%d,%d,%u,%u,%u", t.time_s, fsm::to_string(t.phase), fsm::to_string(t.fault),
-                  t.contact ? 1 : 0, t.fresh[0] ? 1 : 0, t.fresh[1] ? 1 : 0, t.jumps_completed, t.jump_index,
-                  t.thrust_aborts);
+    std::snprintf(b, sizeof b, "%.17g,%s,%s,%d,%d,%d,%u,%u,%u,%u,%u", t.time_s, fsm::to_string(t.phase),
+                  fsm::to_string(t.fault), t.contact ? 1 : 0, t.fresh[0] ? 1 : 0, t.fresh[1] ? 1 : 0, t.jumps_completed,
+                  t.jump_index, t.thrust_aborts, t.foot_hops, t.foot_placement_timeouts);
     out << b;
     for (double x : {t.base_height_m, t.base_velocity_mps, t.normal_force_n, t.tip_height_m, t.regen_energy_j,
                      t.landing_regen_energy_j, t.last_liftoff_time_s, t.last_touchdown_time_s,

@@ -75,6 +75,7 @@ struct Tally {
   int runs = 0, falls = 0, limit_violations = 0, faults = 0, faults_latched_damped = 0, jumps = 0, jumps_target = 0;
   int false_detections = 0, missed_touchdowns = 0, runs_all_jumps = 0, simulator_failures = 0;
   int thrust_aborts = 0, false_thrust_aborts = 0;
+  std::uint64_t foot_hops = 0, foot_placement_timeouts = 0;  ///< the executive's (Settle / Recover)
   double regen_sum = 0, regen_min = 1e300, regen_max = 0, max_delay_ms = 0, max_apex_error = 0;
   void add(const sim::CyclicResult& r, int target) {
     ++runs;
@@ -90,6 +91,8 @@ struct Tally {
     missed_touchdowns += r.missed_touchdowns;
     thrust_aborts += r.thrust_aborts;
     false_thrust_aborts += r.false_thrust_aborts;
+    foot_hops += r.foot_hops;
+    foot_placement_timeouts += r.foot_placement_timeouts;
     regen_sum += r.total_regen_energy_j;
     regen_min = std::min(regen_min, r.total_regen_energy_j);
     regen_max = std::max(regen_max, r.total_regen_energy_j);
@@ -113,6 +116,8 @@ struct Tally {
             {"missed_touchdowns", missed_touchdowns},
             {"thrust_aborts", thrust_aborts},
             {"false_thrust_aborts", false_thrust_aborts},
+            {"foot_hops", foot_hops},
+            {"foot_placement_timeouts", foot_placement_timeouts},
             {"regen_per_run_mean_j", runs ? regen_sum / runs : 0.0},
             {"regen_per_run_min_j", runs ? regen_min : 0.0},
             {"regen_per_run_max_j", regen_max},
@@ -122,9 +127,10 @@ struct Tally {
 };
 
 void print_row(const char* name, const Tally& t) {
-  std::printf("%-14s %5d %6d %7d %7d/%-7d %6d %6d/%-6d %6d/%-3d %8d %8.2f %8.2f %8.2f %7.2f %6.1f\n", name, t.runs,
-              t.falls, t.limit_violations, t.faults_latched_damped, t.faults, t.simulator_failures, t.jumps,
-              t.jumps_target, t.thrust_aborts, t.false_thrust_aborts, t.false_detections,
+  std::printf("%-14s %5d %6d %7d %7d/%-7d %6d %6d/%-6d %6d/%-3d %6llu/%-3llu %8d %8.2f %8.2f %8.2f %7.2f %6.1f\n", name,
+              t.runs, t.falls, t.limit_violations, t.faults_latched_damped, t.faults, t.simulator_failures, t.jumps,
+              t.jumps_target, t.thrust_aborts, t.false_thrust_aborts, static_cast<unsigned long long>(t.foot_hops),
+              static_cast<unsigned long long>(t.foot_placement_timeouts), t.false_detections,
               t.runs ? t.regen_sum / t.runs : 0.0, t.runs ? t.regen_min : 0.0, t.regen_max, t.max_delay_ms,
               100 * t.max_apex_error);
 }
@@ -208,6 +214,8 @@ int run_campaign(const CampaignOptions& o) {
     j["max_tip_depth_in_flight_m"] = r.max_tip_depth_in_flight_m;
     j["thrust_aborts"] = r.thrust_aborts;
     j["false_thrust_aborts"] = r.false_thrust_aborts;
+    j["foot_hops"] = r.foot_hops;
+    j["foot_placement_timeouts"] = r.foot_placement_timeouts;
     j["false_detections"] = r.false_touchdown_detections + r.false_liftoff_detections;
     double worst_delay_ms = 0;
     for (const sim::JumpRecord& jr : r.jumps) worst_delay_ms = std::max(worst_delay_ms, 1e3 * jr.detection_delay_s);
@@ -228,14 +236,16 @@ int run_campaign(const CampaignOptions& o) {
                   r.fell ? ("FELL (" + r.termination + ") ").c_str() : "", r.faults.empty() ? "" : r.faults[0].c_str(),
                   r.simulator_failure.empty() ? "" : (" simulator: " + r.simulator_failure).c_str());
   }
-  std::printf("\n%-14s %5s %6s %7s %15s %6s %13s %10s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
-              "faults damped", "sim", "jumps", "aborts/fls", "false_det", "regen_J", "min_J", "max_J", "td_ms", "apex%");
+  std::printf("\n%-14s %5s %6s %7s %15s %6s %13s %10s %10s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
+              "faults damped", "sim", "jumps", "aborts/fls", "hops/tmo", "false_det", "regen_J", "min_J", "max_J", "td_ms",
+              "apex%");
   print_row("2 cm higher", higher);
   print_row("2 cm lower", lower);
   print_row("all", all);
   std::printf("(limits: end-stop hits + log rows above a joint's rated speed; faults damped: the executive's faults "
               "latched to the end with kp = 0, no feed-forward; aborts/fls: thrusts the stance check aborted / of them false "
-              "(the true foot down and its window-mean force at or above the threshold); sim: runs the simulator ended (integrator); td_ms: worst "
+              "(the true foot down and its window-mean force at or above the threshold); hops/tmo: the executive's foot hops "
+              "(Settle / Recover) / of them timed out; sim: runs the simulator ended (integrator); td_ms: worst "
               "touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
               wall, wall / std::max(1, all.runs));
 

@@ -1,10 +1,12 @@
 // leg_sim cyclic, campaign, excite and offline_opt calibrate-friction on the command
 // line: the must-show numbers and the refusals of bad input.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -118,6 +120,53 @@ TEST_F(CyclicCli, SmallCampaignStaysWithinTheJointRatings) {
   EXPECT_EQ(all["simulator_failures"].get<int>(), 0);
   EXPECT_EQ(all["jumps_completed"].get<int>(), all["jumps_target"].get<int>());
   EXPECT_EQ(all["false_detections"].get<int>(), 0);
+}
+
+// The executive's foot-hop counters (fsm::Outputs::foot_hops, foot_placement_timeouts)
+// are columns of the executive log (--log-dir) and fields of the campaign's runs and
+// totals. The baseline landing puts the tip off the stance tip x, so every landing is
+// followed by a hop (docs/cyclic.md: 15 in 15 jumps): the counters are not all zero.
+TEST_F(CyclicCli, FootHopCountersAreInTheExecutiveLogAndTheCampaign) {
+  ASSERT_EQ(leg_sim("cyclic" + leg() + " --jumps 2 --landing baseline --json " + dir_ + "/c.json --log-dir " + dir_).exit_code, 0);
+  const auto summary = read_json("c.json")["baseline"];
+  const long hops = summary["foot_hops"].get<long>(), timeouts = summary["foot_placement_timeouts"].get<long>();
+  EXPECT_GE(hops, 2) << "one hop after each of the 2 baseline landings";
+  // Read back by column name: the counters start at 0 and the last row holds the summary's.
+  std::ifstream log(dir_ + "/cyclic_baseline_executive.csv");
+  auto fields = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
+    return out;
+  };
+  std::string line;
+  ASSERT_TRUE(std::getline(log, line));
+  const std::vector<std::string> header = fields(line);
+  auto column = [&](const std::vector<std::string>& row, const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return it == header.end() ? -1L : std::stol(row.at(static_cast<std::size_t>(it - header.begin())));
+  };
+  std::vector<std::string> first, last;
+  while (std::getline(log, line)) (first.empty() ? first : last) = fields(line);
+  ASSERT_FALSE(last.empty());
+  EXPECT_EQ(column(first, "foot_hops"), 0);
+  EXPECT_EQ(column(last, "foot_hops"), hops);
+  EXPECT_EQ(column(last, "foot_placement_timeouts"), timeouts);
+
+  const auto r = leg_sim("campaign" + leg() + " --runs 2 --jumps 2 --seed 11 --landing baseline --json " + dir_ + "/a.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("hops/tmo"), std::string::npos) << r.output;
+  const auto a = read_json("a.json");
+  long run_hops = 0, run_timeouts = 0;
+  for (const auto& run : a["runs"]) {
+    run_hops += run["foot_hops"].get<long>();
+    run_timeouts += run["foot_placement_timeouts"].get<long>();
+  }
+  EXPECT_GE(run_hops, 2) << "a hop after the baseline landings of each run";
+  EXPECT_EQ(a["all"]["foot_hops"].get<long>(), run_hops);
+  EXPECT_EQ(a["all"]["foot_placement_timeouts"].get<long>(), run_timeouts);
+  EXPECT_EQ(a["ground_higher"]["foot_hops"].get<long>() + a["ground_lower"]["foot_hops"].get<long>(), run_hops);
 }
 
 // The friction calibration: an excitation log from a leg whose friction is not the
