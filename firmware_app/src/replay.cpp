@@ -1,17 +1,76 @@
 #include "springbok/firmware_app/replay.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "springbok/firmware_app/mit_codec.hpp"
 #include "springbok/firmware_app/supervisor.hpp"
 
 namespace springbok::firmware_app {
+
+namespace {
+
+std::vector<std::string> split_columns(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+/// For each of this firmware's columns (csv_header()), its index in a log whose header
+/// is `got`: columns are found by name, in any order. Throws naming the file, the line
+/// and the columns missing (a log of an older firmware_app: columns have been added as
+/// fsm::Outputs grew), unknown (a newer one) or repeated.
+std::vector<std::size_t> column_sources(const std::string& where, const std::vector<std::string>& got,
+                                        const std::vector<std::string>& ours) {
+  std::map<std::string, std::size_t> index;
+  std::vector<std::string> repeated, missing, unknown;
+  for (std::size_t i = 0; i < got.size(); ++i)
+    if (!index.emplace(got[i], i).second) repeated.push_back(got[i]);
+  std::vector<std::size_t> source;
+  for (const std::string& name : ours) {
+    const auto it = index.find(name);
+    if (it == index.end()) missing.push_back(name);
+    else source.push_back(it->second);
+  }
+  // Under half of ours present: not a firmware log at all.
+  if (2 * missing.size() > ours.size())
+    throw std::runtime_error(where + ": expected the firmware log's header line (" + ours[0] + "," + ours[1] + "," + ours[2] +
+                             ",...): not a firmware log");
+  // A replay compares every output bit for bit, so a column cannot be left out.
+  if (!missing.empty())
+    throw std::runtime_error(where + ": the log lacks column(s) " + joined(missing) +
+                             " that this firmware_app logs and replays: the log comes from an older firmware_app; "
+                             "replay it with the build that wrote it");
+  for (const std::string& name : got)
+    if (std::find(ours.begin(), ours.end(), name) == ours.end()) unknown.push_back(name);
+  if (!unknown.empty())
+    throw std::runtime_error(where + ": the log has column(s) " + joined(unknown) +
+                             " that this firmware_app does not know: the log comes from a newer firmware_app; replay it "
+                             "with the build that wrote it");
+  if (!repeated.empty()) throw std::runtime_error(where + ": column(s) " + joined(repeated) + " appear more than once");
+  return source;
+}
+
+}  // namespace
 
 CsvLog read_csv_log(const std::string& path) {
   std::ifstream in(path);
@@ -21,24 +80,37 @@ CsvLog read_csv_log(const std::string& path) {
   int line_no = 0;
   bool header = false;
   const std::string expected = csv_header();
+  const std::vector<std::string> ours = split_columns(expected);
+  // Empty while the log's columns are ours in our order; else where each of ours is.
+  std::vector<std::size_t> source;
+  std::size_t log_columns = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string where = path + ":" + std::to_string(line_no);
     if (line.rfind("# ", 0) == 0) {
       const auto colon = line.find(": ");
       if (colon != std::string::npos) log.meta[line.substr(2, colon - 2)] = line.substr(colon + 2);
       continue;
     }
     if (!header) {
-      if (line != expected)
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected the firmware log's header line (" +
-                                 expected.substr(0, 40) + "...): a log of another version or not a firmware log");
+      const std::vector<std::string> got = split_columns(line);
+      if (line != expected) source = column_sources(where, got, ours);
+      log_columns = got.size();
       header = true;
       continue;
     }
+    std::string row;
+    if (!source.empty()) {  // the log's order differs: put its fields in ours
+      const std::vector<std::string> fields = split_columns(line);
+      if (fields.size() != log_columns)
+        throw std::runtime_error(where + ": expected " + std::to_string(log_columns) + " fields (the header's), got " +
+                                 std::to_string(fields.size()));
+      for (std::size_t i = 0; i < source.size(); ++i) row += (i ? "," : "") + fields[source[i]];
+    }
     TickRecord r;
     std::string why;
-    if (!parse_csv_row(line, r, &why)) throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + why);
+    if (!parse_csv_row(source.empty() ? line : row, r, &why)) throw std::runtime_error(where + ": " + why);
     log.rows.push_back(r);
   }
   if (!header) throw std::runtime_error(path + ": no header line: not a firmware log");

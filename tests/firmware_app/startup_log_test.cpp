@@ -3,9 +3,11 @@
 // replaying bit for bit, and a changed row found at its tick.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -222,6 +224,104 @@ TEST(RunLog, AForeignFileIsRefusedNamingTheLine) {
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.csv:3: expected"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+// A log written by this firmware_app with its columns edited as `edit(line, our_header,
+// is_header)` says, on the header and each of two rows alike: how another version's looks.
+std::vector<std::string> columns_of(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
+  return out;
+}
+template <class Edit>
+void write_edited_log(const std::string& path, const TickRecord& r, Edit edit) {
+  char buf[1024];
+  const std::size_t n = format_csv_row(r, buf, sizeof buf);
+  ASSERT_GT(n, 0u);
+  std::string row(buf, n);
+  row.pop_back();  // the newline
+  const std::vector<std::string> header = columns_of(csv_header());
+  std::vector<std::string> cells = columns_of(row);
+  ASSERT_EQ(cells.size(), header.size());
+  std::vector<std::string> h = header;
+  edit(h, header, true);
+  edit(cells, header, false);
+  std::ofstream f(path);
+  f << "# x: y\n";
+  for (const auto* line : {&h, &cells, &cells}) {
+    for (std::size_t i = 0; i < line->size(); ++i) f << (i ? "," : "") << (*line)[i];
+    f << "\n";
+  }
+}
+std::size_t column_index(const std::vector<std::string>& header, const char* name) {
+  return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
+TickRecord counters_record() {
+  TickRecord r;
+  r.tick = 7;
+  r.outputs.phase = fsm::Phase::kRecover;
+  r.outputs.jump_index = 11;  // the counters all different: a swap shows
+  r.outputs.thrust_aborts = 2;
+  r.outputs.foot_hops = 5;
+  r.outputs.foot_placement_timeouts = 1;
+  return r;
+}
+
+// A log of the firmware_app before the foot-hop counters: refused naming the file, the
+// header's line, the missing column (only it) and that the log is an older firmware_app's.
+TEST(RunLog, AnOldLogWithoutAColumnIsRefusedNamingIt) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/old.csv";
+  write_edited_log(path, counters_record(), [](std::vector<std::string>& line, const std::vector<std::string>& header, bool) {
+    line.erase(line.begin() + static_cast<long>(column_index(header, "foot_hops")));
+  });
+  try {
+    read_csv_log(path);
+    ADD_FAILURE() << "an old log was read";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("old.csv:2:"), std::string::npos) << m;
+    EXPECT_NE(m.find("foot_hops"), std::string::npos) << m;
+    EXPECT_EQ(m.find("foot_placement_timeouts"), std::string::npos) << "only the missing column: " << m;
+    EXPECT_NE(m.find("older firmware_app"), std::string::npos) << m;
+  }
+  // A column this firmware_app does not know: a newer one's log.
+  write_edited_log(path, counters_record(), [](std::vector<std::string>& line, const std::vector<std::string>&, bool is_header) {
+    line.push_back(is_header ? "new_counter" : "3");
+  });
+  try {
+    read_csv_log(path);
+    ADD_FAILURE() << "a log with an unknown column was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("new_counter"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("newer firmware_app"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+// Columns are found by name: a log with two counter columns (and their cells) swapped
+// reads back the same record as the one in our order.
+TEST(RunLog, ColumnsAreReadByName) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/swapped.csv";
+  const TickRecord r = counters_record();
+  write_edited_log(path, r, [](std::vector<std::string>& line, const std::vector<std::string>& header, bool) {
+    std::swap(line[column_index(header, "thrust_aborts")], line[column_index(header, "foot_hops")]);
+  });
+  const CsvLog log = read_csv_log(path);
+  ASSERT_EQ(log.rows.size(), 2u);
+  EXPECT_EQ(log.meta.at("x"), "y");
+  for (const TickRecord& back : log.rows) {
+    EXPECT_TRUE(compare_outputs(r.outputs, back.outputs).empty()) << compare_outputs(r.outputs, back.outputs);
+    EXPECT_EQ(back.outputs.thrust_aborts, 2u);
+    EXPECT_EQ(back.outputs.foot_hops, 5u);
+    EXPECT_EQ(back.tick, 7u);
   }
   std::remove(path.c_str());
   rmdir(dir.c_str());

@@ -18,7 +18,9 @@ struct CsvLog {
   std::map<std::string, std::string> meta;  ///< the `# key: value` lines
   std::vector<TickRecord> rows;
 };
-/// Reads a run's CSV; throws std::runtime_error naming the file, line and column.
+/// Reads a run's CSV, its columns by the header's names (any order); throws
+/// std::runtime_error naming the file, line and column, and on a header without a
+/// column this firmware_app needs (a log of an older one) naming the missing columns.
 CsvLog read_csv_log(const std::string& path);
 
 /// Empty when every field is bit-identical (NaN equals NaN), else the first that is not,
