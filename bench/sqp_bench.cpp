@@ -43,40 +43,32 @@ double min_time_s(const std::function<void()>& f, double budget_s, int min_reps 
 // An OCP that forwards every call to another and adds up the wall time spent in its stage
 // functions: the same evaluation code serves both solvers, so this splits each solver's
 // time into evaluation and everything else (its own linear algebra and logic).
-class EvaluationTimedOcp final : public sqp::OcpProblem {
+class EvaluationTimedOcp final : public sqp::ForwardingOcp {
  public:
-  explicit EvaluationTimedOcp(sqp::OcpProblem& inner) : inner_(inner) {}
+  using ForwardingOcp::ForwardingOcp;
   double evaluation_s = 0.0;
 
-  std::string name() const override { return inner_.name(); }
-  int num_stages() const override { return inner_.num_stages(); }
-  int num_parameters() const override { return inner_.num_parameters(); }
-  sqp::StageDimensions dimensions(int stage) const override { return inner_.dimensions(stage); }
-  void stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
-                    sqp::Vec g_hi) const override {
-    inner_.stage_bounds(stage, x_lo, x_hi, u_lo, u_hi, g_lo, g_hi);
-  }
-  void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override { inner_.parameter_bounds(p_lo, p_hi); }
-  void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override { inner_.initial_guess(stage, x, u); }
-  void initial_parameters(sqp::Vec p) const override { inner_.initial_parameters(p); }
   bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next_state,
                 sqp::Vec path) override {
-    return timed([&] { return inner_.evaluate(stage, x, u, p, cost, next_state, path); });
+    return timed([&] { return ForwardingOcp::evaluate(stage, x, u, p, cost, next_state, path); });
   }
   bool evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, sqp::Vec cost_gradient,
                             sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) override {
-    return timed([&] { return inner_.evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian); });
+    return timed(
+        [&] { return ForwardingOcp::evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian); });
   }
   bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override {
-    return timed([&] { return inner_.evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian); });
+    return timed([&] {
+      return ForwardingOcp::evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian);
+    });
   }
   bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
                                         sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override {
     return timed([&] {
-      return inner_.evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
-                                                     dynamics_jacobian, path_jacobian, hessian);
+      return ForwardingOcp::evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights,
+                                                             cost_gradient, dynamics_jacobian, path_jacobian, hessian);
     });
   }
 
@@ -88,7 +80,6 @@ class EvaluationTimedOcp final : public sqp::OcpProblem {
     evaluation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return ok;
   }
-  sqp::OcpProblem& inner_;
 };
 
 // One solve by each solver through EvaluationTimedOcp (outside the timed repetitions: the

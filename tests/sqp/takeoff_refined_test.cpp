@@ -28,37 +28,17 @@ namespace {
 
 // The refined problem with the flight step (parameter 1) pinned to the grid step, as
 // the pipeline had it before; everything else is the take-off problem's own.
-class FixedFlightStep final : public sqp::OcpProblem {
+class FixedFlightStep final : public sqp::ForwardingOcp {
  public:
-  explicit FixedFlightStep(TakeoffOcp& ocp) : ocp_(ocp) {}
+  explicit FixedFlightStep(TakeoffOcp& ocp) : ForwardingOcp(ocp), ocp_(ocp) {}
   std::string name() const override { return ocp_.name() + " (fixed flight step)"; }
-  int num_stages() const override { return ocp_.num_stages(); }
-  int num_parameters() const override { return ocp_.num_parameters(); }
-  sqp::StageDimensions dimensions(int stage) const override { return ocp_.dimensions(stage); }
-  void stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec g_lo,
-                    sqp::Vec g_hi) const override {
-    ocp_.stage_bounds(stage, x_lo, x_hi, u_lo, u_hi, g_lo, g_hi);
-  }
   void parameter_bounds(sqp::Vec p_lo, sqp::Vec p_hi) const override {
     ocp_.parameter_bounds(p_lo, p_hi);
     p_lo[1] = p_hi[1] = ocp_.fixed_step_s() / kTakeoffScale[kTakeoffNx + kTakeoffNu];
   }
-  void initial_guess(int stage, sqp::Vec x, sqp::Vec u) const override { ocp_.initial_guess(stage, x, u); }
   void initial_parameters(sqp::Vec p) const override {
     ocp_.initial_parameters(p);
     p[1] = ocp_.fixed_step_s() / kTakeoffScale[kTakeoffNx + kTakeoffNu];
-  }
-  bool evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double& cost, sqp::Vec next,
-                sqp::Vec path) override {
-    return ocp_.evaluate(stage, x, u, p, cost, next, path);
-  }
-  bool evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, sqp::Vec grad, sqp::Mat dyn,
-                            sqp::Mat path) override {
-    return ocp_.evaluate_derivatives(stage, x, u, p, grad, dyn, path);
-  }
-  bool evaluate_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
-                        sqp::ConstVec dyn_weights, sqp::ConstVec path_weights, sqp::Mat hessian) override {
-    return ocp_.evaluate_hessian(stage, x, u, p, cost_weight, dyn_weights, path_weights, hessian);
   }
 
  private:

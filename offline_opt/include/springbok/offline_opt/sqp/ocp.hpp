@@ -52,6 +52,43 @@ class OcpProblem {
   }
 };
 
+/// An OCP that forwards every call to another: the base of a problem that changes a few
+/// of another's answers (a pinned parameter, timed stage functions) and keeps the rest.
+class ForwardingOcp : public OcpProblem {
+ public:
+  explicit ForwardingOcp(OcpProblem& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  int num_stages() const override { return inner_.num_stages(); }
+  int num_parameters() const override { return inner_.num_parameters(); }
+  StageDimensions dimensions(int stage) const override { return inner_.dimensions(stage); }
+  void stage_bounds(int stage, Vec x_lo, Vec x_hi, Vec u_lo, Vec u_hi, Vec g_lo, Vec g_hi) const override {
+    inner_.stage_bounds(stage, x_lo, x_hi, u_lo, u_hi, g_lo, g_hi);
+  }
+  void parameter_bounds(Vec p_lo, Vec p_hi) const override { inner_.parameter_bounds(p_lo, p_hi); }
+  void initial_guess(int stage, Vec x, Vec u) const override { inner_.initial_guess(stage, x, u); }
+  void initial_parameters(Vec p) const override { inner_.initial_parameters(p); }
+  bool evaluate(int stage, ConstVec x, ConstVec u, ConstVec p, double& cost, Vec next_state, Vec path) override {
+    return inner_.evaluate(stage, x, u, p, cost, next_state, path);
+  }
+  bool evaluate_derivatives(int stage, ConstVec x, ConstVec u, ConstVec p, Vec cost_gradient, Mat dynamics_jacobian,
+                            Mat path_jacobian) override {
+    return inner_.evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian);
+  }
+  bool evaluate_hessian(int stage, ConstVec x, ConstVec u, ConstVec p, double cost_weight, ConstVec dynamics_weights,
+                        ConstVec path_weights, Mat hessian) override {
+    return inner_.evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian);
+  }
+  bool evaluate_derivatives_and_hessian(int stage, ConstVec x, ConstVec u, ConstVec p, double cost_weight,
+                                        ConstVec dynamics_weights, ConstVec path_weights, Vec cost_gradient,
+                                        Mat dynamics_jacobian, Mat path_jacobian, Mat hessian) override {
+    return inner_.evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
+                                                   dynamics_jacobian, path_jacobian, hessian);
+  }
+
+ private:
+  OcpProblem& inner_;
+};
+
 /// Where each stage lives in the flat NLP vectors.
 struct OcpLayout {
   struct Stage {
