@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -196,12 +197,26 @@ TEST(LandingSettings, ImpactVelocityOutsideTheTableIsRefused) {
 }
 
 std::string tool() { return OFFLINE_OPT_BINARY; }
-std::string args() {
-  return " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " SPRINGBOK_CONFIG_DIR
-         "/landing.yaml --json /tmp/landing_test_out.json --quiet";
-}
 
-TEST(LandingCli, BadImpactVelocityExitsTwoNamingTheValue) {
+// Each test writes into its own mkdtemp directory, removed at the end: fixed /tmp names
+// collide when two ctest runs go at once.
+class LandingCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/landing_cli_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string json_flag() const { return " --json " + dir_ + "/out.json"; }
+  std::string args() const {
+    return " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " SPRINGBOK_CONFIG_DIR "/landing.yaml" +
+           json_flag() + " --quiet";
+  }
+  std::string dir_;
+};
+
+TEST_F(LandingCli, BadImpactVelocityExitsTwoNamingTheValue) {
   for (const char* v : {"0", "-2.7", "4.2"}) {
     const auto r = testing::run_tool(tool() + args() + " --impact-velocity " + v);
     EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -209,22 +224,22 @@ TEST(LandingCli, BadImpactVelocityExitsTwoNamingTheValue) {
   }
 }
 
-TEST(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
-  const std::string path = "/tmp/landing_test_bad.yaml";
+TEST_F(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
+  const std::string path = dir_ + "/bad.yaml";
   {
     std::ofstream f(path);
     f << shipped_text() << "\nextra_knob: 1\n";
   }
   const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
-                                   path + " --json /tmp/landing_test_out.json --impact-velocity 2.7 --quiet");
+                                   path + json_flag() + " --impact-velocity 2.7 --quiet");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
 }
 
 // A stance tip x the leg cannot reach (beyond its 0.751 m straight length) is refused
 // before any solve, naming the key and the value.
-TEST(LandingCli, UnreachableStanceTipXExitsTwoNamingIt) {
-  const std::string path = "/tmp/landing_test_far_tip.yaml";
+TEST_F(LandingCli, UnreachableStanceTipXExitsTwoNamingIt) {
+  const std::string path = dir_ + "/far_tip.yaml";
   {
     std::string t = shipped_text();
     const std::string key = "  tip_x_from_hip_m: 0.0";
@@ -233,7 +248,7 @@ TEST(LandingCli, UnreachableStanceTipXExitsTwoNamingIt) {
     f << t;
   }
   const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
-                                   path + " --json /tmp/landing_test_out.json --impact-velocity 2.7 --quiet");
+                                   path + json_flag() + " --impact-velocity 2.7 --quiet");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("stance.tip_x_from_hip_m 0.9"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("iterations"), std::string::npos) << "refused before solving: " << r.output;
