@@ -8,13 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
+#include "springbok/cli/cli.hpp"
 #include "springbok/model/leg_model.hpp"
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
@@ -185,145 +186,166 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
   return row;
 }
 
+void print_header() {
+  // qp_it: our interior-point iterations (one Riccati or LDL' factorisation each) over all
+  // QPs of the solve, restoration phase included; ip_it / ip8_it: Ipopt's iterations.
+  std::printf("%-38s %6s %6s %6s | %6s %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
+              "qp_it", "ip_it", "ip8_it", "sqp_ms", "ipopt_ms", "ipopt8_ms", "speedup", "speedup8", "agree");
+}
+
+void print_row(const Row& r) {
+  std::printf("%-38s %6d %6d %6d | %6d %6d %6d %6d | %10.3f %10.3f %10.3f | %7.1fx %7.1fx | %s\n", r.name.c_str(), r.stages,
+              r.variables, r.constraints, r.sqp_iterations, r.sqp_qp_iterations, r.ipopt_iterations, r.ipopt_iterations_reference,
+              1e3 * r.sqp_time_s, 1e3 * r.ipopt_time_s, 1e3 * r.ipopt_time_reference_s, r.ipopt_time_s / r.sqp_time_s,
+              r.ipopt_time_reference_s / r.sqp_time_s, r.optima_agree ? "yes" : "NO");
+  std::fflush(stdout);  // a row as soon as it is measured: the take-off and landing take ~1 min each
+}
+
+nlohmann::json row_json(const Row& r) {
+  nlohmann::json j = {{"name", r.name},
+                      {"stages", r.stages},
+                      {"variables", r.variables},
+                      {"constraints", r.constraints},
+                      {"sqp_iterations", r.sqp_iterations},
+                      {"sqp_qp_iterations", r.sqp_qp_iterations},
+                      {"sqp_time_s", r.sqp_time_s},
+                      {"ipopt_iterations", r.ipopt_iterations},
+                      {"ipopt_time_s", r.ipopt_time_s},
+                      {"ipopt_tol1e-8_iterations", r.ipopt_iterations_reference},
+                      {"ipopt_tol1e-8_time_s", r.ipopt_time_reference_s},
+                      {"sqp_objective", r.sqp_objective},
+                      {"ipopt_objective", r.ipopt_objective},
+                      {"optima_agree", r.optima_agree}};
+  if (r.has_split) {
+    j["sqp_evaluation_fraction"] = r.split.sqp_evaluation_s / r.split.sqp_total_s;
+    j["ipopt_evaluation_fraction"] = r.split.ipopt_evaluation_s / r.split.ipopt_total_s;
+    j["speedup_without_evaluation"] = r.split.speedup_without_evaluation();
+    j["speedup_of_evaluation_alone"] = r.split.speedup_of_evaluation_alone();
+    j["speedup_with_a_free_solver"] = r.split.speedup_with_a_free_solver();
+  }
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Our SQP against Ipopt on the HS and optimal-control suite"};
+  CLI::App app{"Our SQP against Ipopt on the HS and optimal-control suite", "sqp_bench"};
   std::string json_path;
   double budget_s = 0.3;
   bool log = false, takeoff = true;
   std::string leg_config = SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml", takeoff_config = SPRINGBOK_CONFIG_DIR "/takeoff.yaml";
   app.add_option("--json", json_path, "write the results as JSON to this file");
-  app.add_option("--leg-config", leg_config, "leg config (YAML) of the take-off problem");
+  app.add_option("--leg-config", leg_config, "leg config (YAML) of the take-off and landing problems");
   app.add_option("--takeoff-config", takeoff_config, "take-off problem config (YAML)");
   std::string only;
   app.add_option("--only", only, "run only the problems whose name contains this string");
   app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse and landing problems (~1 min each with both solvers)");
   app.add_option("--budget", budget_s, "seconds of repeated solves per problem and solver (at least 3 solves)");
   app.add_flag("--log", log, "print our SQP's iteration log for each problem (one extra, untimed solve)");
-  CLI11_PARSE(app, argc, argv);
+  return springbok::cli::run(app, argc, argv, [&] {
+    if (!(budget_s >= 0.0 && budget_s <= 3600.0))
+      throw springbok::cli::UsageError("--budget: expected seconds in [0, 3600], got " + std::to_string(budget_s));
+    auto selected = [&](const std::string& name) { return only.empty() || name.find(only) != std::string::npos; };
+    // Everything that can fail on the user's input fails here, before minutes of solves.
+    std::optional<springbok::cli::OutputFile> json_out;
+    if (!json_path.empty()) json_out.emplace("--json", json_path);
+    const bool run_takeoff = takeoff && selected("takeoff_coarse_riccati"), run_landing = takeoff && selected("landing_2p7_riccati");
+    std::optional<springbok::model::LegConfig> leg_cfg;
+    std::optional<springbok::offline_opt::TakeoffSettings> takeoff_settings;
+    std::optional<springbok::offline_opt::LandingSettings> landing_settings;
+    if (run_takeoff || run_landing) leg_cfg = springbok::model::load_leg_config(leg_config);
+    if (run_takeoff) takeoff_settings = springbok::offline_opt::load_takeoff_settings(takeoff_config);
+    if (run_landing) landing_settings = springbok::offline_opt::load_landing_settings(SPRINGBOK_CONFIG_DIR "/landing.yaml");
 
-  std::vector<Row> rows;
-  auto selected = [&](const std::string& name) { return only.empty() || name.find(only) != std::string::npos; };
-  for (const auto& c : suite::hock_schittkowski()) {
-    if (!selected(c.name)) continue;
-    auto nlp = c.make();
-    rows.push_back(bench(c.name, 0, *nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*nlp, o); }, budget_s, log));
-  }
-  struct OcpCase {
-    std::string name;
-    std::function<std::unique_ptr<sqp::OcpProblem>()> make;
-  };
-  const std::vector<OcpCase> ocps = {
-      {"double_integrator_bounded", [] { return suite::make_double_integrator(200, 4.5); }},
-      {"double_integrator_bounded", [] { return suite::make_double_integrator(1000, 4.5); }},
-      {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(100); }},
-      {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(200); }},
-      {"min_time_double_integrator", [] { return suite::make_min_time_double_integrator(100, 0.8, 0.0); }},
-      {"min_time_double_integrator_energy", [] { return suite::make_min_time_double_integrator(500, 0.8, 0.1); }},
-  };
-  for (const auto& c : ocps) {
-    auto ocp = c.make();
-    const std::string name = c.name + "_N" + std::to_string(ocp->num_stages());
-    if (!selected(name)) continue;
-    sqp::OcpAsNlp nlp(*ocp);
-    rows.push_back(bench(name, ocp->num_stages(), nlp,
-                         [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log, 3, ocp.get()));
-  }
-
-  if (takeoff && selected("takeoff_coarse_riccati")) {
-    // The take-off coarse problem (docs/takeoff.md) on the Riccati backend (solve_ocp's
-    // default), timed once. (The sparse backend on it: docs/sqp.md, Take-off.)
-    const springbok::model::Model leg = springbok::model::Model::from_config(springbok::model::load_leg_config(leg_config));
-    const springbok::offline_opt::TakeoffSettings settings = springbok::offline_opt::load_takeoff_settings(takeoff_config);
-    springbok::offline_opt::TakeoffOcp ocp(leg, settings, settings.stance_intervals, settings.flight_intervals);
-    sqp::OcpAsNlp nlp(ocp);
-    rows.push_back(bench("takeoff_coarse_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
-                         0.0, log, 1, &ocp));
-  }
-
-  if (takeoff && selected("landing_2p7_riccati")) {
-    // The landing problem (docs/landing.md) at the paper's 2.7 m/s from landing.yaml's first
-    // start, Riccati backend (as offline_opt landing), timed once: ~15 s for our SQP.
-    const springbok::model::Model leg = springbok::model::Model::from_config(
-        springbok::model::load_leg_config(leg_config), springbok::model::ModelOptions{.rotor_inertia_in_mass_matrix = true});
-    const auto settings = springbok::offline_opt::load_landing_settings(SPRINGBOK_CONFIG_DIR "/landing.yaml");
-    springbok::offline_opt::LandingOcp ocp(leg, settings, 2.7);
-    ocp.set_start(settings.starts.front().gains);
-    sqp::OcpAsNlp nlp(ocp);
-    rows.push_back(bench("landing_2p7_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
-                         0.0, log, 1, &ocp));
-  }
-
-  if (rows.empty()) {
-    std::cerr << "sqp_bench: no problem's name contains '" << only << "' (--only)\n";
-    return 2;
-  }
-  // qp_it: our interior-point iterations (one Riccati or LDL' factorisation each) over all
-  // QPs of the solve, restoration phase included; ip_it / ip8_it: Ipopt's iterations.
-  std::printf("%-38s %6s %6s %6s | %6s %6s %6s %6s | %10s %10s %10s | %8s %8s | %s\n", "problem", "stages", "n", "m", "sqp_it",
-              "qp_it", "ip_it", "ip8_it", "sqp_ms", "ipopt_ms", "ipopt8_ms", "speedup", "speedup8", "agree");
-  double worst_ocp = 1e300;
-  bool all_agree = true, iterations_ok = true;
-  nlohmann::json problems = nlohmann::json::array();
-  for (const Row& r : rows) {
-    const double speedup = r.ipopt_time_s / r.sqp_time_s, speedup8 = r.ipopt_time_reference_s / r.sqp_time_s;
-    std::printf("%-38s %6d %6d %6d | %6d %6d %6d %6d | %10.3f %10.3f %10.3f | %7.1fx %7.1fx | %s\n", r.name.c_str(), r.stages,
-                r.variables, r.constraints, r.sqp_iterations, r.sqp_qp_iterations, r.ipopt_iterations, r.ipopt_iterations_reference,
-                1e3 * r.sqp_time_s,
-                1e3 * r.ipopt_time_s, 1e3 * r.ipopt_time_reference_s, speedup, speedup8, r.optima_agree ? "yes" : "NO");
-    all_agree = all_agree && r.optima_agree;
-    if (r.stages >= 100) {
-      worst_ocp = std::min(worst_ocp, speedup);
-      iterations_ok = iterations_ok && r.sqp_iterations <= r.ipopt_iterations;
+    std::vector<Row> rows;
+    auto add = [&](Row row) {
+      if (rows.empty()) print_header();
+      print_row(row);
+      rows.push_back(std::move(row));
+    };
+    for (const auto& c : suite::hock_schittkowski()) {
+      if (!selected(c.name)) continue;
+      auto nlp = c.make();
+      add(bench(c.name, 0, *nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*nlp, o); }, budget_s, log));
     }
-    problems.push_back({{"name", r.name},
-                        {"stages", r.stages},
-                        {"variables", r.variables},
-                        {"constraints", r.constraints},
-                        {"sqp_iterations", r.sqp_iterations},
-                        {"sqp_qp_iterations", r.sqp_qp_iterations},
-                        {"sqp_time_s", r.sqp_time_s},
-                        {"ipopt_iterations", r.ipopt_iterations},
-                        {"ipopt_time_s", r.ipopt_time_s},
-                        {"ipopt_tol1e-8_iterations", r.ipopt_iterations_reference},
-                        {"ipopt_tol1e-8_time_s", r.ipopt_time_reference_s},
-                        {"sqp_objective", r.sqp_objective},
-                        {"ipopt_objective", r.ipopt_objective},
-                        {"optima_agree", r.optima_agree}});
-    if (r.has_split) {
-      problems.back()["sqp_evaluation_fraction"] = r.split.sqp_evaluation_s / r.split.sqp_total_s;
-      problems.back()["ipopt_evaluation_fraction"] = r.split.ipopt_evaluation_s / r.split.ipopt_total_s;
-      problems.back()["speedup_without_evaluation"] = r.split.speedup_without_evaluation();
-      problems.back()["speedup_of_evaluation_alone"] = r.split.speedup_of_evaluation_alone();
-      problems.back()["speedup_with_a_free_solver"] = r.split.speedup_with_a_free_solver();
+    struct OcpCase {
+      std::string name;
+      std::function<std::unique_ptr<sqp::OcpProblem>()> make;
+    };
+    const std::vector<OcpCase> ocps = {
+        {"double_integrator_bounded", [] { return suite::make_double_integrator(200, 4.5); }},
+        {"double_integrator_bounded", [] { return suite::make_double_integrator(1000, 4.5); }},
+        {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(100); }},
+        {"pendulum_swing_up", [] { return suite::make_pendulum_swing_up(200); }},
+        {"min_time_double_integrator", [] { return suite::make_min_time_double_integrator(100, 0.8, 0.0); }},
+        {"min_time_double_integrator_energy", [] { return suite::make_min_time_double_integrator(500, 0.8, 0.1); }},
+    };
+    for (const auto& c : ocps) {
+      auto ocp = c.make();
+      const std::string name = c.name + "_N" + std::to_string(ocp->num_stages());
+      if (!selected(name)) continue;
+      sqp::OcpAsNlp nlp(*ocp);
+      add(bench(name, ocp->num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(*ocp, o); }, budget_s, log, 3,
+                ocp.get()));
     }
-  }
-  // Where the time goes (one extra solve each, stage functions timed): the share of the
-  // evaluation in each solver's time; the speed-up without evaluation (no_eval) and of the
-  // evaluation alone (eval_only), between which it lies at any evaluation speed; and with
-  // our solver's own work free (free_solver), the most any QP-side work could reach.
-  if (std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.has_split; }))
-    std::printf("\n%-38s | %9s %10s | %9s %9s %11s\n", "OCP", "sqp_eval", "ipopt_eval", "no_eval", "eval_only", "free_solver");
-  for (const Row& r : rows) {
-    if (!r.has_split) continue;
-    std::printf("%-38s | %8.0f%% %9.0f%% | %8.1fx %8.1fx %10.1fx\n", r.name.c_str(),
-                100.0 * r.split.sqp_evaluation_s / r.split.sqp_total_s, 100.0 * r.split.ipopt_evaluation_s / r.split.ipopt_total_s,
-                r.split.speedup_without_evaluation(), r.split.speedup_of_evaluation_alone(), r.split.speedup_with_a_free_solver());
-  }
-  std::printf("\noptima agree on all %zu problems: %s\n", rows.size(), all_agree ? "yes" : "NO");
-  if (worst_ocp < 1e300)
-    std::printf("worst speed-up on OCPs with >= 100 stages (vs Ipopt at tol 1e-6): %.1fx (target >= 10x)\n", worst_ocp);
-  else
-    std::printf("no OCP with >= 100 stages among the problems run\n");
-  std::printf("SQP iterations <= Ipopt iterations on those OCPs: %s\n", iterations_ok ? "yes" : "NO");
-  if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    if (!out) {
-      std::cerr << "sqp_bench: cannot write " << json_path << "\n";
-      return 1;
+
+    if (run_takeoff) {
+      // The take-off coarse problem (docs/takeoff.md) on the Riccati backend (solve_ocp's
+      // default), timed once. (The sparse backend on it: docs/sqp.md, Take-off.)
+      const springbok::model::Model leg = springbok::model::Model::from_config(*leg_cfg);
+      springbok::offline_opt::TakeoffOcp ocp(leg, *takeoff_settings, takeoff_settings->stance_intervals,
+                                            takeoff_settings->flight_intervals);
+      sqp::OcpAsNlp nlp(ocp);
+      add(bench("takeoff_coarse_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
+                0.0, log, 1, &ocp));
     }
-    out << nlohmann::json{{"problems", problems}}.dump(2) << "\n";
-  }
-  return 0;
+    if (run_landing) {
+      // The landing problem (docs/landing.md) at the paper's 2.7 m/s from landing.yaml's
+      // first start, Riccati backend (as offline_opt landing), timed once.
+      const springbok::model::Model leg =
+          springbok::model::Model::from_config(*leg_cfg, springbok::model::ModelOptions{.rotor_inertia_in_mass_matrix = true});
+      springbok::offline_opt::LandingOcp ocp(leg, *landing_settings, 2.7);
+      ocp.set_start(landing_settings->starts.front().gains);
+      sqp::OcpAsNlp nlp(ocp);
+      add(bench("landing_2p7_riccati", ocp.num_stages(), nlp, [&](const sqp::SqpOptions& o) { return sqp::solve_sqp(ocp, o); },
+                0.0, log, 1, &ocp));
+    }
+    if (rows.empty()) throw springbok::cli::UsageError("--only: no problem's name contains '" + only + "'");
+
+    double worst_ocp = 1e300;
+    bool all_agree = true, iterations_ok = true;
+    nlohmann::json problems = nlohmann::json::array();
+    for (const Row& r : rows) {
+      all_agree = all_agree && r.optima_agree;
+      if (r.stages >= 100) {
+        worst_ocp = std::min(worst_ocp, r.ipopt_time_s / r.sqp_time_s);
+        iterations_ok = iterations_ok && r.sqp_iterations <= r.ipopt_iterations;
+      }
+      problems.push_back(row_json(r));
+    }
+    // Where the time goes (one extra solve each, stage functions timed): the share of the
+    // evaluation in each solver's time; the speed-up without evaluation (no_eval) and of the
+    // evaluation alone (eval_only), between which it lies at any evaluation speed; and with
+    // our solver's own work free (free_solver), the most any QP-side work could reach.
+    if (std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.has_split; }))
+      std::printf("\n%-38s | %9s %10s | %9s %9s %11s\n", "OCP", "sqp_eval", "ipopt_eval", "no_eval", "eval_only", "free_solver");
+    for (const Row& r : rows) {
+      if (!r.has_split) continue;
+      std::printf("%-38s | %8.0f%% %9.0f%% | %8.1fx %8.1fx %10.1fx\n", r.name.c_str(),
+                  100.0 * r.split.sqp_evaluation_s / r.split.sqp_total_s,
+                  100.0 * r.split.ipopt_evaluation_s / r.split.ipopt_total_s, r.split.speedup_without_evaluation(),
+                  r.split.speedup_of_evaluation_alone(), r.split.speedup_with_a_free_solver());
+    }
+    std::printf("\noptima agree on all %zu problems: %s\n", rows.size(), all_agree ? "yes" : "NO");
+    if (worst_ocp < 1e300)
+      std::printf("worst speed-up on OCPs with >= 100 stages (vs Ipopt at tol 1e-6): %.1fx (target >= 10x)\n", worst_ocp);
+    else
+      std::printf("no OCP with >= 100 stages among the problems run\n");
+    std::printf("SQP iterations <= Ipopt iterations on those OCPs: %s\n", iterations_ok ? "yes" : "NO");
+    if (json_out) {
+      json_out->stream() << nlohmann::json{{"problems", problems}}.dump(2) << "\n";
+      json_out->commit();
+    }
+    return 0;
+  });
 }
