@@ -93,6 +93,16 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.table_v_min_mps = range[0];
   s.table_v_max_mps = range[1];
   s.table_v_step_mps = t.number("impact_velocity_step_mps", model::Bound::kPositive);
+  // Counted in double before any rounding to int: a tiny step must not overflow it.
+  const double entries = std::floor((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps + 0.5) + 1.0;
+  if (!(entries <= kMaxLandingTableEntries)) {
+    std::ostringstream why;
+    why << "expected a step giving at most " << kMaxLandingTableEntries << " table entries (each is one solve of a few "
+        << "seconds) over [" << s.table_v_min_mps << ", " << s.table_v_max_mps << "] m/s, i.e. >= "
+        << (s.table_v_max_mps - s.table_v_min_mps) / (kMaxLandingTableEntries - 1) << " m/s; got " << s.table_v_step_mps
+        << " m/s (" << entries << " entries)";
+    t.fail("impact_velocity_step_mps", why.str());
+  }
   const auto r = root.child("robustness");
   s.robustness_velocity_fraction = r.number_in("impact_velocity_fraction", 0.0, 0.5);
   const auto so = root.child("solver");
@@ -123,6 +133,16 @@ std::uint64_t landing_settings_hash(const LandingSettings& s) {
   f.add(s.tolerance).add(s.max_iterations);
   gains(s.baseline);
   return f.value();
+}
+
+std::vector<double> landing_table_velocities(const LandingSettings& s) {
+  const int n = static_cast<int>(std::lround((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps));
+  if (n < 0 || n + 1 > kMaxLandingTableEntries)
+    throw std::invalid_argument("landing table: " + std::to_string(n + 1) + " entries, expected 1 .. " +
+                                std::to_string(kMaxLandingTableEntries));
+  std::vector<double> v;
+  for (int i = 0; i <= n; ++i) v.push_back(s.table_v_min_mps + i * s.table_v_step_mps);
+  return v;
 }
 
 void check_impact_velocity(const LandingSettings& s, double v) {

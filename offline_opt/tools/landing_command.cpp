@@ -229,9 +229,8 @@ int run_landing_table(const TableOptions& o) {
   // from every start of landing.yaml; each further entry, outward in both directions,
   // starts from its neighbour's optimum (close to its own, so few iterations), and falls
   // back to every start if that fails. Deterministic: same order, same starts.
-  const int n = static_cast<int>(std::lround((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps));
-  std::vector<double> velocities;
-  for (int i = 0; i <= n; ++i) velocities.push_back(s.table_v_min_mps + i * s.table_v_step_mps);
+  const std::vector<double> velocities = offline_opt::landing_table_velocities(s);
+  const int n = static_cast<int>(velocities.size()) - 1;
   int centre = 0;
   for (int i = 0; i <= n; ++i)
     if (std::abs(velocities[i] - 2.7) < std::abs(velocities[centre] - 2.7)) centre = i;

@@ -188,6 +188,34 @@ TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {
   EXPECT_NE(landing_settings_hash(free_x), landing_settings_hash(shipped));
 }
 
+// A step giving more than kMaxLandingTableEntries entries is refused at load, naming the
+// key and the limit: 1e-9 m/s used to overflow the entry count (landing-table segfaulted)
+// and 1e-5 m/s asked for 300,001 solves. The largest step refused and the smallest
+// accepted bracket the limit exactly (3.0 m/s / 199 steps = 200 entries).
+TEST(LandingSettings, ATableStepGivingTooManyEntriesIsRefused) {
+  const std::string text = shipped_text();
+  auto with_step = [&](const std::string& step) {
+    std::string t = text;
+    const std::string key = "impact_velocity_step_mps: 0.25";
+    t.replace(t.find(key), key.size(), "impact_velocity_step_mps: " + step);
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+  };
+  for (const char* step : {"1.0e-9", "1.0e-5", "0.0150"}) {
+    try {
+      with_step(step);
+      ADD_FAILURE() << "step " << step << " accepted";
+    } catch (const model::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("table.impact_velocity_step_mps"), std::string::npos) << what;
+      EXPECT_NE(what.find("at most " + std::to_string(kMaxLandingTableEntries)), std::string::npos) << what;
+      EXPECT_GT(e.line(), 0) << what;
+    }
+  }
+  const LandingSettings finest = with_step("0.01508");  // 3.0 / 0.01508 = 198.9 -> 200 entries
+  EXPECT_EQ(landing_table_velocities(finest).size(), static_cast<std::size_t>(kMaxLandingTableEntries));
+  EXPECT_EQ(landing_table_velocities(settings()).size(), 13u) << "0.5 .. 3.5 m/s by 0.25";
+}
+
 TEST(LandingSettings, ImpactVelocityOutsideTheTableIsRefused) {
   const LandingSettings s = settings();
   EXPECT_THROW(check_impact_velocity(s, 0.0), std::invalid_argument);
@@ -234,6 +262,25 @@ TEST_F(LandingCli, UnknownKeyInTheProblemExitsTwoNamingIt) {
                                    path + json_flag() + " --impact-velocity 2.7 --quiet");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("extra_knob"), std::string::npos) << r.output;
+}
+
+// landing-table with a step too small for the table exits 2 naming the key, before any
+// solve, and leaves no partial table behind (it used to segfault, exit 139).
+TEST_F(LandingCli, LandingTableRefusesATinyStepBeforeSolving) {
+  const std::string path = dir_ + "/tiny_step.yaml";
+  {
+    std::string t = shipped_text();
+    const std::string key = "impact_velocity_step_mps: 0.25";
+    t.replace(t.find(key), key.size(), "impact_velocity_step_mps: 1.0e-9");
+    std::ofstream f(path);
+    f << t;
+  }
+  const auto r = testing::run_tool(tool() + " landing-table --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
+                                   path + " --out-dir " + dir_ + " --quiet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("table.impact_velocity_step_mps"), std::string::npos) << r.output;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().extension(), ".yaml") << "left behind: " << entry.path();
 }
 
 // A stance tip x the leg cannot reach (beyond its 0.751 m straight length) is refused

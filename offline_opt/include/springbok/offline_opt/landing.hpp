@@ -75,6 +75,13 @@ struct LandingSettings {
   double dt() const { return duration_s / intervals; }
 };
 
+/// Most entries a landing table may have (table.impact_velocity_step_mps is refused
+/// beyond it): each entry is one solve of a few seconds (13 entries: ~1 min), so 200 is
+/// ~15 min of solving, and the firmware looks entries up by a linear scan each landing.
+inline constexpr int kMaxLandingTableEntries = 200;
+/// The table's impact velocities: min, min + step, ... up to max (within half a step).
+std::vector<double> landing_table_velocities(const LandingSettings& s);
+
 LandingSettings read_landing_settings(const model::StrictNode& root);
 LandingSettings load_landing_settings(const std::string& path);
 /// Fingerprint of every value (the source path excluded).
