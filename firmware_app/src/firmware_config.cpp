@@ -31,7 +31,14 @@ ValueRange range(const StrictNode& n, const std::string& key) {
 DriveConfig read_drive(const StrictNode& d, const std::string& joint) {
   DriveConfig c;
   c.joint = joint;
+  // A reply comes on the host id and names its drive in its first byte (the MIT
+  // protocol, docs/firmware.md), so a drive's id must fit that byte: an id of 258
+  // would be answered as 2. 0 is the protocol's default host id, never a drive's.
   c.id = static_cast<std::uint32_t>(d.integer("id", 1, 0x7FF));
+  if (c.id > kMaxDriveId)
+    d.fail("id", "expected a drive id of 1 to " + std::to_string(kMaxDriveId) + ", got " + std::to_string(c.id) +
+                     ": a reply names its drive in one byte, so a larger standard CAN id would be read as id " +
+                     std::to_string(c.id & 0xFF));
   const StrictNode r = d.child("ranges");
   c.ranges.position_rad = range(r, "position_rad");
   c.ranges.velocity_rad_per_s = range(r, "velocity_rad_per_s");
@@ -65,7 +72,9 @@ FirmwareConfig read(const StrictNode& root, const std::string& base_dir) {
   c.drives_report_bus_voltage = drives.boolean("report_bus_voltage");
   c.drives[0] = read_drive(drives.child("hip"), "hip");
   c.drives[1] = read_drive(drives.child("knee"), "knee");
-  if (c.drives[0].id == c.drives[1].id) drives.child("knee").fail("id", "expected the knee's id to differ from the hip's");
+  if (c.drives[0].id == c.drives[1].id)
+    drives.child("knee").fail("id", "expected the knee's id to differ from the hip's (both " + std::to_string(c.drives[0].id) +
+                                        "): their replies could not be told apart");
   for (const auto& d : c.drives)
     if (d.id == c.host_id) drives.fail("host_id", "expected the host id to differ from every drive id");
 

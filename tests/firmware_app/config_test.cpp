@@ -100,6 +100,30 @@ TEST(FirmwareConfig, ATorqueRangeBelowTheDrivesPeakIsRefused) {
   }
 }
 
+// A reply names its drive in its first byte (protocols.md): hip id 258 would be read as
+// the knee's 2. Ids above 255 are refused naming the key and the id they would alias.
+TEST(FirmwareConfig, DriveIdsBeyondTheReplysIdByteAreRefused) {
+  const std::string committed = committed_text();
+  const auto hip_id = committed.find("    id: 1\n");
+  ASSERT_NE(hip_id, std::string::npos);
+  for (const char* id : {"258", "256", "2047"}) {
+    std::string text = committed;
+    text.replace(hip_id, 10, std::string("    id: ") + id + "\n");
+    try {
+      parse_firmware_config(text, "firmware.yaml");
+      ADD_FAILURE() << "accepted hip id " << id;
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), "drives.hip.id") << e.what();
+      EXPECT_NE(std::string(e.what()).find("expected a drive id of 1 to 255"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("read as id " + std::to_string(std::stoi(id) & 0xFF)), std::string::npos) << e.what();
+    }
+  }
+  // 255 is the largest the byte carries: accepted.
+  std::string text = committed;
+  text.replace(hip_id, 10, "    id: 255\n");
+  EXPECT_EQ(parse_firmware_config(text, "firmware.yaml").drives[0].id, 255u);
+}
+
 // The thrust plays at Kp 3000 / Kd 20: with the protocol's default 0..500 / 0..5 ranges
 // the wire would clamp it silently (a stiffness 6x lower than planned), so start-up
 // refuses drive ranges below what the executive may command.

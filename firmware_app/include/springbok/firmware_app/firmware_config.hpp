@@ -28,9 +28,12 @@ struct BusConfig {
   double reply_timeout_s = 2.0;
 };
 
+/// The largest drive id: a reply carries its drive's id in its first byte.
+inline constexpr std::uint32_t kMaxDriveId = 0xFF;
+
 struct DriveConfig {
   std::string joint;           ///< "hip" or "knee"
-  std::uint32_t id = 0;        ///< CAN id of the drive (its commands)
+  std::uint32_t id = 0;        ///< CAN id of the drive (its commands), 1..kMaxDriveId
   DriveRanges ranges;
 };
 
