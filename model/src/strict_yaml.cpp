@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <sys/stat.h>
 
@@ -36,6 +37,26 @@ std::string format_number(double x) {
   return os.str();
 }
 
+// Refuses a key repeated in one map, everywhere in the document: yaml-cpp keeps both
+// entries and node[key] returns the first, so a second value would be silently ignored.
+void check_unique_keys(const YAML::Node& node, const std::string& file, const std::string& path) {
+  if (node.IsSequence())
+    for (std::size_t i = 0; i < node.size(); ++i) check_unique_keys(node[i], file, path + "[" + std::to_string(i) + "]");
+  if (!node.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;
+    const std::string key = kv.first.Scalar();
+    const std::string child = path.empty() ? key : path + "." + key;
+    const YAML::Mark m = kv.first.Mark();
+    const auto [it, inserted] = first_line.emplace(key, one_based(m.line));
+    if (!inserted)
+      throw ConfigError(file, one_based(m.line), one_based(m.column), child,
+                        "duplicate key (first at line " + std::to_string(it->second) + ")");
+    check_unique_keys(kv.second, file, child);
+  }
+}
+
 }  // namespace
 
 ConfigError::ConfigError(std::string file, int line, int column, std::string key_path, const std::string& message)
@@ -64,6 +85,7 @@ StrictDocument StrictDocument::from_string(const std::string& text, const std::s
     throw ConfigError(name, one_based(e.mark.line), one_based(e.mark.column), "", "YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(name, 1, 1, "", "expected a YAML map at the top level, got " + describe(root));
+  check_unique_keys(root, name, "");
   return StrictDocument(root, name);
 }
 

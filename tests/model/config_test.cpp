@@ -83,6 +83,15 @@ TEST(LegConfig, MisspeltNestedKeyBesideTheRealOne) {
   const Mutation m = replace_line("    izz_kgm2: 0.0015274", "    izz_kgm2: 0.0015274\n    iyy_kg_m2: 0.04");
   expect_refused({m.text, m.line + 1}, "bodies.shin.iyy_kg_m2", "unknown key");  // the inserted second line
 }
+// A repeated key is refused at the repeat, naming the first's line: yaml-cpp keeps both
+// and the reader used to take the first silently (mass_kg 7.38 then 100 -> 7.38).
+TEST(LegConfig, DuplicateKeyIsRefusedNamingTheFirst) {
+  const std::string first = "    mass_kg: 7.3800519";
+  const Mutation m = replace_line(first, first + "\n    mass_kg: 100");
+  expect_refused({m.text, m.line + 1}, "bodies.base.mass_kg", "duplicate key (first at line " + std::to_string(m.line) + ")");
+  const Mutation appended{kGood + "  friction_coefficient: 0.9\n", line_count(kGood) + 1};  // into contact:, the last map
+  expect_refused(appended, "contact.friction_coefficient", "duplicate key (first at line");
+}
 TEST(LegConfig, YamlSyntaxError) {
   const Mutation m = replace_line("    com_m: [-1.78e-5, -0.222821]", "    com_m: [-1.78e-5, -0.222821");
   const ConfigError e = refusal(m.text);

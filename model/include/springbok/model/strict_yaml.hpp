@@ -84,7 +84,7 @@ class StrictNode {
 class StrictDocument {
  public:
   static StrictDocument from_file(const std::string& path);
-  /// `name` stands in for the file name in messages.
+  /// `name` stands in for the file name in messages. Refuses a key repeated in a map.
   static StrictDocument from_string(const std::string& text, const std::string& name);
 
   StrictNode root() const;
