@@ -37,23 +37,26 @@ std::string format_number(double x) {
   return os.str();
 }
 
-// Refuses a key repeated in one map, everywhere in the document: yaml-cpp keeps both
-// entries and node[key] returns the first, so a second value would be silently ignored.
-void check_unique_keys(const YAML::Node& node, const std::string& file, const std::string& path) {
+// Refuses, everywhere in the document, a key that is not a plain string (a list or a map
+// as a key, or none: no reader can name it) and a key repeated in one map (yaml-cpp
+// keeps both entries and node[key] returns the first, so a second value would be
+// silently ignored). After this every key's Scalar() is its name.
+void check_keys(const YAML::Node& node, const std::string& file, const std::string& path) {
   if (node.IsSequence())
-    for (std::size_t i = 0; i < node.size(); ++i) check_unique_keys(node[i], file, path + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < node.size(); ++i) check_keys(node[i], file, path + "[" + std::to_string(i) + "]");
   if (!node.IsMap()) return;
   std::map<std::string, int> first_line;
   for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) continue;
+    const YAML::Mark m = kv.first.Mark();
+    if (!kv.first.IsScalar())
+      throw ConfigError(file, one_based(m.line), one_based(m.column), path, "a key must be a plain string, got " + describe(kv.first));
     const std::string key = kv.first.Scalar();
     const std::string child = path.empty() ? key : path + "." + key;
-    const YAML::Mark m = kv.first.Mark();
     const auto [it, inserted] = first_line.emplace(key, one_based(m.line));
     if (!inserted)
       throw ConfigError(file, one_based(m.line), one_based(m.column), child,
                         "duplicate key (first at line " + std::to_string(it->second) + ")");
-    check_unique_keys(kv.second, file, child);
+    check_keys(kv.second, file, child);
   }
 }
 
@@ -85,7 +88,7 @@ StrictDocument StrictDocument::from_string(const std::string& text, const std::s
     throw ConfigError(name, one_based(e.mark.line), one_based(e.mark.column), "", "YAML syntax error: " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(name, 1, 1, "", "expected a YAML map at the top level, got " + describe(root));
-  check_unique_keys(root, name, "");
+  check_keys(root, name, "");
   return StrictDocument(root, name);
 }
 
@@ -94,7 +97,7 @@ StrictNode StrictDocument::root() const { return StrictNode(this, root_, ""); }
 void StrictDocument::check_read(const YAML::Node& node, const std::string& path) const {
   if (!node.IsMap()) return;
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = kv.first.Scalar();
     const std::string child = path.empty() ? key : path + "." + key;
     if (read_->count(child) == 0) {
       const YAML::Mark m = kv.first.Mark();
@@ -137,7 +140,7 @@ StrictNode StrictNode::child(const std::string& key) const {
 std::vector<std::string> StrictNode::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) fail("", "expected a map, got " + describe(node_));
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(kv.first.Scalar());
   return out;
 }
 

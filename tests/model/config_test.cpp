@@ -92,6 +92,23 @@ TEST(LegConfig, DuplicateKeyIsRefusedNamingTheFirst) {
   const Mutation appended{kGood + "  friction_coefficient: 0.9\n", line_count(kGood) + 1};  // into contact:, the last map
   expect_refused(appended, "contact.friction_coefficient", "duplicate key (first at line");
 }
+// A list or a map as a key is refused in the config error format (was: exit 1,
+// "yaml-cpp: error at line 9, column 1: bad conversion").
+TEST(LegConfig, AKeyThatIsAListOrAMapIsRefused) {
+  for (const std::string key : {"[a, b]", "{a: 1}"}) {
+    const Mutation top = replace_line("bodies:", key + ": 1\nbodies:");
+    const ConfigError e = refusal(top.text);
+    EXPECT_EQ(e.line(), top.line) << e.what();
+    EXPECT_EQ(e.column(), 1) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:" + std::to_string(top.line) + ":1: a key must be a plain string"),
+              std::string::npos) << e.what();
+  }
+  const Mutation nested = replace_line("    mass_kg: 7.3800519", "    mass_kg: 7.3800519\n    [x]: 2");
+  const ConfigError e = refusal(nested.text);
+  EXPECT_EQ(e.line(), nested.line + 1) << e.what();
+  EXPECT_EQ(e.key_path(), "bodies.base") << e.what();
+  EXPECT_NE(std::string(e.what()).find("a key must be a plain string"), std::string::npos) << e.what();
+}
 TEST(LegConfig, YamlSyntaxError) {
   const Mutation m = replace_line("    com_m: [-1.78e-5, -0.222821]", "    com_m: [-1.78e-5, -0.222821");
   const ConfigError e = refusal(m.text);
