@@ -84,10 +84,32 @@ CsvLog read_csv_log(const std::string& path) {
   // Empty while the log's columns are ours in our order; else where each of ours is.
   std::vector<std::size_t> source;
   std::size_t log_columns = 0;
+  std::vector<int> row_lines;  // each row's line, for the tick sequence's messages
+  int end_line = 0;
+  std::uint64_t end_ticks = 0, end_dropped = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string where = path + ":" + std::to_string(line_no);
+    // getline stops at the end of the file without a newline only in a cut line, whose
+    // last field would read short (a number cut to its first digits).
+    if (in.eof())
+      throw std::runtime_error(where + ": the line has no line end: the log was cut inside it (truncated)");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (end_line)
+      throw std::runtime_error(where + ": a line after the end record of line " + std::to_string(end_line));
+    if (line.rfind(kEndRecordPrefix, 0) == 0) {
+      unsigned long long t = 0, d = 0;
+      int used = 0;
+      const std::string rest = line.substr(std::string(kEndRecordPrefix).size());
+      if (std::sscanf(rest.c_str(), "%llu ticks written, %llu tick records dropped%n", &t, &d, &used) != 2 ||
+          used != static_cast<int>(rest.size()))
+        throw std::runtime_error(where + ": expected the end record '" + kEndRecordPrefix +
+                                 "N ticks written, D tick records dropped'");
+      end_line = line_no;
+      end_ticks = t;
+      end_dropped = d;
+      continue;
+    }
     if (line.rfind("# ", 0) == 0) {
       const auto colon = line.find(": ");
       if (colon != std::string::npos) log.meta[line.substr(2, colon - 2)] = line.substr(colon + 2);
@@ -112,8 +134,31 @@ CsvLog read_csv_log(const std::string& path) {
     std::string why;
     if (!parse_csv_row(source.empty() ? line : row, r, &why)) throw std::runtime_error(where + ": " + why);
     log.rows.push_back(r);
+    row_lines.push_back(line_no);
   }
   if (!header) throw std::runtime_error(path + ": no header line: not a firmware log");
+  // The replay re-runs the executive from its first tick: every tick must be there.
+  const std::string dropped =
+      end_dropped ? " (the end record counts " + std::to_string(end_dropped) + " tick records dropped: the run's log ring was full)" : "";
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const std::uint64_t want = i == 0 ? 0 : log.rows[i - 1].tick + 1;
+    const std::uint64_t got = log.rows[i].tick;
+    if (got == want) continue;
+    const std::string where = path + ":" + std::to_string(row_lines[i]) + ": tick " + std::to_string(got);
+    if (got < want)
+      throw std::runtime_error(where + (i ? " after tick " + std::to_string(want - 1) : std::string()) +
+                               ": expected tick " + std::to_string(want) + " (ticks run 0, 1, 2, ...)");
+    throw std::runtime_error(where + (i ? " follows tick " + std::to_string(want - 1) : std::string(" is the first row")) + ": tick " +
+                             std::to_string(want) + (got - want > 1 ? " to " + std::to_string(got - 1) + " are" : " is") + " missing" +
+                             dropped);
+  }
+  if (!end_line)
+    throw std::runtime_error(path + ": no end record ('" + kEndRecordPrefix + "N ticks written, ...' after the last row): the log " +
+                             "is truncated (the run did not close it: killed or crashed, or the file was cut at a line end) " +
+                             "or comes from a firmware_app older than the end record");
+  if (end_ticks != log.rows.size())
+    throw std::runtime_error(path + ":" + std::to_string(end_line) + ": the end record counts " + std::to_string(end_ticks) +
+                             " ticks written, the log has " + std::to_string(log.rows.size()) + " rows" + dropped);
   return log;
 }
 

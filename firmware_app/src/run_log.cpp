@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cerrno>
 #include <cinttypes>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -141,14 +142,20 @@ struct Fields {
   int n = 0;
 };
 
-bool number(const Fields& f, int i, double& out) {
+// %.17g writes every finite double as a literal that reads back as itself, so a
+// literal that overflows (1e400) was never written: refused. "inf"/"nan" are what it
+// writes for those values, accepted here; `finite` refuses them too (the inputs).
+bool number(const Fields& f, int i, double& out, bool finite = false) {
   char buf[64];
   if (f.len[i] == 0 || f.len[i] >= sizeof buf) return false;
   std::memcpy(buf, f.s[i], f.len[i]);
   buf[f.len[i]] = '\0';
   char* end = nullptr;
+  errno = 0;
   out = std::strtod(buf, &end);
-  return end == buf + f.len[i];
+  if (end != buf + f.len[i]) return false;
+  if (errno == ERANGE && std::isinf(out)) return false;
+  return !finite || std::isfinite(out);
 }
 bool integer(const Fields& f, int i, std::int64_t& out) {
   char buf[32];
@@ -184,6 +191,9 @@ bool parse_csv_row(const std::string& line_in, TickRecord& r, std::string* error
   if (f.n != Fields::kCount) return fail("expected " + std::to_string(Fields::kCount) + " fields, got " + std::to_string(f.n));
   std::int64_t k = 0;
   auto num = [&](int i, double& x) { return number(f, i, x); };
+  // The inputs are always finite: the controller builds them from the tick count, the
+  // decoded replies (bounded by the drives' ranges) and the bus voltage.
+  auto input = [&](int i, double& x) { return number(f, i, x, true); };
   auto flag = [&](int i, bool& b) {
     if (f.len[i] != 1 || (f.s[i][0] != '0' && f.s[i][0] != '1')) return false;
     b = f.s[i][0] == '1';
@@ -193,14 +203,14 @@ bool parse_csv_row(const std::string& line_in, TickRecord& r, std::string* error
   r.tick = static_cast<std::uint64_t>(k);
   fsm::Inputs& in = r.inputs;
   fsm::Outputs& o = r.outputs;
-  if (!num(1, in.time_s)) return fail("column time_s: expected a number");
+  if (!input(1, in.time_s)) return fail("column time_s: expected a finite number");
   for (int j = 0; j < 2; ++j) {
     const int c = 2 + 4 * j;
-    if (!num(c, in.joints[j].position_rad) || !num(c + 1, in.joints[j].velocity_rad_per_s) || !num(c + 2, in.joints[j].current_a) ||
-        !flag(c + 3, in.joints[j].fresh))
-      return fail(std::string("columns ") + (j ? "knee" : "hip") + "_*: expected numbers and a 0/1 fresh flag");
+    if (!input(c, in.joints[j].position_rad) || !input(c + 1, in.joints[j].velocity_rad_per_s) ||
+        !input(c + 2, in.joints[j].current_a) || !flag(c + 3, in.joints[j].fresh))
+      return fail(std::string("columns ") + (j ? "knee" : "hip") + "_*: expected finite numbers and a 0/1 fresh flag");
   }
-  if (!num(10, in.bus_voltage_v)) return fail("column bus_voltage_v: expected a number");
+  if (!input(10, in.bus_voltage_v)) return fail("column bus_voltage_v: expected a finite number");
   unsigned e = 0;
   if (!index_of(kRequests, f.s[11], f.len[11], e)) return fail("column request: expected None, Start, Jump, Stop or Reset");
   in.request = static_cast<fsm::Request>(e);
@@ -278,6 +288,7 @@ bool LogWriter::drain() {
   while (ticks_.pop(t)) {
     const std::size_t n = format_csv_row(t, buf, sizeof buf);
     if (n == 0 || std::fwrite(buf, 1, n, csv_) != n) io_error_ = true;
+    else ++rows_written_;
     any = true;
   }
   FrameRecord f;
@@ -303,6 +314,11 @@ void LogWriter::close() {
   closed_ = true;
   stop_.store(true, std::memory_order_release);
   if (thread_.joinable()) thread_.join();
+  // The end record: a replay refuses a log without it as truncated.
+  if (!io_error_ && std::fprintf(csv_, "%s%llu ticks written, %llu tick records dropped\n", kEndRecordPrefix,
+                                 static_cast<unsigned long long>(rows_written_),
+                                 static_cast<unsigned long long>(ticks_.dropped())) < 0)
+    io_error_ = true;
   const bool csv_bad = std::fclose(csv_) != 0;
   const bool candump_bad = std::fclose(candump_) != 0;
   if (csv_bad || candump_bad || io_error_) throw std::runtime_error("writing the run logs " + paths_.csv + " / " + paths_.candump + " failed");

@@ -366,6 +366,10 @@ int replay(const std::string& path, bool candump, const std::string& config_path
   } catch (const std::runtime_error& e) {
     throw cli::UsageError(e.what());
   }
+  // 0 ticks verify nothing (a start-up failure's log: header and end record only).
+  if (log.rows.empty())
+    throw cli::UsageError(path + ": nothing to replay: the log has no tick rows (the run ended before its first tick, "
+                                 "e.g. its start-up failed)");
   for (const char* k : {"leg_config", "executive_config", "thrust_table", "landing_mode", "leg_config_hash"})
     if (!log.meta.count(k)) throw cli::UsageError(path + ": the log's header has no '# " + std::string(k) + ": ...' line");
   Loaded l = load_all(log.meta["leg_config"], log.meta["executive_config"], log.meta["thrust_table"], log.meta["landing_mode"], path + ":");
@@ -379,7 +383,11 @@ int replay(const std::string& path, bool candump, const std::string& config_path
                 static_cast<unsigned long long>(r.first_differing_tick), static_cast<unsigned long long>(r.ticks - 1), r.difference.c_str());
     return 1;
   }
-  std::printf("replay %s: %llu ticks, outputs bit-identical\n", path.c_str(), static_cast<unsigned long long>(r.ticks));
+  // The replay re-runs the executive only: the tier-2 supervisor and the mode depend on
+  // what the CSV does not hold (bus errors, malformed replies), the timings on the clock.
+  std::printf("replay %s: %llu ticks, outputs bit-identical (the executive's; supervisor_trips, mode, late_ns, compute_ns "
+              "are the controller's and not replayed)\n",
+              path.c_str(), static_cast<unsigned long long>(r.ticks));
   return 0;
 }
 

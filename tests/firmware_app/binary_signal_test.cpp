@@ -9,11 +9,14 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "fake_drives.hpp"
+#include "springbok/firmware_app/run_log.hpp"
 #include "springbok/firmware_app/socketcand.hpp"
 #include "socketcand_server.hpp"
 
@@ -119,6 +122,53 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
     EXPECT_EQ(as_special(to[j].front()), std::nullopt);  // the probe came first, not motor mode
   }
   std::system(("rm -rf " + dir).c_str());
+}
+
+// Runs the binary with `args` to its end; its exit code, stdout and stderr in `out`.
+int run_firmware(const std::vector<std::string>& args, const std::string& dir, std::string& out) {
+  const std::string out_path = dir + "/run_out.txt";
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    freopen(out_path.c_str(), "w", stdout);
+    dup2(fileno(stdout), fileno(stderr));
+    std::vector<const char*> argv;
+#ifdef FIRMWARE_APP_LAUNCHER
+    argv.push_back(FIRMWARE_APP_LAUNCHER);
+#endif
+    argv.push_back(FIRMWARE_APP_EXE);
+    for (const std::string& a : args) argv.push_back(a.c_str());
+    argv.push_back(nullptr);
+    execv(argv[0], const_cast<char* const*>(argv.data()));
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(out_path);
+  out.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char tmpl[] = "/tmp/springbok_fw_bin_XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { std::system(("rm -rf " + path).c_str()); }
+};
+
+// A start-up failure's log (header and end record, no rows) verifies nothing: exit 2,
+// "nothing to replay" (was: "0 ticks, outputs bit-identical", exit 0).
+TEST(FirmwareBinary, ReplayOfALogWithoutTicksVerifiesNothing) {
+  TempDir dir;
+  const std::string csv = dir.path + "/firmware_empty.csv";
+  std::ofstream(csv) << "# springbok firmware_app run log\n" << csv_header() << "\n" << kEndRecordPrefix
+                     << "0 ticks written, 0 tick records dropped\n";
+  std::string out;
+  EXPECT_EQ(run_firmware({"replay", csv}, dir.path, out), 2) << out;
+  EXPECT_NE(out.find("firmware_empty.csv: nothing to replay"), std::string::npos) << out;
+  EXPECT_EQ(out.find("bit-identical"), std::string::npos) << out;
 }
 
 }  // namespace

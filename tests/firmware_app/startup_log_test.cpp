@@ -106,6 +106,13 @@ std::string temp_dir() {
   return d ? d : "/tmp";
 }
 
+std::vector<std::string> lines_of_text(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
 std::vector<std::string> lines_of(const std::string& path) {
   std::ifstream in(path);
   std::vector<std::string> out;
@@ -237,25 +244,32 @@ std::vector<std::string> columns_of(const std::string& line) {
   for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
   return out;
 }
+// Two rows (ticks 0 and 1, else `r`) and the end record.
 template <class Edit>
-void write_edited_log(const std::string& path, const TickRecord& r, Edit edit) {
-  char buf[1024];
-  const std::size_t n = format_csv_row(r, buf, sizeof buf);
-  ASSERT_GT(n, 0u);
-  std::string row(buf, n);
-  row.pop_back();  // the newline
+void write_edited_log(const std::string& path, TickRecord r, Edit edit) {
   const std::vector<std::string> header = columns_of(csv_header());
-  std::vector<std::string> cells = columns_of(row);
-  ASSERT_EQ(cells.size(), header.size());
   std::vector<std::string> h = header;
   edit(h, header, true);
-  edit(cells, header, false);
+  std::vector<std::vector<std::string>> lines = {h};
+  for (std::uint64_t tick : {0, 1}) {
+    r.tick = tick;
+    char buf[1024];
+    const std::size_t n = format_csv_row(r, buf, sizeof buf);
+    ASSERT_GT(n, 0u);
+    std::string row(buf, n);
+    row.pop_back();  // the newline
+    std::vector<std::string> cells = columns_of(row);
+    ASSERT_EQ(cells.size(), header.size());
+    edit(cells, header, false);
+    lines.push_back(cells);
+  }
   std::ofstream f(path);
   f << "# x: y\n";
-  for (const auto* line : {&h, &cells, &cells}) {
-    for (std::size_t i = 0; i < line->size(); ++i) f << (i ? "," : "") << (*line)[i];
+  for (const auto& line : lines) {
+    for (std::size_t i = 0; i < line.size(); ++i) f << (i ? "," : "") << line[i];
     f << "\n";
   }
+  f << kEndRecordPrefix << "2 ticks written, 0 tick records dropped\n";
 }
 std::size_t column_index(const std::vector<std::string>& header, const char* name) {
   return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
@@ -317,14 +331,139 @@ TEST(RunLog, ColumnsAreReadByName) {
   const CsvLog log = read_csv_log(path);
   ASSERT_EQ(log.rows.size(), 2u);
   EXPECT_EQ(log.meta.at("x"), "y");
-  for (const TickRecord& back : log.rows) {
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const TickRecord& back = log.rows[i];
     EXPECT_TRUE(compare_outputs(r.outputs, back.outputs).empty()) << compare_outputs(r.outputs, back.outputs);
     EXPECT_EQ(back.outputs.thrust_aborts, 2u);
     EXPECT_EQ(back.outputs.foot_hops, 5u);
-    EXPECT_EQ(back.tick, 7u);
+    EXPECT_EQ(back.tick, i);
   }
   std::remove(path.c_str());
   rmdir(dir.c_str());
+}
+
+// A log of `ticks` rows through the writer (so with its end record), as text.
+std::string written_log(std::uint64_t ticks) {
+  const std::string dir = temp_dir();
+  const RunLogPaths paths = run_log_paths(dir, "complete");
+  {
+    LogWriter log(paths, "can0", {"springbok firmware_app run log"});
+    for (std::uint64_t t = 0; t < ticks; ++t) {
+      TickRecord r = counters_record();
+      r.tick = t;
+      r.inputs.time_s = static_cast<double>(t) * 0.001;
+      log.push_tick(r);
+    }
+    log.close();
+  }
+  std::ifstream in(paths.csv);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::remove(paths.csv.c_str());
+  std::remove(paths.candump.c_str());
+  rmdir(dir.c_str());
+  return text;
+}
+
+// `text` written to a file and read: the error, or "" when it reads.
+std::string read_error(const std::string& text, std::size_t* rows = nullptr) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/log.csv";
+  std::ofstream(path) << text;
+  std::string error;
+  try {
+    const CsvLog log = read_csv_log(path);
+    if (rows) *rows = log.rows.size();
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+  return error;
+}
+
+// Line `n` (1-based) of `text` removed / replaced.
+std::string without_line(const std::string& text, int n, const std::string& instead = "") {
+  std::istringstream in(text);
+  std::string out;
+  int i = 0;
+  for (std::string l; std::getline(in, l);) {
+    if (++i == n) {
+      if (!instead.empty()) out += instead + "\n";
+    } else {
+      out += l + "\n";
+    }
+  }
+  return out;
+}
+
+// The audit's truncated and edited logs: each is a format error naming what is wrong,
+// never "bit-identical". The written log: 1 meta line, the header, rows 3..12 (ticks
+// 0..9), the end record on line 13.
+TEST(RunLog, TruncatedOrGappedLogsAreRefusedNamingTheLine) {
+  const std::string full = written_log(10);
+  std::size_t rows = 0;
+  EXPECT_EQ(read_error(full, &rows), "");
+  EXPECT_EQ(rows, 10u);
+  EXPECT_EQ(lines_of_text(full).back(), std::string(kEndRecordPrefix) + "10 ticks written, 0 tick records dropped");
+
+  // Cut at a line end (head -N): no end record.
+  std::string m = read_error(full.substr(0, full.rfind(kEndRecordPrefix)));
+  EXPECT_NE(m.find("no end record"), std::string::npos) << m;
+  EXPECT_NE(m.find("truncated"), std::string::npos) << m;
+  // Cut inside the last field of a row (its compute_ns would read short).
+  const std::size_t row_end = full.rfind(kEndRecordPrefix) - 1;  // the last row's newline
+  m = read_error(full.substr(0, row_end - 1));
+  EXPECT_NE(m.find("log.csv:12: the line has no line end"), std::string::npos) << m;
+  // A row deleted: the gap, its line and the missing tick.
+  m = read_error(without_line(full, 7));  // tick 4
+  EXPECT_NE(m.find("log.csv:7: tick 5 follows tick 3: tick 4 is missing"), std::string::npos) << m;
+  m = read_error(without_line(without_line(full, 7), 7));
+  EXPECT_NE(m.find("tick 6 follows tick 3: tick 4 to 5 are missing"), std::string::npos) << m;
+  // The first row deleted: the replay would start mid-run.
+  m = read_error(without_line(full, 3));
+  EXPECT_NE(m.find("log.csv:3: tick 1 is the first row: tick 0 is missing"), std::string::npos) << m;
+  // A row repeated.
+  m = read_error(without_line(full, 8, lines_of_text(full)[6]));
+  EXPECT_NE(m.find("log.csv:8: tick 4 after tick 4: expected tick 5"), std::string::npos) << m;
+  // The last row deleted: the end record's count.
+  m = read_error(without_line(full, 12));
+  EXPECT_NE(m.find("log.csv:12: the end record counts 10 ticks written, the log has 9 rows"), std::string::npos) << m;
+  // Anything after the end record.
+  m = read_error(full + lines_of_text(full)[11] + "\n");
+  EXPECT_NE(m.find("log.csv:14: a line after the end record of line 13"), std::string::npos) << m;
+  // A header and no rows (a start-up failure's log) reads, with 0 rows: the CLI says
+  // "nothing to replay" (FirmwareBinary.ReplayOfALogWithoutTicksVerifiesNothing).
+  EXPECT_EQ(read_error(written_log(0), &rows), "");
+  EXPECT_EQ(rows, 0u);
+}
+
+// The writer never writes a non-finite input (ticks, decoded replies, bus voltage) nor a
+// literal that overflows: such a row is a format error, not a difference.
+TEST(RunLog, NonFiniteInputsAndOverflowingLiteralsAreFormatErrors) {
+  const std::string full = written_log(3);
+  const std::vector<std::string> lines = lines_of_text(full);
+  const std::vector<std::string> header = columns_of(lines[1]);
+  auto with_cell = [&](const char* column, const std::string& value) {
+    std::vector<std::string> cells = columns_of(lines[3]);  // tick 1
+    cells[column_index(header, column)] = value;
+    std::string row;
+    for (std::size_t i = 0; i < cells.size(); ++i) row += (i ? "," : "") + cells[i];
+    return read_error(without_line(full, 4, row));
+  };
+  for (const char* v : {"nan", "inf", "-inf", "1e400"}) {
+    std::string m = with_cell("time_s", v);
+    EXPECT_NE(m.find("log.csv:4: column time_s: expected a finite number"), std::string::npos) << v << ": " << m;
+    m = with_cell("knee_v_rad_per_s", v);
+    EXPECT_NE(m.find("log.csv:4: columns knee_*: expected finite numbers"), std::string::npos) << v << ": " << m;
+    m = with_cell("bus_voltage_v", v);
+    EXPECT_NE(m.find("column bus_voltage_v: expected a finite number"), std::string::npos) << v << ": " << m;
+  }
+  // An output's nan is the executive's own (written as such); 1e400 was never written.
+  EXPECT_EQ(with_cell("base_height_m", "nan"), "");
+  const std::string m = with_cell("base_height_m", "1e400");
+  EXPECT_NE(m.find("column base_height_m: expected a number"), std::string::npos) << m;
+  // The smallest subnormal round-trips (strtod's ERANGE on underflow is not an error).
+  EXPECT_EQ(with_cell("hip_q_rad", "4.9406564584124654e-324"), "");
 }
 
 }  // namespace

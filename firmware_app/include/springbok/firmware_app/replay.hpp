@@ -21,6 +21,9 @@ struct CsvLog {
 /// Reads a run's CSV, its columns by the header's names (any order); throws
 /// std::runtime_error naming the file, line and column, and on a header without a
 /// column this firmware_app needs (a log of an older one) naming the missing columns.
+/// A log is refused unless complete: every line ends with a line end, the ticks
+/// run 0, 1, 2, ... (a gap names its line and the missing ticks), and it ends with the
+/// writer's end record (kEndRecordPrefix) counting its rows.
 CsvLog read_csv_log(const std::string& path);
 
 /// Empty when every field is bit-identical (NaN equals NaN), else the first that is not,

@@ -58,6 +58,9 @@ std::size_t format_csv_row(const TickRecord& r, char* out, std::size_t size);
 /// Parses a row written by format_csv_row; false with the reason in `error`.
 bool parse_csv_row(const std::string& line, TickRecord& out, std::string* error);
 
+/// The CSV's last line at a clean close: "# end: N ticks written, D tick records dropped".
+inline constexpr const char* kEndRecordPrefix = "# end: ";
+
 /// Files of one run: DIR/firmware_RUN.csv and DIR/firmware_RUN.log.
 struct RunLogPaths {
   std::string csv, candump;
@@ -79,7 +82,8 @@ class LogWriter {
   void push_frame(const FrameRecord& r) { frames_.push(r); }
   std::uint64_t dropped() const { return ticks_.dropped() + frames_.dropped(); }
 
-  /// Drains what is queued, closes the files, joins the thread; throws on I/O errors.
+  /// Drains what is queued, joins the thread, ends the CSV with its end record (unless
+  /// a write failed), closes the files; throws on I/O errors.
   void close();
   const RunLogPaths& paths() const { return paths_; }
 
@@ -94,6 +98,7 @@ class LogWriter {
   std::FILE* candump_ = nullptr;
   std::atomic<bool> stop_{false};
   bool closed_ = false, io_error_ = false;
+  std::uint64_t rows_written_ = 0;  ///< by the writer thread; read after it is joined
   std::thread thread_;
 };
 
