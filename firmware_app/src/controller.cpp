@@ -8,6 +8,17 @@
 
 namespace springbok::firmware_app {
 
+RunEnd close_run_logs(LogWriter& log, int run_exit_code) {
+  RunEnd end{run_exit_code, {}};
+  try {
+    log.close();
+  } catch (const std::runtime_error& e) {
+    end.log_error = e.what();
+    if (run_exit_code == exit_code::kOk) end.exit_code = exit_code::kLogWriteFailed;
+  }
+  return end;
+}
+
 void LatenessHistogram::add(std::int64_t late_ns) {
   const std::int64_t us = late_ns <= 0 ? 0 : late_ns / 1000;
   ++bins_[static_cast<std::size_t>(std::min<std::int64_t>(us, kBins))];

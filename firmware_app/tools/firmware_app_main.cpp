@@ -278,7 +278,14 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
       "leg_config_hash: " + std::to_string(l.leg_hash),
       "transport: " + bus->describe(),
   };
-  fw::LogWriter log(fw::run_log_paths(log_dir, name), bus->interface_name(), meta);
+  std::optional<fw::LogWriter> log_storage;
+  try {
+    log_storage.emplace(fw::run_log_paths(log_dir, name), bus->interface_name(), meta);
+  } catch (const std::runtime_error& e) {  // before start-up: nothing was enabled
+    std::fprintf(stderr, "firmware_app: error: %s\n", e.what());
+    return fw::exit_code::kLogWriteFailed;
+  }
+  fw::LogWriter& log = *log_storage;
   const std::int64_t origin_ns = fw::monotonic_ns();
   const std::int64_t epoch_us = fw::realtime_us();
   auto now_us = [&] { return (fw::monotonic_ns() - origin_ns) / 1000; };
@@ -296,8 +303,9 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
     std::printf("start-up: hip at %.4f rad, knee at %.4f rad; motor mode entered\n", sr.probe[0].position_rad, sr.probe[1].position_rad);
   } catch (const fw::StartupError& e) {
     std::fprintf(stderr, "firmware_app: error: %s\n", e.what());
-    log.close();
-    return fw::exit_code::kStartupFailed;
+    const fw::RunEnd end = fw::close_run_logs(log, fw::exit_code::kStartupFailed);
+    if (!end.log_error.empty()) std::fprintf(stderr, "firmware_app: error: %s\n", end.log_error.c_str());
+    return end.exit_code;
   }
 
   ExecutiveStepper exec(*l.model, l.exec, *l.thrust, *l.landing, l.landing_mode);
@@ -315,7 +323,8 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
     std::fflush(stdout);
     fw::run_realtime(ctrl, config.loop.rate_hz, g_stop, origin_ns);
   }
-  log.close();
+  // The report comes first whatever the logs: it is then the only record of the run.
+  const fw::RunEnd end = fw::close_run_logs(log, ctrl.exit_code());
 
   const fw::ControllerStats& s = ctrl.stats();
   char trips[160];
@@ -335,10 +344,14 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
               static_cast<unsigned long long>(c.error_events), static_cast<unsigned long long>(c.tx_enobufs),
               static_cast<unsigned long long>(c.tx_eagain), static_cast<unsigned long long>(c.tx_failed),
               static_cast<unsigned long long>(c.rx_malformed), static_cast<unsigned long long>(s.unknown_frames));
-  std::printf("  logs         %s, %s (dropped records %llu)\n", log.paths().csv.c_str(), log.paths().candump.c_str(),
-              static_cast<unsigned long long>(log.dropped()));
-  std::printf("exit %d\n", ctrl.exit_code());
-  return ctrl.exit_code();
+  std::printf("  logs         %s, %s (dropped records %llu)%s\n", log.paths().csv.c_str(), log.paths().candump.c_str(),
+              static_cast<unsigned long long>(log.dropped()), end.log_error.empty() ? "" : ": NOT WRITTEN (below)");
+  if (!end.log_error.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "firmware_app: error: %s\n", end.log_error.c_str());
+  }
+  std::printf("exit %d\n", end.exit_code);
+  return end.exit_code;
 }
 
 int replay(const std::string& path, bool candump, const std::string& config_path) {
@@ -396,7 +409,8 @@ int replay(const std::string& path, bool candump, const std::string& config_path
 int main(int argc, char** argv) {
   CLI::App app{"firmware_app: the leg computer's program: drives over CAN, the executive at 1 kHz, tier-2 safety, logs "
                "(docs/firmware.md). Exit codes: 0 done or stopped by SIGINT/SIGTERM, 1 internal error, 2 bad flags or config, "
-               "3 supervisor fault, 4 executive fault, 5 start-up failed.",
+               "3 supervisor fault, 4 executive fault, 5 start-up failed, 6 the run's logs could not be written (a run "
+               "that faulted keeps 3/4/5).",
                "firmware_app"};
   std::string config, transport, log_dir;
   bool dry_run = false, lockstep = false;

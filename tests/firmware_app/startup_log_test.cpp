@@ -437,6 +437,35 @@ TEST(RunLog, TruncatedOrGappedLogsAreRefusedNamingTheLine) {
   EXPECT_EQ(rows, 0u);
 }
 
+// Logs on a device whose writes fail (/dev/full: ENOSPC, unprivileged): the run's own
+// result survives. A fault or start-up failure keeps its code (3/4/5), a clean run exits
+// kLogWriteFailed; either way the writer's error is returned for the report.
+TEST(RunLog, ALogThatCannotBeWrittenKeepsTheRunsOwnExitCode) {
+  for (const int code : {exit_code::kOk, exit_code::kSupervisorFault, exit_code::kExecutiveFault, exit_code::kStartupFailed}) {
+    LogWriter log(RunLogPaths{"/dev/full", "/dev/full"}, "can0", {"springbok firmware_app run log"});
+    for (std::uint64_t t = 0; t < 100; ++t) {  // ~40 kB of rows: more than a stdio buffer
+      TickRecord r;
+      r.tick = t;
+      log.push_tick(r);
+    }
+    const RunEnd end = close_run_logs(log, code);
+    EXPECT_EQ(end.exit_code, code == exit_code::kOk ? exit_code::kLogWriteFailed : code);
+    EXPECT_NE(end.log_error.find("writing the run logs /dev/full"), std::string::npos) << end.log_error;
+  }
+  // Written logs: the run's code, no error.
+  const std::string dir = temp_dir();
+  const RunLogPaths paths = run_log_paths(dir, "ok");
+  {
+    LogWriter log(paths, "can0", {});
+    const RunEnd end = close_run_logs(log, exit_code::kExecutiveFault);
+    EXPECT_EQ(end.exit_code, exit_code::kExecutiveFault);
+    EXPECT_EQ(end.log_error, "");
+  }
+  std::remove(paths.csv.c_str());
+  std::remove(paths.candump.c_str());
+  rmdir(dir.c_str());
+}
+
 // The writer never writes a non-finite input (ticks, decoded replies, bus voltage) nor a
 // literal that overflows: such a row is a format error, not a difference.
 TEST(RunLog, NonFiniteInputsAndOverflowingLiteralsAreFormatErrors) {

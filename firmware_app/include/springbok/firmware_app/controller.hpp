@@ -7,6 +7,8 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 #include "springbok/firmware_app/firmware_config.hpp"
 #include "springbok/firmware_app/run_log.hpp"
@@ -32,7 +34,18 @@ inline constexpr int kUsage = 2;            ///< flags or config
 inline constexpr int kSupervisorFault = 3;  ///< tier 2 latched (damped, then exited motor mode)
 inline constexpr int kExecutiveFault = 4;   ///< the executive latched kFault
 inline constexpr int kStartupFailed = 5;    ///< bus, drives or their positions refused at start-up
+inline constexpr int kLogWriteFailed = 6;   ///< the run ended cleanly but its logs could not be written
 }  // namespace exit_code
+
+/// A run's end: its logs closed (LogWriter::close) and its exit code.
+struct RunEnd {
+  int exit_code = exit_code::kOk;
+  std::string log_error;  ///< the writer's message; empty when the logs were written
+};
+/// Closes the run's logs. A log that cannot be written does not hide the run's own
+/// result: a fault or start-up code (3, 4, 5) stays the exit code; a clean run's (0)
+/// becomes kLogWriteFailed, since its record is lost.
+RunEnd close_run_logs(LogWriter& log, int run_exit_code);
 
 /// Jitter: lateness of tick starts in 1 us bins up to 5 ms (+ one overflow bin).
 class LatenessHistogram {
