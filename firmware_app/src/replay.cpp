@@ -223,6 +223,9 @@ CandumpSummary decode_candump_log(const std::string& path, const FirmwareConfig&
   char buf[256];
   while (std::getline(in, line)) {
     ++line_no;
+    // A line cut by a truncation can still parse (fewer data bytes): refused as cut.
+    if (in.eof())
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": the line has no line end: the log was cut inside it (truncated)");
     if (line.empty()) continue;
     std::string why;
     const auto p = parse_candump_line(line, &why);

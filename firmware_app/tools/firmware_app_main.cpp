@@ -193,6 +193,39 @@ std::string run_name() {
   return std::string(buf) + "_" + std::to_string(getpid());
 }
 
+// Opens the bus of `spec`; throws fw::TransportError naming the interface or server.
+std::unique_ptr<fw::Transport> open_bus(const TransportSpec& spec, const fw::FirmwareConfig& config) {
+  if (spec.kind == fw::TransportKind::kSocketCan) {
+    if (config.bus.configure_interface) {
+      const fw::CanInterface iface{spec.interface};
+      try {
+        iface.stop();
+      } catch (const fw::TransportError&) {
+      }
+      iface.set_bitrate(config.bus.bitrate_bps);
+      iface.start();
+    }
+    if (config.bus.restart_after_bus_off) {
+      const fw::CanInterface iface{spec.interface};
+      if (iface.state() == fw::CanState::kBusOff) iface.restart();
+    }
+    fw::SocketCanOptions o;
+    o.interface = spec.interface;
+    o.receive_ids = {config.host_id};
+    return fw::SocketCanTransport::open(o);
+  }
+  if (spec.kind == fw::TransportKind::kSocketcand) {
+    fw::SocketcandOptions o;
+    o.host = spec.host;
+    o.port = spec.port;
+    o.bus = spec.interface;
+    o.connect_timeout_s = config.bus.connect_timeout_s;
+    o.reply_timeout_s = config.bus.reply_timeout_s;
+    return fw::SocketcandTransport::connect(o);
+  }
+  return std::make_unique<fw::LoopbackTransport>(1024, spec.interface);
+}
+
 int run(const std::string& config_path, const std::string& transport_flag, bool dry_run, int jumps, std::string log_dir, bool lockstep) {
   cli::require_input_file("--config", config_path);
   const fw::FirmwareConfig config = fw::load_firmware_config(config_path);
@@ -233,39 +266,16 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
     std::printf("dry run: configs, tables and transport settings valid; nothing opened\n");
     return 0;
   }
-  make_dirs(log_dir);
 
-  // The bus.
+  // The bus (first: a bus that does not open leaves no empty log directory behind).
   std::unique_ptr<fw::Transport> bus;
-  if (spec.kind == fw::TransportKind::kSocketCan) {
-    if (config.bus.configure_interface) {
-      const fw::CanInterface iface{spec.interface};
-      try {
-        iface.stop();
-      } catch (const fw::TransportError&) {
-      }
-      iface.set_bitrate(config.bus.bitrate_bps);
-      iface.start();
-    }
-    if (config.bus.restart_after_bus_off) {
-      const fw::CanInterface iface{spec.interface};
-      if (iface.state() == fw::CanState::kBusOff) iface.restart();
-    }
-    fw::SocketCanOptions o;
-    o.interface = spec.interface;
-    o.receive_ids = {config.host_id};
-    bus = fw::SocketCanTransport::open(o);
-  } else if (spec.kind == fw::TransportKind::kSocketcand) {
-    fw::SocketcandOptions o;
-    o.host = spec.host;
-    o.port = spec.port;
-    o.bus = spec.interface;
-    o.connect_timeout_s = config.bus.connect_timeout_s;
-    o.reply_timeout_s = config.bus.reply_timeout_s;
-    bus = fw::SocketcandTransport::connect(o);
-  } else {
-    bus = std::make_unique<fw::LoopbackTransport>(1024, spec.interface);
+  try {
+    bus = open_bus(spec, config);
+  } catch (const fw::TransportError& e) {
+    std::fprintf(stderr, "firmware_app: error: %s\n", e.what());
+    return fw::exit_code::kBusFailed;
   }
+  make_dirs(log_dir);
 
   const std::string name = run_name();
   const std::vector<std::string> meta = {
@@ -366,7 +376,13 @@ int replay(const std::string& path, bool candump, const std::string& config_path
       config.drives[1] = {"knee", 2, {}};
       std::fprintf(stderr, "firmware_app: note: no --config: drive ids 1 (hip), 2 (knee) and the codec's default ranges\n");
     }
-    const fw::CandumpSummary s = fw::decode_candump_log(path, config, std::cout);
+    fw::CandumpSummary s;
+    try {
+      s = fw::decode_candump_log(path, config, std::cout);
+    } catch (const std::runtime_error& e) {  // a malformed or cut line, named by file and line
+      std::cout.flush();
+      throw cli::UsageError(e.what());
+    }
     std::printf("%llu frames: %llu commands, %llu replies, %llu mode frames, %llu bus errors, %llu other\n",
                 static_cast<unsigned long long>(s.lines), static_cast<unsigned long long>(s.commands),
                 static_cast<unsigned long long>(s.replies), static_cast<unsigned long long>(s.special),
@@ -410,7 +426,7 @@ int main(int argc, char** argv) {
   CLI::App app{"firmware_app: the leg computer's program: drives over CAN, the executive at 1 kHz, tier-2 safety, logs "
                "(docs/firmware.md). Exit codes: 0 done or stopped by SIGINT/SIGTERM, 1 internal error, 2 bad flags or config, "
                "3 supervisor fault, 4 executive fault, 5 start-up failed, 6 the run's logs could not be written (a run "
-               "that faulted keeps 3/4/5).",
+               "that faulted keeps 3/4/5), 7 the bus could not be opened (interface or socketcand server named).",
                "firmware_app"};
   std::string config, transport, log_dir;
   bool dry_run = false, lockstep = false;

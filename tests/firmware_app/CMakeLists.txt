@@ -29,7 +29,7 @@ if(TARGET firmware_app)
            COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=--dry-run" -DEXPECT_RC=2 "-DEXPECT_OUT=--config is required" -P ${check})
   add_test(NAME firmware_app_cli_replay_missing
            COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=replay;/nonexistent/run.csv" -DEXPECT_RC=2 "-DEXPECT_OUT=no such file" -P ${check})
-  # A server that is not there: a clear error after the connect timeout, exit 1.
+  # A bus that does not open (exit 7): FirmwareBinary.ABusThatCannotBeOpenedExitsSevenAndCreatesNoLogDir.
   set_tests_properties(firmware_app_cli_help firmware_app_cli_dry_run firmware_app_cli_unknown_key firmware_app_cli_bad_transport
                        firmware_app_cli_no_config firmware_app_cli_replay_missing PROPERTIES LABELS firmware_app_cli)
 endif()

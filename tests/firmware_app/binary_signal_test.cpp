@@ -1,7 +1,11 @@
 // The real firmware_app binary, its signal path end to end: against a socketcand server
 // whose two drives answer every command (standing still), SIGTERM mid-run makes it damp
 // every drive, wait for rest, exit motor mode and exit 0, and the candump log shows it.
+#include <arpa/inet.h>
 #include <dirent.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "fake_drives.hpp"
+#include "springbok/firmware_app/controller.hpp"
 #include "springbok/firmware_app/run_log.hpp"
 #include "springbok/firmware_app/socketcand.hpp"
 #include "socketcand_server.hpp"
@@ -169,6 +174,81 @@ TEST(FirmwareBinary, ReplayOfALogWithoutTicksVerifiesNothing) {
   EXPECT_EQ(run_firmware({"replay", csv}, dir.path, out), 2) << out;
   EXPECT_NE(out.find("firmware_empty.csv: nothing to replay"), std::string::npos) << out;
   EXPECT_EQ(out.find("bit-identical"), std::string::npos) << out;
+}
+
+// The committed config with `from` replaced by `to` and its relative paths made absolute,
+// written into `dir`.
+std::string edited_config(const std::string& dir, const std::string& from, const std::string& to) {
+  std::ifstream in(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::string key : {"leg_config: ", "executive_config: "}) {
+    const auto at = text.find("\n" + key);
+    if (at != std::string::npos) text.insert(at + 1 + key.size(), SPRINGBOK_CONFIG_DIR "/");
+  }
+  const auto at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  const std::string path = dir + "/firmware.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+bool exists(const std::string& path) {
+  struct stat st{};
+  return stat(path.c_str(), &st) == 0;
+}
+
+// A bus that cannot be opened exits 7 (documented: the bus could not be opened) naming
+// the interface or server, and leaves no empty log directory (was: exit 1, "internal error").
+TEST(FirmwareBinary, ABusThatCannotBeOpenedExitsSevenAndCreatesNoLogDir) {
+  TempDir dir;
+  const std::string logs = dir.path + "/logs";
+  std::string out;
+  // This machine's kernel has no AF_CAN: the socket cannot be made; on a CAN kernel
+  // nocan0 does not exist. Either way the bus does not open.
+  EXPECT_EQ(run_firmware({"--config", SPRINGBOK_CONFIG_DIR "/firmware.yaml", "--transport", "socketcan:nocan0", "--log-dir", logs},
+                         dir.path, out),
+            exit_code::kBusFailed)
+      << out;
+  EXPECT_NE(out.find("socketcan nocan0"), std::string::npos) << out;
+  EXPECT_FALSE(exists(logs)) << out;
+  // A refused socketcand connection (a port just released: nothing listens), retried
+  // for the config's connect_timeout_s, shortened here to 0.2 s.
+  const int sock = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(bind(sock, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(getsockname(sock, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  const int port = ntohs(a.sin_port);
+  close(sock);
+  const std::string config = edited_config(dir.path, "connect_timeout_s: 10.0", "connect_timeout_s: 0.2");
+  EXPECT_EQ(run_firmware({"--config", config, "--transport", "socketcand:127.0.0.1:" + std::to_string(port) + ":can0", "--log-dir", logs},
+                         dir.path, out),
+            exit_code::kBusFailed)
+      << out;
+  EXPECT_NE(out.find("cannot connect"), std::string::npos) << out;
+  EXPECT_FALSE(exists(logs)) << out;
+}
+
+// replay --candump of a cut or garbled frame log: exit 2 naming the file and the line
+// (was: exit 1). A cut line could still parse, with fewer data bytes.
+TEST(FirmwareBinary, ReplayOfACutOrGarbledCandumpLogNamesFileAndLine) {
+  TempDir dir;
+  const std::string good = "(1.000000) can0 001#7FFF7FF000000000\n(1.000100) can0 000#017FFF7FF000\n";
+  const std::string cut = dir.path + "/cut.log", garbled = dir.path + "/garbled.log";
+  std::ofstream(cut) << good << "(1.000200) can0 002#7FFF7F";
+  std::ofstream(garbled) << good << "(1.000200) can0 00Z#7FFF\n";
+  std::string out;
+  EXPECT_EQ(run_firmware({"replay", "--candump", cut}, dir.path, out), 2) << out;
+  EXPECT_NE(out.find("cut.log:3: the line has no line end"), std::string::npos) << out;
+  EXPECT_EQ(run_firmware({"replay", "--candump", garbled}, dir.path, out), 2) << out;
+  EXPECT_NE(out.find("garbled.log:3: "), std::string::npos) << out;
+  // The whole log decodes, exit 0.
+  std::ofstream(cut) << good;
+  EXPECT_EQ(run_firmware({"replay", "--candump", cut}, dir.path, out), 0) << out;
+  EXPECT_NE(out.find("2 frames: 1 commands, 1 replies"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -35,6 +35,7 @@ inline constexpr int kSupervisorFault = 3;  ///< tier 2 latched (damped, then ex
 inline constexpr int kExecutiveFault = 4;   ///< the executive latched kFault
 inline constexpr int kStartupFailed = 5;    ///< bus, drives or their positions refused at start-up
 inline constexpr int kLogWriteFailed = 6;   ///< the run ended cleanly but its logs could not be written
+inline constexpr int kBusFailed = 7;        ///< the bus could not be opened (interface, socketcand server); nothing enabled
 }  // namespace exit_code
 
 /// A run's end: its logs closed (LogWriter::close) and its exit code.

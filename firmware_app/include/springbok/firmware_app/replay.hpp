@@ -42,7 +42,8 @@ struct CandumpSummary {
   std::uint64_t lines = 0, commands = 0, replies = 0, special = 0, errors = 0, other = 0;
 };
 /// Decodes each line of a candump log to `out` with the drives and ranges of `config`;
-/// throws std::runtime_error naming the file and line of the first malformed line.
+/// throws std::runtime_error naming the file and line of the first malformed line or of
+/// a last line cut short (no line end).
 CandumpSummary decode_candump_log(const std::string& path, const FirmwareConfig& config, std::ostream& out);
 
 }  // namespace springbok::firmware_app
