@@ -147,10 +147,10 @@ SqpSolver::SqpSolver(SqpModel& model, SqpOptions options) : model_(model), optio
   n_ = setup_error_.empty() ? model.num_variables() : 0;
   m_ = setup_error_.empty() ? model.num_constraints() : 0;
   for (Eigen::VectorXd* v : {&x_lo_, &x_hi_, &x_, &z_, &grad_, &d_, &x_trial_, &dual_residual_, &qp_d_lo_, &qp_d_hi_, &qp_z_,
-                             &result_.x, &result_.z})
+                             &watchdog_x_, &watchdog_z_, &watchdog_d_, &watchdog_qp_z_, &result_.x, &result_.z})
     v->setZero(n_);
   for (Eigen::VectorXd* v : {&g_lo_, &g_hi_, &lambda_, &g_, &g_trial_, &g_soc_, &qp_r_lo_, &qp_r_hi_, &jd_, &qp_lambda_,
-                             &result_.lambda})
+                             &watchdog_g_, &watchdog_lambda_, &watchdog_qp_lambda_, &result_.lambda})
     v->setZero(m_);
   result_.message.reserve(std::max<std::size_t>(512, setup_error_.size() + 1));
   if (!setup_error_.empty()) return;
@@ -216,6 +216,68 @@ void SqpSolver::add_to_filter(double theta, double phi) {
   filter_.push_back(entry);
 }
 
+bool SqpSolver::acceptable_trial(double theta_trial, double f_trial, double alpha, const Reference& ref, bool& f_type) const {
+  if (theta_trial > theta_max_ || !acceptable_to_filter(theta_trial, f_trial)) return false;
+  const bool switching =
+      ref.slope < 0.0 && alpha * std::pow(-ref.slope, kSwitchSPhi) > kSwitchDelta * std::pow(ref.theta, kSwitchSTheta);
+  f_type = ref.theta <= theta_min_ && switching;
+  if (f_type) return f_trial <= ref.phi + kArmijoEta * alpha * ref.slope;
+  return theta_trial <= (1.0 - kGammaTheta) * ref.theta || f_trial <= ref.phi - kGammaPhi * ref.theta;
+}
+
+bool SqpSolver::second_order_correction(const Reference& ref, double& f_trial, bool& f_type) {
+  // Re-linearise the constraints at the rejected full step x + d: the QP's rows become
+  // g(x + d) + J (d_soc - d), the same matrix and gradient.
+  model_.kkt().jacobian_times(d_, jd_);
+  g_soc_ = g_trial_ - jd_;
+  warm_qp_ = false;  // the last QP's slacks belong to x + d, not to x
+  if (solve_qp(g_soc_) != QpStatus::solved) return false;
+  x_trial_ = x_ + qp_.primal();
+  project_to_bounds(x_trial_);
+  double f_soc = 0.0;
+  if (!model_.evaluate_values(x_trial_, f_soc, g_soc_) || !acceptable_trial(violation(g_soc_), f_soc, 1.0, ref, f_type))
+    return false;
+  d_ = qp_.primal();
+  qp_lambda_ = qp_.row_multipliers();
+  qp_z_ = qp_.variable_multipliers();
+  g_trial_ = g_soc_;
+  f_trial = f_soc;
+  return true;
+}
+
+bool SqpSolver::backtrack(const Reference& here, double& f_trial, double& alpha, bool& f_type) {
+  // Waechter & Biegler's minimal step: below it no trial can pass the filter's tests.
+  double alpha_min = kGammaTheta;
+  if (here.slope < 0.0) {
+    alpha_min = std::min(alpha_min, kGammaPhi * here.theta / -here.slope);
+    if (here.theta <= theta_min_)
+      alpha_min =
+          std::min(alpha_min, kSwitchDelta * std::pow(here.theta, kSwitchSTheta) / std::pow(-here.slope, kSwitchSPhi));
+  }
+  alpha_min = std::max(kGammaAlpha * alpha_min, 1e-12);
+  for (alpha = 0.5; alpha >= alpha_min; alpha *= 0.5) {
+    x_trial_ = x_ + alpha * d_;
+    project_to_bounds(x_trial_);
+    if (!model_.evaluate_values(x_trial_, f_trial, g_trial_)) continue;  // outside the domain: shorten
+    if (acceptable_trial(violation(g_trial_), f_trial, alpha, here, f_type)) return true;
+  }
+  return false;
+}
+
+SqpSolver::Reference SqpSolver::return_to_watchdog_start() {
+  f_ = watchdog_f_;
+  x_ = watchdog_x_;
+  g_ = watchdog_g_;
+  lambda_ = watchdog_lambda_;
+  z_ = watchdog_z_;
+  d_ = watchdog_d_;
+  qp_lambda_ = watchdog_qp_lambda_;
+  qp_z_ = watchdog_qp_z_;
+  watchdog_trial_ = 0;
+  ++watchdog_returns_;
+  return watchdog_ref_;
+}
+
 bool SqpSolver::regularise() {
   // Curvature is tested as Ipopt tests its barrier KKT matrix: the fixed and strongly
   // active bounds and inequality rows hold their directions, nearly active ones carry
@@ -278,6 +340,8 @@ const SqpResult& SqpSolver::finish(SqpStatus status, const char* message, int it
   result_.message.assign(message);
   result_.iterations = iteration;
   result_.qp_iterations = qp_iterations_total_;
+  result_.watchdog_starts = watchdog_starts_;
+  result_.watchdog_returns = watchdog_returns_;
   result_.objective = f_;
   if (n_ > 0) {
     Errors e;
@@ -399,6 +463,8 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
   filter_.clear();
   delta_last_ = 0.0;
   warm_qp_ = false;
+  watchdog_trial_ = cut_steps_in_a_row_ = 0;
+  watchdog_starts_ = watchdog_returns_ = 0;
   int acceptable_count = 0;
   double step_norm = 0.0, alpha = 0.0;
   char kind = ' ';
@@ -416,7 +482,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
     if (iteration >= options_.max_iterations) return finish(SqpStatus::iteration_limit, "iteration limit reached", iteration);
     if (!regularise()) return finish(SqpStatus::numerical_failure, "no regularisation makes the QP convex", iteration);
 
-    const double theta = violation(g_), phi = f_;
+    double theta = violation(g_), phi = f_;
     QpStatus qp_status = solve_qp(g_);
     // A singular Newton matrix or a stalled QP: regularise harder and retry.
     for (int retry = 0; (qp_status == QpStatus::numerical_failure || qp_status == QpStatus::iteration_limit) && retry < 6;
@@ -424,70 +490,88 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
       model_.kkt().set_regularisation(std::max(10.0 * model_.kkt().regularisation(), kDeltaFirst));
       qp_status = solve_qp(g_);
     }
-    if (qp_status == QpStatus::numerical_failure) return finish(SqpStatus::numerical_failure, "QP solver failed", iteration);
-    bool accepted = false;
-    bool f_type = false;
+    // In a watchdog a failed QP at the tentative point sends the solver back to the
+    // watchdog's start (below) instead of stopping there.
+    if (qp_status == QpStatus::numerical_failure && watchdog_trial_ == 0)
+      return finish(SqpStatus::numerical_failure, "QP solver failed", iteration);
+    bool accepted = false, f_type = false, tentative = false;
+    double f_trial = 0.0;
+    Reference ref{theta, phi, 0.0};
     if (qp_status == QpStatus::solved) {
       d_ = qp_.primal();
       qp_lambda_ = qp_.row_multipliers();
       qp_z_ = qp_.variable_multipliers();
-      const double slope = grad_.dot(d_);
-      auto acceptable_trial = [&](double theta_trial, double f_trial, double a) {
-        if (theta_trial > theta_max_ || !acceptable_to_filter(theta_trial, f_trial)) return false;
-        const bool switching = slope < 0.0 && a * std::pow(-slope, kSwitchSPhi) > kSwitchDelta * std::pow(theta, kSwitchSTheta);
-        f_type = theta <= theta_min_ && switching;
-        if (f_type) return f_trial <= phi + kArmijoEta * a * slope;
-        return theta_trial <= (1.0 - kGammaTheta) * theta || f_trial <= phi - kGammaPhi * theta;
-      };
-      double alpha_min = kGammaTheta;
-      if (slope < 0.0) {
-        alpha_min = std::min(alpha_min, kGammaPhi * theta / -slope);
-        if (theta <= theta_min_) alpha_min = std::min(alpha_min, kSwitchDelta * std::pow(theta, kSwitchSTheta) / std::pow(-slope, kSwitchSPhi));
-      }
-      alpha_min = std::max(kGammaAlpha * alpha_min, 1e-12);
-      double f_trial = 0.0;
+      // Acceptance is judged against the current iterate, or in a watchdog against
+      // the iterate it started from (its theta, f and step slope).
+      ref = watchdog_trial_ > 0 ? watchdog_ref_ : Reference{theta, phi, grad_.dot(d_)};
+      bool full_step_bounded = false;
       kind = ' ';
-      for (alpha = 1.0; alpha >= alpha_min; alpha *= 0.5) {
-        x_trial_ = x_ + alpha * d_;
-        project_to_bounds(x_trial_);
-        if (!model_.evaluate_values(x_trial_, f_trial, g_trial_)) continue;  // outside the domain: shorten
+      alpha = 1.0;
+      x_trial_ = x_ + d_;
+      project_to_bounds(x_trial_);
+      if (model_.evaluate_values(x_trial_, f_trial, g_trial_)) {  // else outside the domain: shorten
         const double theta_trial = violation(g_trial_);
-        if (acceptable_trial(theta_trial, f_trial, alpha)) {
+        full_step_bounded = theta_trial <= theta_max_;
+        accepted = acceptable_trial(theta_trial, f_trial, 1.0, ref, f_type);
+        if (!accepted && theta_trial >= theta && second_order_correction(ref, f_trial, f_type)) {
           accepted = true;
-          break;
-        }
-        if (alpha == 1.0 && theta_trial >= theta) {
-          // Second-order correction: re-linearise the constraints at the trial point.
-          model_.kkt().jacobian_times(d_, jd_);
-          g_soc_ = g_trial_ - jd_;
-          warm_qp_ = false;  // the last QP's slacks belong to x + d, not to x
-          if (solve_qp(g_soc_) == QpStatus::solved) {
-            x_trial_ = x_ + qp_.primal();
-            project_to_bounds(x_trial_);
-            double f_soc = 0.0;
-            if (model_.evaluate_values(x_trial_, f_soc, g_soc_) && acceptable_trial(violation(g_soc_), f_soc, 1.0)) {
-              d_ = qp_.primal();
-              qp_lambda_ = qp_.row_multipliers();
-              qp_z_ = qp_.variable_multipliers();
-              g_trial_ = g_soc_;
-              f_trial = f_soc;
-              accepted = true;
-              kind = 's';
-              break;
-            }
-          }
+          kind = 's';
         }
       }
       if (accepted) {
-        if (!f_type) add_to_filter(theta, phi);
-        step_norm = alpha * d_.lpNorm<Eigen::Infinity>();
-        lambda_ += alpha * (qp_lambda_ - lambda_);
-        z_ += alpha * (qp_z_ - z_);
-        x_ = x_trial_;
-        f_ = f_trial;
-        g_ = g_trial_;
-        warm_qp_ = alpha == 1.0;
+        watchdog_trial_ = 0;  // a watchdog, if any, has paid off
+      } else if (full_step_bounded && (watchdog_trial_ > 0 ? watchdog_trial_ < options_.watchdog_iterations
+                                                           : options_.watchdog_iterations > 0 &&
+                                                                 cut_steps_in_a_row_ >= options_.watchdog_trigger &&
+                                                                 model_.kkt().regularisation() == 0.0)) {
+        // Watchdog (Chamberlain et al. 1982): take the rejected full step tentatively;
+        // one of the next full steps must be acceptable against the stored iterate.
+        // Only from an unregularised QP: its step is the Newton step of a model convex
+        // on the constraints' null space, whose full steps converge locally however the
+        // filter judges the first one (a Maratos-type rejection); a step of a QP
+        // regularised by delta is not, and tentative steps there wander (pendulum
+        // N = 200: to another local optimum).
+        if (watchdog_trial_ == 0) {
+          watchdog_ref_ = ref;
+          watchdog_f_ = f_;
+          watchdog_x_ = x_;
+          watchdog_g_ = g_;
+          watchdog_lambda_ = lambda_;
+          watchdog_z_ = z_;
+          watchdog_d_ = d_;
+          watchdog_qp_lambda_ = qp_lambda_;
+          watchdog_qp_z_ = qp_z_;
+          ++watchdog_starts_;
+        }
+        ++watchdog_trial_;
+        x_trial_ = x_ + d_;  // the second-order correction may have overwritten it
+        project_to_bounds(x_trial_);
+        accepted = tentative = true;
+        kind = 'w';
+      } else if (watchdog_trial_ == 0) {
+        accepted = backtrack(ref, f_trial, alpha, f_type);
       }
+    }
+    if (!accepted && watchdog_trial_ > 0) {
+      // The watchdog's full steps did not pay off, or there is no step from its last
+      // point: back to the stored iterate and its step, whose full length was rejected
+      // there (no second-order correction: the backend holds another point's Jacobian).
+      ref = return_to_watchdog_start();
+      theta = ref.theta;
+      phi = ref.phi;
+      kind = 'x';
+      accepted = backtrack(ref, f_trial, alpha, f_type);
+    }
+    if (accepted) {
+      if (!f_type && !tentative) add_to_filter(ref.theta, ref.phi);
+      cut_steps_in_a_row_ = alpha < 1.0 ? cut_steps_in_a_row_ + 1 : 0;
+      step_norm = alpha * d_.lpNorm<Eigen::Infinity>();
+      lambda_ += alpha * (qp_lambda_ - lambda_);
+      z_ += alpha * (qp_z_ - z_);
+      x_ = x_trial_;
+      f_ = f_trial;
+      g_ = g_trial_;
+      warm_qp_ = alpha == 1.0;
     }
     if (!accepted) {
       SqpStatus status;

@@ -2,7 +2,8 @@
 // Sequential quadratic programming with the exact Hessian of the Lagrangian:
 // inertia correction (delta I until H is positive definite on the null space of the
 // equality constraints), filter line search with second-order correction
-// (Waechter & Biegler 2006, applied to SQP steps), a feasibility restoration phase
+// (Waechter & Biegler 2006, applied to SQP steps) and a watchdog that takes a
+// rejected full step tentatively (Chamberlain et al. 1982), a feasibility restoration phase
 // (an elastic l1 NLP solved by the same SQP), and Ipopt's scaled KKT termination.
 // The QP subproblems are solved by InteriorPointQp with a sparse-LDL' backend for
 // general NLPs or a Riccati backend for OCPs. Set-up allocates; solve() does not
@@ -29,6 +30,13 @@ struct SqpOptions {
   double constraint_violation_tolerance = 1e-4;  ///< unscaled, also required for converged
   int max_iterations = 200;
   bool restoration = true;
+  /// Watchdog: a full step rejected after `watchdog_trigger` cut steps in a row, from a
+  /// QP solved without regularisation, is taken tentatively; so are up to
+  /// `watchdog_iterations` - 1 further rejected full steps. The first full step acceptable
+  /// against the stored iterate ends it; otherwise the solver returns to the stored
+  /// iterate and backtracks along its step. Tentative iterations count. 0: no watchdog.
+  int watchdog_iterations = 1;
+  int watchdog_trigger = 1;
   std::ostream* log = nullptr;  ///< one line per iteration when set
   QpOptions qp;
 };
@@ -38,6 +46,8 @@ struct SqpResult {
   std::string message;  ///< capacity reserved at set-up: filling it does not allocate
   int iterations = 0;
   int qp_iterations = 0;
+  int watchdog_starts = 0;   ///< rejected full steps taken tentatively
+  int watchdog_returns = 0;  ///< watchdogs that returned to their stored iterate
   double objective = 0.0;
   double kkt_error = 0.0;            ///< scaled, as Ipopt's overall NLP error
   double constraint_violation = 0.0;  ///< max norm
@@ -126,6 +136,9 @@ class SqpSolver {
   struct FilterEntry {
     double theta, phi;
   };
+  struct Reference {  ///< the point a trial step is judged against
+    double theta, phi, slope;
+  };
   struct Errors {
     double overall = 0.0, primal = 0.0, dual = 0.0, complementarity = 0.0;
   };
@@ -135,6 +148,10 @@ class SqpSolver {
   void kkt_error(Errors& e);
   bool acceptable_to_filter(double theta, double phi) const;
   void add_to_filter(double theta, double phi);
+  bool acceptable_trial(double theta_trial, double f_trial, double alpha, const Reference& ref, bool& f_type) const;
+  bool second_order_correction(const Reference& ref, double& f_trial, bool& f_type);
+  bool backtrack(const Reference& here, double& f_trial, double& alpha, bool& f_type);
+  Reference return_to_watchdog_start();
   bool regularise();
   QpStatus solve_qp(ConstVec g_linearised);
   bool restore(double theta, double phi, SqpStatus& status, const char*& message);
@@ -156,6 +173,11 @@ class SqpSolver {
   int qp_iterations_total_ = 0, iteration_qp_ = 0;
   bool stopped_early_ = false;
   bool warm_qp_ = false;  ///< the last QP was solved and its full step taken: warm-start the next
+  // Watchdog: the iterate it started from, and its step.
+  int watchdog_trial_ = 0, cut_steps_in_a_row_ = 0, watchdog_starts_ = 0, watchdog_returns_ = 0;
+  Reference watchdog_ref_{};
+  double watchdog_f_ = 0.0;
+  Eigen::VectorXd watchdog_x_, watchdog_g_, watchdog_lambda_, watchdog_z_, watchdog_d_, watchdog_qp_lambda_, watchdog_qp_z_;
   double restoration_theta_ = 0.0;
   Eigen::VectorXd restoration_start_;
   // Restoration phase: created on first use.

@@ -1,0 +1,131 @@
+// The SQP's globalisation: the watchdog against Ipopt on the pendulum swing-ups, and
+// its return path on a small NLP where the tentative full steps diverge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+#include "springbok/offline_opt/sqp/problem_suite.hpp"
+#include "springbok/offline_opt/sqp/sqp.hpp"
+
+namespace sqp = springbok::offline_opt::sqp;
+namespace suite = springbok::offline_opt::sqp::suite;
+
+namespace {
+
+// SQP_LOG=1 prints the iteration log of every solve.
+sqp::SqpOptions options_from_environment() {
+  sqp::SqpOptions o;
+  if (std::getenv("SQP_LOG")) o.log = &std::cerr;
+  return o;
+}
+
+double relative_error(double value, double reference) { return std::abs(value - reference) / std::max(1.0, std::abs(reference)); }
+
+class PendulumAgainstIpopt : public ::testing::TestWithParam<int> {};
+
+// The iteration target on its OCPs with >= 100 stages: no more SQP iterations
+// than Ipopt takes on the same problem at the same tolerance (1e-6, both solvers'
+// default), to the same local optimum. Without the watchdog the pendulum took 15 / 14
+// against Ipopt's 13 (cut steps at delta 0: the full steps raise the violation).
+TEST_P(PendulumAgainstIpopt, SqpTakesNoMoreIterationsThanIpoptToTheSameOptimum) {
+  auto ocp = suite::make_pendulum_swing_up(GetParam());
+  const sqp::SqpResult ours = sqp::solve_sqp(*ocp, options_from_environment());
+  sqp::OcpAsNlp nlp(*ocp);
+  sqp::IpoptOptions reference;
+  reference.tolerance = sqp::SqpOptions{}.tolerance;
+  const sqp::IpoptResult ipopt = sqp::solve_with_ipopt(nlp, reference);
+  ASSERT_EQ(ours.status, sqp::SqpStatus::converged) << ours.message;
+  ASSERT_TRUE(ipopt.converged) << ipopt.message;
+  // Both stop at a scaled KKT error of 1e-6: their objectives agree to about that
+  // (the swing-up has other local optima, e.g. 14.65 at N = 200, far outside it).
+  EXPECT_LE(relative_error(ours.objective, ipopt.objective), 1e-6) << ours.objective << " vs Ipopt " << ipopt.objective;
+  EXPECT_LE(ours.iterations, ipopt.iterations) << "watchdog starts " << ours.watchdog_starts << ", returns " << ours.watchdog_returns;
+}
+
+INSTANTIATE_TEST_SUITE_P(Stages, PendulumAgainstIpopt, ::testing::Values(100, 200),
+                         [](const auto& info) {
+                           std::string name = "N";  // (operator+ on a temporary: a GCC 12 -Wrestrict false positive)
+                           return name += std::to_string(info.param);
+                         });
+
+// min sqrt(1 + x^2)  s.t.  x - y = 0, from x = y = 1.5. The objective is convex
+// (f'' = (1 + x^2)^-3/2 > 0: no regularisation), but Newton's step maps x to -x^3,
+// so for |x| > 1 every full step overshoots farther: 1.5 -> -3.375 -> 38.4 -> ...
+// The first full step is rejected (f rises from 1.80 to 3.52); a watchdog that takes it
+// tentatively must give up and return. From x = 1.5, half the step (x = -0.94) passes
+// Armijo, after which Newton converges (|x| < 1).
+class OvershootingNewton final : public sqp::Nlp {
+ public:
+  int num_variables() const override { return 2; }
+  int num_constraints() const override { return 1; }
+  void bounds(sqp::Vec xl, sqp::Vec xu, sqp::Vec gl, sqp::Vec gu) const override {
+    xl.setConstant(-sqp::kInfinity);
+    xu.setConstant(sqp::kInfinity);
+    gl << 0.0;
+    gu << 0.0;
+  }
+  void initial_point(sqp::Vec x) const override { x << 1.5, 1.5; }
+  void jacobian_structure(std::vector<int>& r, std::vector<int>& c) const override {
+    r = {0, 0};
+    c = {0, 1};
+  }
+  void hessian_structure(std::vector<int>& r, std::vector<int>& c) const override {
+    r = {0};
+    c = {0};
+  }
+  bool objective(sqp::ConstVec x, double& f) override {
+    f = std::sqrt(1.0 + x[0] * x[0]);
+    return true;
+  }
+  bool gradient(sqp::ConstVec x, sqp::Vec g) override {
+    g << x[0] / std::sqrt(1.0 + x[0] * x[0]), 0.0;
+    return true;
+  }
+  bool constraints(sqp::ConstVec x, sqp::Vec g) override {
+    g << x[0] - x[1];
+    return true;
+  }
+  bool jacobian(sqp::ConstVec, sqp::Vec v) override {
+    v << 1.0, -1.0;
+    return true;
+  }
+  bool hessian(sqp::ConstVec x, double sigma, sqp::ConstVec, sqp::Vec v) override {
+    v << sigma * std::pow(1.0 + x[0] * x[0], -1.5);
+    return true;
+  }
+};
+
+TEST(Watchdog, AFailedWatchdogReturnsToItsStoredIterateAndContinuesAsWithoutIt) {
+  OvershootingNewton nlp;
+  sqp::SqpOptions off = options_from_environment();
+  off.watchdog_iterations = 0;
+  const sqp::SqpResult plain = sqp::solve_sqp(nlp, off);
+  ASSERT_EQ(plain.status, sqp::SqpStatus::converged) << plain.message;
+  EXPECT_EQ(plain.watchdog_starts, 0);
+  // The minimiser x = y = 0, f = 1, to the KKT tolerance (|f'| = |x| there).
+  EXPECT_NEAR(plain.x[0], 0.0, 1e-6);
+  EXPECT_NEAR(plain.objective, 1.0, 1e-12);
+  for (int trials = 1; trials <= 3; ++trials) {
+    sqp::SqpOptions on = off;
+    on.watchdog_iterations = trials;
+    on.watchdog_trigger = 0;  // watch the first rejected full step
+    const sqp::SqpResult watched = sqp::solve_sqp(nlp, on);
+    ASSERT_EQ(watched.status, sqp::SqpStatus::converged) << watched.message;
+    // One watchdog, at x = 1.5; every tentative step lands farther out, so it returns.
+    EXPECT_EQ(watched.watchdog_starts, 1) << trials;
+    EXPECT_EQ(watched.watchdog_returns, 1) << trials;
+    // Back at the stored iterate with its step and multipliers, the line search
+    // takes the same half step as without the watchdog: the same iterates after it,
+    // bit for bit, and the watchdog's trial iterations on top.
+    EXPECT_EQ(watched.iterations, plain.iterations + trials);
+    EXPECT_EQ(watched.x, plain.x);
+    EXPECT_EQ(watched.lambda, plain.lambda);
+    EXPECT_EQ(watched.objective, plain.objective);
+  }
+}
+
+}  // namespace
