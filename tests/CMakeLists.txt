@@ -10,7 +10,7 @@ endfunction()
 
 add_subdirectory(support)  # the counting allocator in every tree, the MuJoCo leg outside the firmware-only one
 
-set(SPRINGBOK_TEST_AREAS model sqp offline_opt sim trajectories estimation fsm firmware_app)
+set(SPRINGBOK_TEST_AREAS model cli sqp offline_opt sim trajectories estimation fsm firmware_app)
 if(SPRINGBOK_FIRMWARE_ONLY)  # the leg computer's libraries only (and the arm64 checks)
   set(SPRINGBOK_TEST_AREAS model trajectories estimation fsm firmware_app deploy)
 endif()

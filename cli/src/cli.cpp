@@ -3,6 +3,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
 #include <iostream>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -11,6 +14,89 @@
 #include "springbok/model/strict_yaml.hpp"
 
 namespace springbok::cli {
+
+namespace {
+
+enum class FileRole { kInput, kOutput };
+
+// The tagged options of this process's one command line (a tool builds one CLI::App).
+std::map<const CLI::Option*, FileRole>& file_options() {
+  static std::map<const CLI::Option*, FileRole> options;
+  return options;
+}
+
+// Absolute first: weakly_canonical leaves a relative path relative when none of it
+// exists ("F" stays "F" while "./F" becomes "/cwd/F").
+std::string resolved(const std::string& path) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+  return ec ? path : p.string();
+}
+
+// Same file: equivalent() when both exist (hard and symbolic links too), else the same
+// path once `.`, `..` and the existing part's links are resolved.
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool eq = fs::equivalent(a, b, ec);
+    if (!ec) return eq;
+  }
+  return resolved(a) == resolved(b);
+}
+
+// Refuses an output flag naming the same file as another output or an input of the
+// parsed command line: two outputs would race for one file, an input would be replaced.
+void check_file_flags(const CLI::App& app) {
+  struct Given {
+    std::string flag, path;
+    FileRole role;
+  };
+  std::vector<Given> given;
+  std::vector<const CLI::App*> apps{&app};
+  for (std::size_t i = 0; i < apps.size(); ++i) {
+    for (const CLI::Option* opt : apps[i]->get_options()) {
+      const auto tag = file_options().find(opt);
+      if (tag == file_options().end()) continue;
+      const std::string path = opt->count() > 0 ? opt->as<std::string>() : opt->get_default_str();
+      if (!path.empty()) given.push_back({opt->get_name(), path, tag->second});
+    }
+    for (const CLI::App* sub : apps[i]->get_subcommands()) apps.push_back(sub);
+  }
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    if (given[i].role != FileRole::kOutput) continue;
+    for (std::size_t j = 0; j < given.size(); ++j) {
+      if (j == i || (given[j].role == FileRole::kOutput && j > i) || !same_file(given[i].path, given[j].path)) continue;
+      const Given& out = given[i];
+      const Given& other = given[j];
+      if (other.role == FileRole::kInput)
+        throw UsageError(out.flag + ": " + out.path + " is the input " + other.flag + " (" + other.path +
+                         "): writing it would replace the input; give another output path");
+      throw UsageError(out.flag + ": " + out.path + " is the same file as " + other.flag + " (" + other.path +
+                       "): each output needs its own path");
+    }
+  }
+}
+
+// Targets of the OutputFiles alive in this process, resolved: two on one file would
+// share one temporary and the later commit would silently replace the earlier one.
+std::set<std::string>& live_outputs() {
+  static std::set<std::string> targets;
+  return targets;
+}
+
+
+}  // namespace
+
+CLI::Option* input_file(CLI::Option* opt) {
+  file_options()[opt] = FileRole::kInput;
+  return opt;
+}
+
+CLI::Option* output_file(CLI::Option* opt) {
+  file_options()[opt] = FileRole::kOutput;
+  return opt;
+}
 
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
   const std::string tool = app.get_name();
@@ -25,6 +111,7 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
     return kExitUsage;
   }
   try {
+    check_file_flags(app);
     return body();
   } catch (const UsageError& e) {
     std::cerr << tool << ": error: " << e.what() << "\n";
@@ -57,15 +144,24 @@ void require_writable_output(const std::string& flag, const std::string& path) {
 
 OutputFile::OutputFile(const std::string& flag, const std::string& path) : flag_(flag), path_(path) {
   require_writable_output(flag, path);
+  const std::string target = resolved(path);
+  if (!live_outputs().insert(target).second)
+    throw UsageError(flag + ": " + path + " is already written by another output of this run; each output needs its own path");
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
   tmp_ = dir + "." + base + ".partial." + std::to_string(getpid());
   out_.open(tmp_, std::ios::out | std::ios::trunc);
-  if (!out_) throw UsageError(flag + ": cannot create " + tmp_ + ": " + std::strerror(errno));
+  if (!out_) {
+    const int err = errno;
+    live_outputs().erase(target);
+    throw UsageError(flag + ": cannot create " + tmp_ + ": " + std::strerror(err));
+  }
+  registered_ = target;
 }
 
 OutputFile::~OutputFile() {
+  live_outputs().erase(registered_);
   if (!committed_) {
     out_.close();
     std::remove(tmp_.c_str());

@@ -76,10 +76,10 @@ Command add_calibrate_friction_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* c = app.add_subcommand("calibrate-friction",
                                    "Fit K_fs, K_fd per joint (paper eqs. 3-4) from an excitation log (leg_sim excite)");
-  c->add_option("--config", o->config, "Leg config (YAML): geometry, masses, actuators")->required();
-  c->add_option("--log", o->log, "Excitation log CSV: time_s,q_hip_rad,q_knee_rad,iq_hip_a,iq_knee_a (base held)")
+  cli::input_file(c->add_option("--config", o->config, "Leg config (YAML): geometry, masses, actuators"))->required();
+  cli::input_file(c->add_option("--log", o->log, "Excitation log CSV: time_s,q_hip_rad,q_knee_rad,iq_hip_a,iq_knee_a (base held)"))
       ->required();
-  c->add_option("--json", o->json, "Also write the fit as JSON");
+  cli::output_file(c->add_option("--json", o->json, "Also write the fit as JSON"));
   return [o, c]() { return c->parsed() ? run_calibrate(*o) : -1; };
 }
 

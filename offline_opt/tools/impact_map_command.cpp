@@ -63,10 +63,10 @@ int run_impact_map(const ImpactMapOptions& o) {
 Command add_impact_map_command(CLI::App& app) {
   auto o = std::make_shared<ImpactMapOptions>();
   CLI::App* map = app.add_subcommand("impact-map", "Impact ratio over landing configurations (paper Fig. 5)");
-  map->add_option("--config", o->config, "Leg config (YAML)")->required();
-  map->add_option("--out", o->out, "Output CSV: q_hip,q_knee,impact_ratio,impact_ratio_sticking")->required();
+  cli::input_file(map->add_option("--config", o->config, "Leg config (YAML)"))->required();
+  cli::output_file(map->add_option("--out", o->out, "Output CSV: q_hip,q_knee,impact_ratio,impact_ratio_sticking"))->required();
   map->add_option("--resolution", o->resolution, "Grid points per joint")->check(CLI::Range(2, 2001));
-  map->add_option("--plot", o->plot, "Also write a heat-map PNG");
+  cli::output_file(map->add_option("--plot", o->plot, "Also write a heat-map PNG"));
   return [o, map]() { return map->parsed() ? run_impact_map(*o) : -1; };
 }
 

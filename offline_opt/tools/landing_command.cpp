@@ -310,11 +310,11 @@ int run_landing_table(const TableOptions& o) {
 Command add_landing_command(CLI::App& app) {
   auto o = std::make_shared<LandingOptions>();
   CLI::App* c = app.add_subcommand("landing", "Landing configuration and impedance for the most regenerated energy (problem 40)");
-  c->add_option("--config", o->config, "Leg config (YAML)")->required();
-  c->add_option("--problem", o->problem, "Landing problem settings (config/landing.yaml)")->required();
+  cli::input_file(c->add_option("--config", o->config, "Leg config (YAML)"))->required();
+  cli::input_file(c->add_option("--problem", o->problem, "Landing problem settings (config/landing.yaml)"))->required();
   c->add_option("--impact-velocity", o->impact_velocity, "Downward tip speed at touchdown [m/s], > 0")->required();
-  c->add_option("--json", o->json, "Summary JSON")->required();
-  c->add_option("--plot", o->plot, "Braking plot (PNG)");
+  cli::output_file(c->add_option("--json", o->json, "Summary JSON"))->required();
+  cli::output_file(c->add_option("--plot", o->plot, "Braking plot (PNG)"));
   c->add_option("--solver", o->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}));
   c->add_flag("--margin-cost", o->margin_cost, "Also solve without the design margins and report what they cost");
   c->add_flag("--placement-cost", o->placement_cost,
@@ -322,11 +322,11 @@ Command add_landing_command(CLI::App& app) {
   c->add_flag("--quiet", o->quiet, "No iteration log");
   auto t = std::make_shared<TableOptions>();
   CLI::App* tc = app.add_subcommand("landing-table", "The compiled landing table over the impact velocities of landing.yaml");
-  tc->add_option("--config", t->config, "Leg config (YAML)")->required();
-  tc->add_option("--problem", t->problem, "Landing problem settings (config/landing.yaml)")->required();
+  cli::input_file(tc->add_option("--config", t->config, "Leg config (YAML)"))->required();
+  cli::input_file(tc->add_option("--problem", t->problem, "Landing problem settings (config/landing.yaml)"))->required();
   tc->add_option("--out-dir", t->out_dir, "Directory of the generated table (trajectories/generated)")->required();
-  tc->add_option("--plot", t->plot, "Plot of the table against impact velocity (PNG)");
-  tc->add_option("--json", t->json, "Summary JSON of every entry");
+  cli::output_file(tc->add_option("--plot", t->plot, "Plot of the table against impact velocity (PNG)"));
+  cli::output_file(tc->add_option("--json", t->json, "Summary JSON of every entry"));
   tc->add_option("--solver", t->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}))->capture_default_str();
   tc->add_option("--commit", t->commit, "Source commit recorded in the provenance (default: HEAD of the current directory's repository, '-dirty' appended "
                  "when model/, offline_opt/, cli/ or the --config/--problem file has uncommitted changes)");

@@ -204,10 +204,10 @@ int run_takeoff(const TakeoffOptions& o) {
 Command add_takeoff_command(CLI::App& app) {
   auto o = std::make_shared<TakeoffOptions>();
   CLI::App* c = app.add_subcommand("takeoff", "Highest jump within the drive limits (paper problem 21)");
-  c->add_option("--config", o->config, "Leg config (YAML)")->required();
-  c->add_option("--problem", o->problem, "Take-off problem settings (YAML)")->required();
+  cli::input_file(c->add_option("--config", o->config, "Leg config (YAML)"))->required();
+  cli::input_file(c->add_option("--problem", o->problem, "Take-off problem settings (YAML)"))->required();
   c->add_option("--out", o->out_dir, "Directory for the node CSVs and the plot")->required();
-  c->add_option("--json", o->json, "Summary JSON")->required();
+  cli::output_file(c->add_option("--json", o->json, "Summary JSON"))->required();
   c->add_option("--solver", o->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}));
   c->add_option("--apex-tip-height", o->apex_tip_height,
                 "Family of jumps: reach exactly this apex tip height [m] with the least battery energy");

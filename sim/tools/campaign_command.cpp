@@ -284,7 +284,7 @@ Command add_campaign_command(CLI::App& app) {
   c->add_option("--runs", o->runs, "runs, in [1, 100000]")->capture_default_str();
   c->add_option("--jumps", o->jumps, "jumps per run, in [1, 100]")->capture_default_str();
   add_landing_flag(c, o->landing)->capture_default_str();
-  c->add_option("--json", o->json_path, "summary and per-run JSON");
+  cli::output_file(c->add_option("--json", o->json_path, "summary and per-run JSON"));
   c->add_option("--only-run", o->only_run, "run only this run index of the campaign (same draws as in the full one)");
   c->add_option("--log-dir", o->log_dir, "with --only-run: write its simulator and executive logs (CSV) here");
   return [o, c]() -> int { return c->parsed() ? run_campaign(*o) : -1; };

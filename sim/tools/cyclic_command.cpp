@@ -214,9 +214,9 @@ Command add_cyclic_command(CLI::App& app) {
   CLI::Option* landing = add_landing_flag(c, o->landing)->capture_default_str();
   landing->description(landing->get_description() + "; not with --compare");
   c->add_flag("--compare", o->compare, "run both landings and report the ratio of their regenerated energies");
-  c->add_option("--json", o->json_path, "summary JSON (one object per run)");
-  c->add_option("--csv", o->csv_path, "per-jump table CSV");
-  c->add_option("--plot", o->plot_path, "paper Fig. 11 PNG: regenerated energy per jump and cumulative");
+  cli::output_file(c->add_option("--json", o->json_path, "summary JSON (one object per run)"));
+  cli::output_file(c->add_option("--csv", o->csv_path, "per-jump table CSV"));
+  cli::output_file(c->add_option("--plot", o->plot_path, "paper Fig. 11 PNG: regenerated energy per jump and cumulative"));
   c->add_option("--log-dir", o->log_dir, "also write each run's simulator and executive logs (CSV) here");
   return [o, c]() -> int {
     if (!c->parsed()) return -1;

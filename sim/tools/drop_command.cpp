@@ -309,9 +309,9 @@ Command add_drop_command(CLI::App& app) {
   CLI::Option* landing = add_landing_flag(drop, o->landing);
   landing->description(landing->get_description() + "; instead of --q-landing/--kp/--kd");
   drop->add_option("--duration", o->duration, "simulated time at most [s], in (0, 60]")->capture_default_str();
-  drop->add_option("--json", o->json_path, "summary JSON");
-  drop->add_option("--csv", o->csv_path, "log CSV");
-  drop->add_option("--plot", o->plot_path, "plot PNG");
+  cli::output_file(drop->add_option("--json", o->json_path, "summary JSON"));
+  cli::output_file(drop->add_option("--csv", o->csv_path, "log CSV"));
+  cli::output_file(drop->add_option("--plot", o->plot_path, "plot PNG"));
   return [o, drop]() -> int {
     if (!drop->parsed()) return -1;
     return run_drop_command(o->common, o->height, o->q_landing, o->kp, o->kd, o->duration, o->json_path, o->csv_path,

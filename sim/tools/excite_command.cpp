@@ -55,7 +55,7 @@ Command add_excite_command(CLI::App& app) {
   auto o = std::make_shared<ExciteOptions>();
   CLI::App* c = app.add_subcommand("excite", "friction-calibration run: base held, joints swept, drive replies logged");
   add_common(c, o->common);
-  c->add_option("--out", o->out, "excitation log CSV (for offline_opt calibrate-friction)")->required();
+  cli::output_file(c->add_option("--out", o->out, "excitation log CSV (for offline_opt calibrate-friction)"))->required();
   c->add_option("--duration", o->duration, "simulated time [s], in [5, 600]")->capture_default_str();
   return [o, c]() -> int { return c->parsed() ? run_excite(*o) : -1; };
 }

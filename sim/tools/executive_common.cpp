@@ -9,7 +9,7 @@ namespace springbok::sim_tool {
 using springbok::cli::UsageError;
 
 void add_executive_flags(CLI::App* app, ExecutiveFlags& f) {
-  app->add_option("--executive-config", f.config, "executive settings")->capture_default_str();
+  springbok::cli::input_file(app->add_option("--executive-config", f.config, "executive settings"))->capture_default_str();
   app->add_option("--table", f.table, "compiled thrust table by name (default: max_height, else the only one compiled in)");
 }
 

@@ -199,8 +199,8 @@ Command add_replay_command(CLI::App& app) {
   c->add_option("--table", o->table, "compiled thrust table name (trajectories::thrust_tables())")->required();
   c->add_option("--kp", o->kp, "joint impedance 'hip,knee' [Nm/rad]")->capture_default_str();
   c->add_option("--kd", o->kd, "joint damping 'hip,knee' [Nm s/rad]")->capture_default_str();
-  c->add_option("--json", o->json_path, "summary JSON");
-  c->add_option("--csv", o->csv_path, "simulator log CSV");
+  cli::output_file(c->add_option("--json", o->json_path, "summary JSON"));
+  cli::output_file(c->add_option("--csv", o->csv_path, "simulator log CSV"));
   c->add_flag("--check", o->check,
               "exit 1 unless the apex is within 5 % of the plan, the foot did not slip before the lift-off tick and no "
               "drive exceeded its limit");

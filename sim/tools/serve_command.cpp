@@ -403,10 +403,10 @@ Command add_serve_command(CLI::App& app) {
                                                 "for the real firmware_app");
   add_common(serve, o->common);
   serve->add_option("--socketcand", o->port, "TCP port on 127.0.0.1 (0: a free one, printed)")->required();
-  serve->add_option("--firmware-config", o->firmware_config, "the drives' ids and ranges, the bus name")
+  cli::input_file(serve->add_option("--firmware-config", o->firmware_config, "the drives' ids and ranges, the bus name"))
       ->capture_default_str();
-  serve->add_option("--json", o->json_path, "summary JSON (jumps, touchdowns, faults seen, regen)");
-  serve->add_option("--csv", o->csv_path, "the simulator's log (docs/sim.md, Outputs)");
+  cli::output_file(serve->add_option("--json", o->json_path, "summary JSON (jumps, touchdowns, faults seen, regen)"));
+  cli::output_file(serve->add_option("--csv", o->csv_path, "the simulator's log (docs/sim.md, Outputs)"));
   serve->add_option("--initial-pose", o->initial_pose,
                     "standing pose 'hip,knee' [rad] (default: the thrust table's start pose)");
   serve->add_option("--cut-drive-replies", o->cut_drive, "CAN id of a drive whose replies stop (fault injection)");

@@ -63,8 +63,8 @@ std::array<double, 2> pair_flag(const std::string& flag, const std::string& text
 
 
 void add_common(CLI::App* app, Common& c) {
-  app->add_option("--config", c.config, "leg config (config/awesome_leg.yaml)")->required();
-  app->add_option("--sim-config", c.sim_config, "simulator settings")->capture_default_str();
+  springbok::cli::input_file(app->add_option("--config", c.config, "leg config (config/awesome_leg.yaml)"))->required();
+  springbok::cli::input_file(app->add_option("--sim-config", c.sim_config, "simulator settings"))->capture_default_str();
   app->add_option("--seed", c.seed, "sensor noise seed (overrides the sim config)");
 }
 

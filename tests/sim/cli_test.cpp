@@ -131,6 +131,29 @@ std::vector<std::vector<std::string>> read_table(const std::string& path) {
   return rows;
 }
 
+// One file for two outputs, or an output on the leg config: refused before simulating,
+// exit 2, both flags named, the existing file untouched (drop --json F --csv F used to
+// leave F holding the CSV; excite --out X.yaml replaced the config X.yaml).
+TEST_F(LegSimCli, AnOutputOnAnotherOutputOrOnTheConfigIsRefused) {
+  const std::string f = dir_ + "/f.json";
+  std::ofstream(f) << "{\"good\": true}\n";
+  const auto same = testing::run_tool(std::string(LEG_SIM_EXE) + " drop" + cfg() + " --height 0.3 --landing baseline --json " + f +
+                                      " --csv " + dir_ + "/./f.json");
+  EXPECT_EQ(same.exit_code, 2) << same.output;
+  EXPECT_NE(same.output.find("--csv"), std::string::npos) << same.output;
+  EXPECT_NE(same.output.find("same file as --json"), std::string::npos) << same.output;
+  std::ifstream in(f);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{\"good\": true}\n");
+  const std::string leg = dir_ + "/leg.yaml";
+  fs::copy_file(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml", leg);
+  const auto size = fs::file_size(leg);
+  const auto over = testing::run_tool(std::string(LEG_SIM_EXE) + " excite --config " + leg + " --out " + leg);
+  EXPECT_EQ(over.exit_code, 2) << over.output;
+  EXPECT_NE(over.output.find("--out: " + leg + " is the input --config"), std::string::npos) << over.output;
+  EXPECT_EQ(fs::file_size(leg), size);
+  EXPECT_EQ(files(), 2u) << "no temporary left";
+}
+
 TEST_F(LegSimCli, DropSweepStraightLegHasTheLargestImpactLoss) {
   const auto r = testing::run_tool(std::string(LEG_SIM_EXE) + " drop-sweep" + cfg() + " --out-dir " + dir_);
   ASSERT_EQ(r.exit_code, 0) << r.output;

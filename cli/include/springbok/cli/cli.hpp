@@ -19,7 +19,8 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Runs a tool's body: parses `app`, then calls `body`. Help prints and returns 0;
+/// Runs a tool's body: parses `app`, checks the tagged file flags (output_file), then
+/// calls `body`. Help prints and returns 0;
 /// a CLI11 parse error, UsageError or ConfigError prints "TOOL: error: ..." and
 /// returns 2; any other exception prints and returns 1.
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
@@ -27,12 +28,20 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 /// Refuses (UsageError) an input path that is missing or a directory.
 void require_input_file(const std::string& flag, const std::string& path);
 
+/// Tags an option whose value names a file the tool reads (input_file) or writes
+/// (output_file); returns `opt` for chaining. run() refuses, after parsing and before
+/// the body, an output that is the same file (std::filesystem::equivalent, or equal
+/// weakly_canonical paths when one does not exist yet) as another output or as an
+/// input (its default counts when the flag is not given), naming both flags.
+CLI::Option* input_file(CLI::Option* opt);
+CLI::Option* output_file(CLI::Option* opt);
+
 /// A file written to a temporary name beside its target and renamed into place by
 /// commit(): a failed run never leaves a partial file that looks complete.
 class OutputFile {
  public:
   /// Throws UsageError naming `flag` if the directory is missing or unwritable, or
-  /// `path` is a directory.
+  /// `path` is a directory, or another OutputFile of this process writes the same file.
   OutputFile(const std::string& flag, const std::string& path);
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
@@ -46,6 +55,7 @@ class OutputFile {
 
  private:
   std::string flag_, path_, tmp_;
+  std::string registered_;  ///< the resolved target, in this process's set of live outputs
   std::ofstream out_;
   bool committed_ = false;
 };

@@ -1,0 +1,107 @@
+// springbok::cli: an output flag naming the same file as another output or an input is
+// refused before the tool's body runs (exit 2, both flags named); two OutputFiles of
+// one run never share a target.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "springbok/cli/cli.hpp"
+
+namespace springbok::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CliPaths : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/cli_paths_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    std::ofstream(dir_ + "/leg.yaml") << "a: 1\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A tool with one input (--config, required), one input with a default (--settings)
+  // and two outputs (--json, --csv), run on `args`; returns the exit code, sets ran_
+  // when the body ran and keeps stderr in err_.
+  int run_tool(const std::vector<std::string>& args) {
+    CLI::App app{"test tool", "tool"};
+    std::string config, settings = dir_ + "/leg.yaml", json, csv;
+    input_file(app.add_option("--config", config, "input"))->required();
+    input_file(app.add_option("--settings", settings, "input with a default"))->capture_default_str();
+    output_file(app.add_option("--json", json, "output"));
+    output_file(app.add_option("--csv", csv, "output"));
+    std::vector<std::string> argv_s{"tool"};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& s : argv_s) argv.push_back(s.data());
+    ran_ = false;
+    ::testing::internal::CaptureStderr();
+    const int rc = run(app, static_cast<int>(argv.size()), argv.data(), [&] {
+      ran_ = true;
+      return 0;
+    });
+    err_ = ::testing::internal::GetCapturedStderr();
+    return rc;
+  }
+  std::string dir_, err_;
+  bool ran_ = false;
+};
+
+TEST_F(CliPaths, DistinctPathsRunTheBody) {
+  EXPECT_EQ(run_tool({"--config", dir_ + "/leg.yaml", "--json", dir_ + "/a.json", "--csv", dir_ + "/a.csv"}), 0) << err_;
+  EXPECT_TRUE(ran_);
+}
+
+TEST_F(CliPaths, TwoOutputsOnOneFileAreRefusedNamingBoth) {
+  const std::string leg = dir_ + "/leg.yaml";
+  // Spelt alike, with ./, and with .. (no file there yet: compared as resolved paths).
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+           {dir_ + "/f", dir_ + "/f"}, {dir_ + "/f", dir_ + "/./f"}, {dir_ + "/f", dir_ + "/../" + fs::path(dir_).filename().string() + "/f"}}) {
+    EXPECT_EQ(run_tool({"--config", leg, "--json", a, "--csv", b}), kExitUsage) << a << " " << b;
+    EXPECT_FALSE(ran_) << "refused before any work";
+    EXPECT_NE(err_.find("--csv"), std::string::npos) << err_;
+    EXPECT_NE(err_.find("--json"), std::string::npos) << err_;
+    EXPECT_NE(err_.find("each output needs its own path"), std::string::npos) << err_;
+  }
+  EXPECT_FALSE(fs::exists(dir_ + "/f"));
+}
+
+TEST_F(CliPaths, AnOutputOnAnInputIsRefusedNamingBoth) {
+  const std::string leg = dir_ + "/leg.yaml";
+  fs::create_hard_link(leg, dir_ + "/hard.yaml");
+  fs::create_symlink(leg, dir_ + "/soft.yaml");
+  for (const std::string& out : {leg, dir_ + "/hard.yaml", dir_ + "/soft.yaml", dir_ + "/./leg.yaml"}) {
+    EXPECT_EQ(run_tool({"--config", leg, "--csv", out}), kExitUsage) << out;
+    EXPECT_FALSE(ran_);
+    EXPECT_NE(err_.find("--csv: " + out + " is the input --config"), std::string::npos) << err_;
+  }
+  // An input's default counts: --settings defaults to leg.yaml.
+  std::ofstream(dir_ + "/other.yaml") << "b: 2\n";
+  EXPECT_EQ(run_tool({"--config", dir_ + "/other.yaml", "--json", leg}), kExitUsage);
+  EXPECT_NE(err_.find("is the input --settings"), std::string::npos) << err_;
+  std::ifstream in(leg);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "a: 1\n") << "the input is untouched";
+}
+
+TEST_F(CliPaths, TwoOutputFilesOnOneTargetAreRefused) {
+  const std::string f = dir_ + "/out.csv";
+  {
+    OutputFile first("--json", f);
+    EXPECT_THROW(OutputFile("--csv", dir_ + "/./out.csv"), UsageError);
+    first.stream() << "first\n";
+    first.commit();
+  }
+  OutputFile again("--csv", f);  // the first is gone: the target is free again
+  again.stream() << "second\n";
+  again.commit();
+  std::ifstream in(f);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "second\n");
+}
+
+}  // namespace
+}  // namespace springbok::cli
