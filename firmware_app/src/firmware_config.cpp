@@ -1,5 +1,6 @@
 #include "springbok/firmware_app/firmware_config.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace springbok::firmware_app {
@@ -138,6 +139,14 @@ FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::st
 }
 
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg) {
+  // The bus sits at the pack's voltage: a threshold at or below it latches at tick 1.
+  const double pack_v = leg.battery.nominal_voltage_v;
+  if (fw.supervisor.over_voltage_v <= pack_v) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "expected an over-voltage threshold above the pack's nominal %g V (battery.nominal_voltage_v, leg config %s), got %g V",
+                  pack_v, leg.source.c_str(), fw.supervisor.over_voltage_v);
+    throw model::ConfigError(fw.source, 0, 0, "supervisor.over_voltage_v", buf);
+  }
   for (int j = 0; j < 2; ++j) {
     const DriveRanges& r = fw.drives[j].ranges;
     const model::JointConfig& jc = leg.joints[j];
@@ -175,6 +184,34 @@ void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, 
       refuse("kp_nm_per_rad", "kp_nm_per_rad", d.ranges.kp_nm_per_rad.max, max_kp_nm_per_rad);
     if (d.ranges.kd_nm_s_per_rad.max < max_kd_nm_s_per_rad)
       refuse("kd_nm_s_per_rad", "kd_nm_s_per_rad", d.ranges.kd_nm_s_per_rad.max, max_kd_nm_s_per_rad);
+  }
+}
+
+}  // namespace springbok::firmware_app
+
+namespace springbok::firmware_app {
+
+void check_against_executive(const FirmwareConfig& fw, double executive_tick_s, double executive_min_bus_v, double executive_max_bus_v,
+                             const std::string& executive_source, const model::LegConfig& leg) {
+  // Both are decimal literals of one period: 1 / rate_hz and tick_s differ by rounding
+  // only (an ulp, 2e-16 relative) when they agree; 1e-9 leaves that and nothing real.
+  const double period_s = 1.0 / fw.loop.rate_hz;
+  if (std::fabs(executive_tick_s - period_s) > 1e-9 * period_s) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "expected the executive's tick_s (%s) to be 1 / loop.rate_hz (%s): tick_s %g s, rate_hz %g Hz (period %g s)",
+                  executive_source.c_str(), fw.source.c_str(), executive_tick_s, fw.loop.rate_hz, period_s);
+    throw model::ConfigError(fw.source, 0, 0, "loop.rate_hz", buf);
+  }
+  // The executive faults outside its bus range: the pack's voltage must lie inside it.
+  const double pack_v = leg.battery.nominal_voltage_v;
+  if (executive_min_bus_v >= pack_v || executive_max_bus_v <= pack_v) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "expected a range around the pack's nominal %g V (battery.nominal_voltage_v, leg config %s): "
+                  "under-voltage %g V, over-voltage %g V",
+                  pack_v, leg.source.c_str(), executive_min_bus_v, executive_max_bus_v);
+    throw model::ConfigError(executive_source, 0, 0, "safety.bus_voltage_range_v", buf);
   }
 }
 

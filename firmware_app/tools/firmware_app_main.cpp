@@ -234,6 +234,8 @@ int run(const std::string& config_path, const std::string& transport_flag, bool 
   fw::check_against_leg(config, l.leg);
   fw::check_gains_fit_drives(config, l.exec.safety.max_kp_nm_per_rad, l.exec.safety.max_kd_nm_s_per_rad,
                              config.executive_config_path);
+  fw::check_against_executive(config, l.exec.tick_s, l.exec.safety.bus_voltage_range_v[0], l.exec.safety.bus_voltage_range_v[1],
+                              config.executive_config_path, l.leg);
   if (lockstep && spec.kind == fw::TransportKind::kSocketCan)
     throw cli::UsageError("--lockstep: only for a simulated bus (socketcand or loopback); a real CAN bus runs on the clock");
   if (log_dir.empty()) log_dir = config.log_dir;

@@ -124,6 +124,55 @@ TEST(FirmwareConfig, DriveIdsBeyondTheReplysIdByteAreRefused) {
   EXPECT_EQ(parse_firmware_config(text, "firmware.yaml").drives[0].id, 255u);
 }
 
+// The bus sits at the pack's 51.2 V: an over-voltage threshold of 10 V passed the dry
+// run and latched the real run at tick 1. At or below the pack's nominal: refused.
+TEST(FirmwareConfig, AnOverVoltageThresholdAtOrBelowThePacksVoltageIsRefused) {
+  FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  const model::LegConfig leg = model::load_leg_config(c.leg_config_path);
+  ASSERT_EQ(leg.battery.nominal_voltage_v, 51.2);
+  for (const double v : {10.0, 51.2}) {
+    c.supervisor.over_voltage_v = v;
+    try {
+      check_against_leg(c, leg);
+      ADD_FAILURE() << "accepted over_voltage_v " << v;
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), "supervisor.over_voltage_v");
+      EXPECT_NE(std::string(e.what()).find("above the pack's nominal 51.2 V (battery.nominal_voltage_v"), std::string::npos) << e.what();
+    }
+  }
+  c.supervisor.over_voltage_v = 51.25;  // one reply count (0.25 V) above: accepted
+  EXPECT_NO_THROW(check_against_leg(c, leg));
+}
+
+// The executive's tick_s and the loop's rate describe one period: 0.002 s against
+// 1000 Hz passed. And the executive's bus range must hold the pack's voltage.
+TEST(FirmwareConfig, TheExecutivesTickAndBusRangeMustFitTheLoopAndThePack) {
+  const FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  const model::LegConfig leg = model::load_leg_config(c.leg_config_path);
+  const fsm::ExecutiveConfig exec = fsm::load_executive_config(c.executive_config_path);
+  const auto& range = exec.safety.bus_voltage_range_v;
+  EXPECT_NO_THROW(check_against_executive(c, exec.tick_s, range[0], range[1], "executive.yaml", leg));
+  try {
+    check_against_executive(c, 0.002, range[0], range[1], "executive.yaml", leg);
+    ADD_FAILURE() << "accepted tick_s 0.002 at 1000 Hz";
+  } catch (const model::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(e.key_path(), "loop.rate_hz");
+    EXPECT_NE(m.find("tick_s (executive.yaml) to be 1 / loop.rate_hz ("), std::string::npos) << m;
+    EXPECT_NE(m.find("tick_s 0.002 s, rate_hz 1000 Hz"), std::string::npos) << m;
+  }
+  for (const auto& [lo, hi] : {std::pair{52.0, 60.0}, std::pair{40.0, 51.2}}) {
+    try {
+      check_against_executive(c, exec.tick_s, lo, hi, "executive.yaml", leg);
+      ADD_FAILURE() << "accepted the bus range [" << lo << ", " << hi << "]";
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), "safety.bus_voltage_range_v");
+      EXPECT_NE(std::string(e.what()).find("executive.yaml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("nominal 51.2 V"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The thrust plays at Kp 3000 / Kd 20: with the protocol's default 0..500 / 0..5 ranges
 // the wire would clamp it silently (a stiffness 6x lower than planned), so start-up
 // refuses drive ranges below what the executive may command.

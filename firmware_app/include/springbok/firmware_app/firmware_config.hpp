@@ -81,13 +81,22 @@ FirmwareConfig load_firmware_config(const std::string& path);
 FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::string& name, const std::string& base_dir = ".");
 
 /// Cross-checks against the leg: the drives' ranges must carry the leg's limits
-/// (torque range >= Kt I_peak GR, or the replies saturate). Throws ConfigError.
+/// (torque range >= Kt I_peak GR, or the replies saturate), and the supervisor's
+/// over-voltage threshold lies above the pack's nominal voltage (else it latches at
+/// tick 1). Throws ConfigError.
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
 
 /// Cross-checks against the executive: it never commands gains above its
 /// safety.max_kp_nm_per_rad / max_kd_nm_s_per_rad (it faults first), so the drives'
 /// Kp and Kd ranges must carry those, or the wire would clamp its commands silently.
 /// Throws ConfigError naming the drive's range key.
+/// Cross-checks against the executive: its tick_s is the loop's period 1 / loop.rate_hz
+/// (ConfigError on loop.rate_hz naming both files and keys), and its
+/// safety.bus_voltage_range_v holds the pack's nominal voltage (else it faults at tick 1;
+/// ConfigError on the executive's key naming the leg's battery.nominal_voltage_v).
+void check_against_executive(const FirmwareConfig& fw, double executive_tick_s, double executive_min_bus_v, double executive_max_bus_v,
+                             const std::string& executive_source, const model::LegConfig& leg);
+
 void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, double max_kd_nm_s_per_rad,
                             const std::string& executive_source);
 
