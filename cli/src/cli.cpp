@@ -1,12 +1,13 @@
 #include "springbok/cli/cli.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <set>
-#include <iostream>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -168,16 +169,48 @@ OutputFile::~OutputFile() {
   }
 }
 
-void OutputFile::commit() {
+void OutputFile::close() {
+  if (!out_.is_open()) return;
   out_.flush();
-  if (!out_) throw std::runtime_error(flag_ + ": write failed for " + path_);
+  if (!out_) throw std::runtime_error(flag_ + ": write failed for " + path_ + " (nothing written)");
   out_.close();
+  if (!out_) throw std::runtime_error(flag_ + ": write failed for " + path_ + " (nothing written)");
+}
+
+void OutputFile::commit() {
+  close();
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     throw std::runtime_error(flag_ + ": cannot rename into " + path_ + ": " + std::strerror(errno));
   committed_ = true;
 }
 
-void run_plot_script(const std::string& name, const std::vector<std::string>& args) {
+void commit_all(const std::vector<OutputFile*>& outputs) {
+  for (OutputFile* f : outputs)
+    if (f) f->close();
+  for (OutputFile* f : outputs)
+    if (f) f->commit();
+}
+
+namespace {
+
+// The one line of a failed script's stderr that says what went wrong.
+std::string error_line(const std::string& err) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < err.size()) {
+    const std::size_t end = std::min(err.find('\n', start), err.size());
+    std::string line = err.substr(start, end - start);
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos) lines.push_back(line.substr(first));
+    start = end + 1;
+  }
+  if (lines.empty()) return "no error output";
+  return lines.front().rfind("Traceback", 0) == 0 ? lines.back() : lines.front();
+}
+
+}  // namespace
+
+void run_plot_script(const std::string& name, const std::vector<std::string>& args, const std::string& plot) {
   const std::string script = std::string(SPRINGBOK_SCRIPTS_DIR) + "/" + name;
   std::vector<std::string> argv_s{SPRINGBOK_PYTHON, script};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -185,18 +218,42 @@ void run_plot_script(const std::string& name, const std::vector<std::string>& ar
   for (auto& s : argv_s) argv.push_back(s.data());
   argv.push_back(nullptr);
   std::cout.flush();
+  int err_pipe[2];
+  if (pipe(err_pipe) != 0) throw std::runtime_error(plot + ": cannot start " + script + ": " + std::strerror(errno));
   const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("cannot start " + script);
+  if (pid < 0) {
+    ::close(err_pipe[0]);
+    ::close(err_pipe[1]);
+    throw std::runtime_error(plot + ": cannot start " + script);
+  }
   if (pid == 0) {
+    dup2(err_pipe[1], STDERR_FILENO);
+    ::close(err_pipe[0]);
+    ::close(err_pipe[1]);
     execv(argv[0], argv.data());
     std::perror(argv[0]);
     _exit(127);
   }
+  ::close(err_pipe[1]);
+  // The script's stderr is kept, not passed through: a failure is reported in one line.
+  std::string err;
+  char buf[4096];
+  for (ssize_t n; (n = read(err_pipe[0], buf, sizeof buf)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    err.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(err_pipe[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("plot script " + script + " failed (exit status " +
-                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+    throw std::runtime_error(plot + ": plot script " + name + " failed (exit status " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + "): " + error_line(err) +
+                             "; nothing written");
+  std::cerr << err;  // warnings of a script that succeeded
 }
 
 }  // namespace springbok::cli

@@ -29,7 +29,7 @@ int run_impact_map(const ImpactMapOptions& o) {
   auto& out = csv.stream();
   out << "q_hip,q_knee,impact_ratio,impact_ratio_sticking\n" << std::setprecision(12);
   for (const auto& r : rows) out << r.q_hip_rad << "," << r.q_knee_rad << "," << r.impact_ratio << "," << r.impact_ratio_sticking << "\n";
-  csv.commit();
+  csv.close();  // the plot reads it; renamed with the plot, all or nothing
   std::cout << "impact-map: " << rows.size() << " configurations (" << o.resolution << " x " << o.resolution
             << ") -> " << o.out << "\n";
 
@@ -50,11 +50,9 @@ int run_impact_map(const ImpactMapOptions& o) {
   }
   std::cout << "  worst impact of the six: n." << worst << " (|rho| = " << worst_abs << ")\n";
 
-  if (png) {
-    cli::run_plot_script("plot_impact_map.py", {o.out, png->temporary_path(), marks});
-    png->commit();
-    std::cout << "impact-map: plot -> " << o.plot << "\n";
-  }
+  if (png) cli::run_plot_script("plot_impact_map.py", {csv.temporary_path(), png->temporary_path(), marks}, "--plot " + o.plot);
+  cli::commit_all({&csv, png.get()});
+  if (png) std::cout << "impact-map: plot -> " << o.plot << "\n";
   return 0;
 }
 

@@ -187,7 +187,7 @@ int run_landing(const LandingOptions& o) {
     const std::string base_csv = plot->temporary_path() + ".baseline.csv";
     write_nodes_csv(base_csv, m, s, V, s.baseline);
     try {
-      cli::run_plot_script("plot_landing.py", {csv, base_csv, plot->temporary_path(), std::to_string(V)});
+      cli::run_plot_script("plot_landing.py", {csv, base_csv, plot->temporary_path(), std::to_string(V)}, "--plot " + o.plot);
     } catch (...) {
       std::remove(csv.c_str());
       std::remove(base_csv.c_str());
@@ -195,9 +195,8 @@ int run_landing(const LandingOptions& o) {
     }
     std::remove(csv.c_str());
     std::remove(base_csv.c_str());
-    plot->commit();
   }
-  json.commit();
+  cli::commit_all({&json, plot.get()});
   std::cout << "landing: q_landing [" << r.gains.q_landing_rad[0] << ", " << r.gains.q_landing_rad[1] << "] rad, Kp ["
             << r.gains.kp_nm_per_rad[0] << ", " << r.gains.kp_nm_per_rad[1] << "], Kd [" << r.gains.kd_nm_s_per_rad[0]
             << ", " << r.gains.kd_nm_s_per_rad[1] << "], touchdown tip x " << r.predicted.touchdown_tip_x_from_hip_m
@@ -288,19 +287,22 @@ int run_landing_table(const TableOptions& o) {
   nlohmann::ordered_json j;
   j["solver"] = o.solver;
   j["entries"] = entries;
-  if (json) json->stream() << j.dump(2) << "\n", json->stream().flush();
+  if (json) json->stream() << j.dump(2) << "\n";
   if (plot) {
     const std::string tmp = plot->temporary_path() + ".json";
     {
       std::ofstream t(tmp);
       t << j.dump() << "\n";
     }
-    cli::run_plot_script("plot_landing_table.py", {tmp, plot->temporary_path()});
+    try {
+      cli::run_plot_script("plot_landing_table.py", {tmp, plot->temporary_path()}, "--plot " + o.plot);
+    } catch (...) {
+      std::remove(tmp.c_str());
+      throw;
+    }
     std::remove(tmp.c_str());
-    plot->commit();
   }
-  table.commit();
-  if (json) json->commit();
+  cli::commit_all({&table, json.get(), plot.get()});
   std::cout << "landing-table: " << rows.size() << " entries written to " << o.out_dir << "/landing_table.cpp\n";
   return 0;
 }

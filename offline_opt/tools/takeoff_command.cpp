@@ -132,8 +132,7 @@ int run_takeoff(const TakeoffOptions& o) {
 
   write_nodes_csv(coarse_csv.stream(), m, r.coarse.trajectory);
   write_nodes_csv(refined_csv.stream(), m, r.refined.trajectory);
-  coarse_csv.commit();
-  refined_csv.commit();
+  refined_csv.close();  // the plot reads it
 
   nlohmann::ordered_json j;
   j["apex_tip_height_m"] = a.apex_tip_height_m;
@@ -172,21 +171,23 @@ int run_takeoff(const TakeoffOptions& o) {
   j["refined_status"] = r.refined.status;
   json.stream() << j.dump(2) << "\n";
 
-  cli::run_plot_script("plot_takeoff.py", {dir + "takeoff_refined.csv", plot.temporary_path(),
+  cli::run_plot_script("plot_takeoff.py", {refined_csv.temporary_path(), plot.temporary_path(),
                                            std::to_string(model::speed_limit_rad_per_s(m, 0)),
                                            std::to_string(s.speed_limit_rad_per_s),
                                            std::to_string(model::current_limit_a(m, 0)),
                                            std::to_string(model::torque_limit_nm(m, 0)),
                                            o.no_refine ? "Take-off trajectory (coarse optimum re-sampled at 1 kHz, not re-solved)"
-                                                       : "Take-off trajectory (refined, 1 kHz nodes)"});
-  plot.commit();
-  json.commit();
+                                                       : "Take-off trajectory (refined, 1 kHz nodes)"},
+                       "--out " + dir + "takeoff.png");
   if (table) {
     const offline_opt::TableProvenanceInfo prov{model::leg_config_hash(model::load_leg_config(o.config)),
                                                 offline_opt::takeoff_settings_hash(s), o.solver, solver_settings(o, s),
                                                 o.commit};
     table->stream() << offline_opt::thrust_table_source(o.table, m, r.refined.trajectory, a, prov);
-    table->commit();
+  }
+  cli::commit_all({&coarse_csv, &refined_csv, &plot, &json, table.get()});
+  if (table) {
+    // The index lists the thrust_*.cpp of the directory: made once the table is in it.
     cli::OutputFile index("--table-dir", o.table_dir + "/index.cpp");
     index.stream() << offline_opt::thrust_table_index_source(o.table_dir);
     index.commit();

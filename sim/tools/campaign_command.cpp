@@ -161,6 +161,7 @@ int run_campaign(const CampaignOptions& o) {
   const std::uint64_t seed = l.sim.sensors.seed;
   std::unique_ptr<springbok::cli::OutputFile> json_out;
   if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
+  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;  // --only-run's, renamed with the JSON
 
   sim::SimConfig sim_cfg = l.sim;
   sim_cfg.sensors.position_noise_std_rad *= 2.0;
@@ -186,12 +187,10 @@ int run_campaign(const CampaignOptions& o) {
     const sim::CyclicResult r = sim::run_cyclic(perturbed_leg(l.leg, p), c, l.leg, ecfg, table, trajectories::landing_table(), spec);
     if (!o.log_dir.empty()) {
       const std::string stem = o.log_dir + "/campaign_run" + std::to_string(i);
-      springbok::cli::OutputFile sim_log("--log-dir", stem + "_sim.csv");
-      sim::write_csv(sim_log.stream(), r.run);
-      sim_log.commit();
-      springbok::cli::OutputFile exec_log("--log-dir", stem + "_executive.csv");
-      sim::write_executive_csv(exec_log.stream(), r.ticks);
-      exec_log.commit();
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_sim.csv"));
+      sim::write_csv(logs.back()->stream(), r.run);
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_executive.csv"));
+      sim::write_executive_csv(logs.back()->stream(), r.ticks);
     }
     wall += r.wall_time_s;
     all.add(r, jumps);
@@ -266,10 +265,10 @@ int run_campaign(const CampaignOptions& o) {
   j["ground_lower"] = lower.json();
   j["wall_time_s"] = wall;
   j["runs"] = run_list;
-  if (json_out) {
-    json_out->stream() << j.dump(2) << "\n";
-    json_out->commit();
-  }
+  if (json_out) json_out->stream() << j.dump(2) << "\n";
+  std::vector<springbok::cli::OutputFile*> outputs{json_out.get()};
+  for (const auto& f : logs) outputs.push_back(f.get());
+  springbok::cli::commit_all(outputs);
   return 0;
 }
 

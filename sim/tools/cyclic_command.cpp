@@ -169,14 +169,13 @@ int run_cyclic_command(const CyclicOptions& o) {
   for (const sim::CyclicResult& r : results) runs.push_back(&r);
   if (json_out) json_out->stream() << j.dump(2) << "\n";
   if (csv_out) sim::write_cyclic_csv(csv_out->stream(), runs);
+  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;
   if (!o.log_dir.empty()) {
     for (const sim::CyclicResult& r : results) {
-      springbok::cli::OutputFile sim_log("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_sim.csv");
-      sim::write_csv(sim_log.stream(), r.run);
-      sim_log.commit();
-      springbok::cli::OutputFile exec_log("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_executive.csv");
-      sim::write_executive_csv(exec_log.stream(), r.ticks);
-      exec_log.commit();
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_sim.csv"));
+      sim::write_csv(logs.back()->stream(), r.run);
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_executive.csv"));
+      sim::write_executive_csv(logs.back()->stream(), r.ticks);
     }
   }
   if (plot_out) {
@@ -195,11 +194,12 @@ int run_cyclic_command(const CyclicOptions& o) {
     plot_out->stream().close();
     springbok::cli::run_plot_script("plot_cyclic.py",
                                     {table_path, plot_out->temporary_path(), std::to_string(jumps) + " cyclic jumps, table '" +
-                                                                                 table.name + "'"});
+                                                                                 table.name + "'"},
+                                    "--plot " + o.plot_path);
   }
-  if (json_out) json_out->commit();
-  if (csv_out) csv_out->commit();
-  if (plot_out) plot_out->commit();
+  std::vector<springbok::cli::OutputFile*> outputs{json_out.get(), csv_out.get(), plot_out.get()};
+  for (const auto& f : logs) outputs.push_back(f.get());
+  springbok::cli::commit_all(outputs);
   return 0;
 }
 

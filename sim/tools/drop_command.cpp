@@ -193,16 +193,15 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
           << "], kp [" << spec.kp_nm_per_rad[0] << ", " << spec.kp_nm_per_rad[1] << "], kd [" << spec.kd_nm_s_per_rad[0]
           << ", " << spec.kd_nm_s_per_rad[1] << "]";
     try {
-      springbok::cli::run_plot_script("plot_drop.py", {csv_for_plot, plot_out->temporary_path(), title.str()});
+      springbok::cli::run_plot_script("plot_drop.py", {csv_for_plot, plot_out->temporary_path(), title.str()},
+                                      "--plot " + plot_path);
     } catch (...) {
       if (!tmp.empty()) std::remove(tmp.c_str());
       throw;
     }
     if (!tmp.empty()) std::remove(tmp.c_str());
   }
-  if (json_out) json_out->commit();
-  if (csv_out) csv_out->commit();
-  if (plot_out) plot_out->commit();
+  springbok::cli::commit_all({json_out.get(), csv_out.get(), plot_out.get()});
   return 0;
 }
 
@@ -284,13 +283,9 @@ int run_sweep_command(const Common& common, const std::string& height_s, const s
   fig6_png.stream().close();
   fig7_png.stream().close();
   springbok::cli::run_plot_script("plot_drop_sweep.py",
-                                  {series.temporary_path(), fig6_png.temporary_path(), fig7_png.temporary_path()});
-  fig6_csv.commit();
-  fig7_csv.commit();
-  series.commit();
-  json_out.commit();
-  fig6_png.commit();
-  fig7_png.commit();
+                                  {series.temporary_path(), fig6_png.temporary_path(), fig7_png.temporary_path()},
+                                  "--out-dir " + dir + "fig{6,7}_regen.png");
+  springbok::cli::commit_all({&fig6_csv, &fig7_csv, &series, &json_out, &fig6_png, &fig7_png});
   std::printf("\nwrote %s{fig6_table.csv, fig7_table.csv, drop_sweep_timeseries.csv, drop_sweep.json, fig6_regen.png, fig7_regen.png}\n",
               dir.c_str());
   return 0;

@@ -177,8 +177,9 @@ int run_replay(const ReplayOptions& o) {
   j["termination"] = sim::to_string(r.termination);
   j["ok"] = ok;
   std::cout << j.dump(2) << "\n";
-  if (json_out) json_out->stream() << j.dump(2) << "\n", json_out->commit();
-  if (csv_out) sim::write_csv(csv_out->stream(), r), csv_out->commit();
+  if (json_out) json_out->stream() << j.dump(2) << "\n";
+  if (csv_out) sim::write_csv(csv_out->stream(), r);
+  springbok::cli::commit_all({json_out.get(), csv_out.get()});
   if (o.check && !ok) {
     const char* why = over_limit ? "drove a current over its limit"
                       : stance_slips > 0 ? "slipped in the stance"

@@ -380,14 +380,9 @@ int run_serve(const ServeOptions& o) {
   j["config"] = o.common.config;
   j["firmware_config"] = o.firmware_config;
   std::cout << j.dump(2) << "\n";
-  if (json_out) {
-    json_out->stream() << j.dump(2) << "\n";
-    json_out->commit();
-  }
-  if (csv_out) {
-    sim::write_csv(csv_out->stream(), r);
-    csv_out->commit();
-  }
+  if (json_out) json_out->stream() << j.dump(2) << "\n";
+  if (csv_out) sim::write_csv(csv_out->stream(), r);
+  springbok::cli::commit_all({json_out.get(), csv_out.get()});
   if (bus.timed_out()) {
     std::fprintf(stderr, "leg_sim serve: %s\n", bus.end_reason().c_str());
     return 1;

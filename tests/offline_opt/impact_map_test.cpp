@@ -72,6 +72,30 @@ TEST_F(ImpactMapCli, WritesAtLeastTenThousandRowsAndNamesTheWorstConfiguration) 
   EXPECT_TRUE(only_expected_files({"map.csv"}));
 }
 
+// A plot that fails leaves every output as it was (the CSV used to be renamed into
+// place before the plot ran) and is reported in one line naming the plot and the
+// script's error. The failure: a matplotlib on PYTHONPATH whose import raises.
+TEST_F(ImpactMapCli, AFailedPlotWritesNothingAndSaysWhyInOneLine) {
+  fs::create_directories(dir / "fake" / "matplotlib");
+  std::ofstream(dir / "fake" / "matplotlib" / "__init__.py") << "raise ImportError('fake matplotlib for the test')\n";
+  const std::string csv = (dir / "map.csv").string();
+  std::ofstream(csv) << "an earlier good map\n";
+  const auto r = testing::run_tool("PYTHONPATH=" + (dir / "fake").string() + " " + kTool + " impact-map --config " + kConfig +
+                                   " --resolution 3 --out " + csv + " --plot " + (dir / "map.png").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const auto error_at = r.output.find("offline_opt: error: ");
+  ASSERT_NE(error_at, std::string::npos) << r.output;
+  const std::string error = r.output.substr(error_at);
+  EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << "one line: " << error;
+  EXPECT_NE(error.find("--plot " + (dir / "map.png").string()), std::string::npos) << error;
+  EXPECT_NE(error.find("plot_impact_map.py"), std::string::npos) << error;
+  EXPECT_NE(error.find("ImportError: fake matplotlib for the test"), std::string::npos) << error;
+  EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+  std::ifstream in(csv);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "an earlier good map\n");
+  EXPECT_TRUE(only_expected_files({"map.csv", "fake"})) << "no PNG, no temporary";
+}
+
 TEST_F(ImpactMapCli, BadInputIsRefusedWithExitCodeTwoAndNoFileLeft) {
   const std::string out = (dir / "map.csv").string();
   struct Case {

@@ -170,6 +170,29 @@ TEST(TakeoffCli, AnUnreachableStanceTipXExitsTwoNamingIt) {
 // is there: an equality at node 0 of both problems, met to the solver's tolerance (m;
 // Ipopt's unscaled constr_viol_tol is that tolerance); the stance tip offset is the
 // transcription's (tip velocity held at every node), well under a millimetre.
+// All or nothing: when the plot fails (a matplotlib on PYTHONPATH whose import raises)
+// none of the node CSVs, the PNG or the JSON appears (the CSVs used to be renamed in
+// before the plot), and the error is one line naming the plot, not a traceback.
+TEST(TakeoffCli, AFailedPlotWritesNoOutput) {
+  const fs::path d = fresh_dir("failed_plot");
+  fs::create_directories(d / "fake" / "matplotlib");
+  std::ofstream(d / "fake" / "matplotlib" / "__init__.py") << "raise ImportError('fake matplotlib for the test')\n";
+  const auto r = testing::run_tool("PYTHONPATH=" + (d / "fake").string() + " " + OFFLINE_OPT_BINARY + " takeoff --config "
+                                   SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " + kCiProblem + " --out " + d.string() +
+                                   " --json " + (d / "s.json").string() + " --solver ipopt --quiet --no-refine");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("offline_opt: error: --out " + (d / "").string() + "takeoff.png: plot script plot_takeoff.py failed"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ImportError: fake matplotlib for the test; nothing written\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(d)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "fake") << e.path();
+  }
+  EXPECT_EQ(entries, 1u);
+}
+
 TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
   const fs::path d = fresh_dir("tip_x");
   const fs::path moved = d / "moved.yaml";

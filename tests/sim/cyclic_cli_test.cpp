@@ -126,6 +126,25 @@ TEST_F(CyclicCli, SmallCampaignStaysWithinTheJointRatings) {
 // are columns of the executive log (--log-dir) and fields of the campaign's runs and
 // totals. The baseline landing puts the tip off the stance tip x, so every landing is
 // followed by a hop (docs/cyclic.md: 15 in 15 jumps): the counters are not all zero.
+// All or nothing: a failed plot (a matplotlib on PYTHONPATH whose import raises) leaves
+// no --json, --csv or --log-dir file (the logs used to be renamed in before the plot),
+// and says so in one line naming the plot.
+TEST_F(CyclicCli, AFailedPlotWritesNoOutputAndNoLog) {
+  fs::create_directories(dir_ + "/fake/matplotlib");
+  std::ofstream(dir_ + "/fake/matplotlib/__init__.py") << "raise ImportError('fake matplotlib for the test')\n";
+  fs::create_directories(dir_ + "/logs");
+  const auto r = testing::run_tool("PYTHONPATH=" + dir_ + "/fake " + LEG_SIM_EXE + " cyclic" + leg() +
+                                   " --jumps 1 --landing baseline --json " + dir_ + "/c.json --csv " + dir_ + "/c.csv --plot " +
+                                   dir_ + "/c.png --log-dir " + dir_ + "/logs");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("leg_sim: error: --plot " + dir_ + "/c.png: plot script plot_cyclic.py failed"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("ImportError: fake matplotlib for the test; nothing written\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+  EXPECT_EQ(files(), 2u) << "only fake/ and logs/";
+  EXPECT_TRUE(fs::is_empty(dir_ + "/logs"));
+}
+
 TEST_F(CyclicCli, FootHopCountersAreInTheExecutiveLogAndTheCampaign) {
   ASSERT_EQ(leg_sim("cyclic" + leg() + " --jumps 2 --landing baseline --json " + dir_ + "/c.json --log-dir " + dir_).exit_code, 0);
   const auto summary = read_json("c.json")["baseline"];

@@ -50,7 +50,11 @@ class OutputFile {
   const std::string& path() const { return path_; }
   /// Path of the not-yet-committed file (for writers that need a name, e.g. plots).
   const std::string& temporary_path() const { return tmp_; }
-  /// Flushes and renames into place; throws std::runtime_error on I/O failure.
+  /// Flushes and closes the temporary (for a reader of temporary_path(), e.g. a plot
+  /// script); throws std::runtime_error naming the flag on a write failure. Idempotent.
+  void close();
+  /// close()s and renames into place; throws std::runtime_error on I/O failure. A run
+  /// with several outputs uses commit_all instead.
   void commit();
 
  private:
@@ -60,11 +64,19 @@ class OutputFile {
   bool committed_ = false;
 };
 
+/// Commits a run's outputs all or nothing: closes every one first (a write failure,
+/// e.g. a full disk, throws before any is renamed), then renames each into place.
+/// Null entries (outputs not asked for) are skipped. Call it once everything the run
+/// makes, plots included, has succeeded.
+void commit_all(const std::vector<OutputFile*>& outputs);
+
 /// Checks an output path now (before long work) without creating anything.
 void require_writable_output(const std::string& flag, const std::string& path);
 
 /// Runs scripts/NAME with Debian's python3 and matplotlib; `args` are passed as is.
-/// Throws std::runtime_error with the script's exit status on failure.
-void run_plot_script(const std::string& name, const std::vector<std::string>& args);
+/// On failure throws std::runtime_error in one line naming `plot` (the output, e.g.
+/// "--plot out.png"), the script, its exit status and its error (a Python traceback's
+/// last line, the exception; else the first line it printed to stderr).
+void run_plot_script(const std::string& name, const std::vector<std::string>& args, const std::string& plot);
 
 }  // namespace springbok::cli
