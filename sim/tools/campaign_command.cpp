@@ -161,7 +161,14 @@ int run_campaign(const CampaignOptions& o) {
   const std::uint64_t seed = l.sim.sensors.seed;
   std::unique_ptr<springbok::cli::OutputFile> json_out;
   if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
-  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;  // --only-run's, renamed with the JSON
+  // --only-run's logs, created now (an unwritable one is found before the run) and
+  // renamed with the JSON.
+  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;
+  if (!o.log_dir.empty()) {
+    const std::string stem = o.log_dir + "/campaign_run" + std::to_string(only_run);
+    logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_sim.csv"));
+    logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_executive.csv"));
+  }
 
   sim::SimConfig sim_cfg = l.sim;
   sim_cfg.sensors.position_noise_std_rad *= 2.0;
@@ -186,11 +193,8 @@ int run_campaign(const CampaignOptions& o) {
     spec.keep_logs = !o.log_dir.empty();
     const sim::CyclicResult r = sim::run_cyclic(perturbed_leg(l.leg, p), c, l.leg, ecfg, table, trajectories::landing_table(), spec);
     if (!o.log_dir.empty()) {
-      const std::string stem = o.log_dir + "/campaign_run" + std::to_string(i);
-      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_sim.csv"));
-      sim::write_csv(logs.back()->stream(), r.run);
-      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", stem + "_executive.csv"));
-      sim::write_executive_csv(logs.back()->stream(), r.ticks);
+      sim::write_csv(logs[0]->stream(), r.run);
+      sim::write_executive_csv(logs[1]->stream(), r.ticks);
     }
     wall += r.wall_time_s;
     all.add(r, jumps);

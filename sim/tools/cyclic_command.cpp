@@ -121,6 +121,18 @@ int run_cyclic_command(const CyclicOptions& o) {
   if (o.compare) landings = {"optimized", "baseline"};
   else landings = {o.landing};
   if (landings[0] == "optimized") require_stance_placement(table, l.leg);
+  // Every output's temporary is created now: an output that cannot be written is found
+  // before the runs (access() alone passes for root on a read-only or virtual dir).
+  std::unique_ptr<springbok::cli::OutputFile> json_out, csv_out, plot_out;
+  if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
+  if (!o.csv_path.empty()) csv_out = std::make_unique<springbok::cli::OutputFile>("--csv", o.csv_path);
+  if (!o.plot_path.empty()) plot_out = std::make_unique<springbok::cli::OutputFile>("--plot", o.plot_path);
+  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;  // per landing: simulator, executive
+  if (!o.log_dir.empty())
+    for (const std::string& which : landings) {
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + which + "_sim.csv"));
+      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + which + "_executive.csv"));
+    }
   std::vector<sim::CyclicResult> results;
   for (const std::string& which : landings) {
     sim::CyclicSpec spec;
@@ -161,23 +173,15 @@ int run_cyclic_command(const CyclicOptions& o) {
                 ratio, per_landing);
   }
 
-  std::unique_ptr<springbok::cli::OutputFile> json_out, csv_out, plot_out;
-  if (!o.json_path.empty()) json_out = std::make_unique<springbok::cli::OutputFile>("--json", o.json_path);
-  if (!o.csv_path.empty()) csv_out = std::make_unique<springbok::cli::OutputFile>("--csv", o.csv_path);
-  if (!o.plot_path.empty()) plot_out = std::make_unique<springbok::cli::OutputFile>("--plot", o.plot_path);
   std::vector<const sim::CyclicResult*> runs;
   for (const sim::CyclicResult& r : results) runs.push_back(&r);
   if (json_out) json_out->stream() << j.dump(2) << "\n";
   if (csv_out) sim::write_cyclic_csv(csv_out->stream(), runs);
-  std::vector<std::unique_ptr<springbok::cli::OutputFile>> logs;
-  if (!o.log_dir.empty()) {
-    for (const sim::CyclicResult& r : results) {
-      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_sim.csv"));
-      sim::write_csv(logs.back()->stream(), r.run);
-      logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + r.landing + "_executive.csv"));
-      sim::write_executive_csv(logs.back()->stream(), r.ticks);
+  if (!o.log_dir.empty())
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      sim::write_csv(logs[2 * i]->stream(), results[i].run);
+      sim::write_executive_csv(logs[2 * i + 1]->stream(), results[i].ticks);
     }
-  }
   if (plot_out) {
     // The plot reads the per-jump table: from --csv when given, else a temporary one.
     std::unique_ptr<springbok::cli::OutputFile> tmp;

@@ -145,6 +145,22 @@ TEST_F(CyclicCli, AFailedPlotWritesNoOutputAndNoLog) {
   EXPECT_TRUE(fs::is_empty(dir_ + "/logs"));
 }
 
+// An output that cannot be created (here in /proc, which passes access(W_OK) for root)
+// is refused before any jump is simulated: the run summary, printed after the runs,
+// never appears. Also for campaign --only-run --log-dir's logs.
+TEST_F(CyclicCli, AnUncreatableOutputIsFoundBeforeSimulating) {
+  for (const std::string& out : {std::string(" --json /proc/springbok_c.json"), std::string(" --csv /proc/springbok_c.csv"),
+                                 std::string(" --plot /proc/springbok_c.png"), std::string(" --log-dir /proc")}) {
+    const auto r = leg_sim("cyclic" + leg() + " --jumps 15 --compare" + out);
+    EXPECT_EQ(r.exit_code, 2) << out << ": " << r.output;
+    EXPECT_EQ(r.output.find("leg_sim cyclic: 15 jumps"), std::string::npos) << out << ": refused after simulating: " << r.output;
+  }
+  const auto c = leg_sim("campaign" + leg() + " --runs 4 --jumps 5 --only-run 1 --log-dir /proc");
+  EXPECT_EQ(c.exit_code, 2) << c.output;
+  EXPECT_NE(c.output.find("--log-dir"), std::string::npos) << c.output;
+  EXPECT_EQ(c.output.find("leg_sim campaign: 4 runs"), std::string::npos) << "refused before the runs: " << c.output;
+}
+
 TEST_F(CyclicCli, FootHopCountersAreInTheExecutiveLogAndTheCampaign) {
   ASSERT_EQ(leg_sim("cyclic" + leg() + " --jumps 2 --landing baseline --json " + dir_ + "/c.json --log-dir " + dir_).exit_code, 0);
   const auto summary = read_json("c.json")["baseline"];
