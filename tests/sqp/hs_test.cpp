@@ -10,6 +10,7 @@
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "sqp_test_util.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
 
@@ -20,14 +21,8 @@ void PrintTo(const HsCase& c, std::ostream* os) { *os << c.name; }
 
 namespace {
 
-// SQP_LOG=1 prints the iteration log of every solve.
-sqp::SqpOptions options_from_environment() {
-  sqp::SqpOptions o;
-  if (std::getenv("SQP_LOG")) o.log = &std::cerr;
-  return o;
-}
-
-double relative_error(double value, double reference) { return std::abs(value - reference) / std::max(1.0, std::abs(reference)); }
+using springbok::testing::options_from_environment;
+using springbok::testing::relative_error;
 
 class HockSchittkowski : public ::testing::TestWithParam<sqp::suite::HsCase> {};
 

@@ -10,19 +10,15 @@
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "sqp_test_util.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
 namespace suite = springbok::offline_opt::sqp::suite;
 
 namespace {
 
-double relative_error(double value, double reference) { return std::abs(value - reference) / std::max(1.0, std::abs(reference)); }
-
-sqp::SqpOptions options_from_environment() {
-  sqp::SqpOptions o;
-  if (std::getenv("SQP_LOG")) o.log = &std::cerr;
-  return o;
-}
+using springbok::testing::options_from_environment;
+using springbok::testing::relative_error;
 
 struct Solutions {
   sqp::SqpResult riccati, sparse;

@@ -1,6 +1,7 @@
 #include "springbok/offline_opt/sqp/sqp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -264,15 +265,19 @@ bool SqpSolver::backtrack(const Reference& here, double& f_trial, double& alpha,
   return false;
 }
 
+std::array<std::pair<Eigen::VectorXd*, Eigen::VectorXd*>, 7> SqpSolver::watchdog_copies() {
+  return {{{&watchdog_x_, &x_},
+           {&watchdog_g_, &g_},
+           {&watchdog_lambda_, &lambda_},
+           {&watchdog_z_, &z_},
+           {&watchdog_d_, &d_},
+           {&watchdog_qp_lambda_, &qp_lambda_},
+           {&watchdog_qp_z_, &qp_z_}}};
+}
+
 SqpSolver::Reference SqpSolver::return_to_watchdog_start() {
   f_ = watchdog_f_;
-  x_ = watchdog_x_;
-  g_ = watchdog_g_;
-  lambda_ = watchdog_lambda_;
-  z_ = watchdog_z_;
-  d_ = watchdog_d_;
-  qp_lambda_ = watchdog_qp_lambda_;
-  qp_z_ = watchdog_qp_z_;
+  for (auto [stored, live] : watchdog_copies()) *live = *stored;
   watchdog_trial_ = 0;
   ++watchdog_returns_;
   return watchdog_ref_;
@@ -534,13 +539,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
         if (watchdog_trial_ == 0) {
           watchdog_ref_ = ref;
           watchdog_f_ = f_;
-          watchdog_x_ = x_;
-          watchdog_g_ = g_;
-          watchdog_lambda_ = lambda_;
-          watchdog_z_ = z_;
-          watchdog_d_ = d_;
-          watchdog_qp_lambda_ = qp_lambda_;
-          watchdog_qp_z_ = qp_z_;
+          for (auto [stored, live] : watchdog_copies()) *stored = *live;  // preallocated: no allocation
           ++watchdog_starts_;
         }
         ++watchdog_trial_;

@@ -8,6 +8,8 @@
 // The QP subproblems are solved by InteriorPointQp with a sparse-LDL' backend for
 // general NLPs or a Riccati backend for OCPs. Set-up allocates; solve() does not
 // (the restoration phase, if ever needed, allocates its own solver once).
+#include <array>
+#include <utility>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -152,6 +154,8 @@ class SqpSolver {
   bool second_order_correction(const Reference& ref, double& f_trial, bool& f_type);
   bool backtrack(const Reference& here, double& f_trial, double& alpha, bool& f_type);
   Reference return_to_watchdog_start();
+  /// The vectors a watchdog stores at its start, each with the live one it restores.
+  std::array<std::pair<Eigen::VectorXd*, Eigen::VectorXd*>, 7> watchdog_copies();
   bool regularise();
   QpStatus solve_qp(ConstVec g_linearised);
   bool restore(double theta, double phi, SqpStatus& status, const char*& message);
