@@ -184,6 +184,17 @@ void OutputFile::commit() {
   committed_ = true;
 }
 
+Progress::Progress(std::string what, int total, std::string unit, bool quiet)
+    : what_(std::move(what)), unit_(std::move(unit)), total_(total), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
+
+void Progress::report(int done) const {
+  if (quiet_) return;
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  char line[64];
+  std::snprintf(line, sizeof line, "%.1f", elapsed_s);
+  std::cerr << what_ << ": " << done << "/" << total_ << " " << unit_ << ", " << line << " s elapsed" << std::endl;
+}
+
 void commit_all(const std::vector<OutputFile*>& outputs) {
   for (OutputFile* f : outputs)
     if (f) f->close();

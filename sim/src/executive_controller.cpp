@@ -47,7 +47,9 @@ JointCommands ExecutiveController::step(const SensorReadings& r) {
   t.predicted_touchdown_time_s = out.predicted_touchdown_time_s;
   t.predicted_impact_velocity_mps = out.predicted_impact_velocity_mps;
   t.command = cmd;
+  const bool jump_completed = !ticks_.empty() && out.jumps_completed > ticks_.back().jumps_completed;
   ticks_.push_back(t);
+  if (jump_completed && options_.on_jump) options_.on_jump(out.jumps_completed);
 
   if (out.phase == fsm::Phase::kFault && first_fault_s_ < 0) first_fault_s_ = r.time_s;
   if (first_fault_s_ >= 0 && r.time_s - first_fault_s_ >= options_.after_fault_s) finished_ = true;

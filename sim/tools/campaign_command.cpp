@@ -28,6 +28,7 @@ struct CampaignOptions {
   Common common;
   ExecutiveFlags executive;
   std::string runs = "200", jumps = "5", landing = "optimized", json_path, only_run, log_dir;
+  bool quiet = false;
 };
 
 /// One run's perturbation, drawn from its own seeded stream.
@@ -181,6 +182,10 @@ int run_campaign(const CampaignOptions& o) {
   double wall = 0;
   std::printf("leg_sim campaign: %d runs x %d jumps, table '%s', landing %s, campaign seed %llu\n", runs, jumps,
               table.name, o.landing.c_str(), static_cast<unsigned long long>(seed));
+  // ~1 s per run: a line every 10 runs (and the last) says how far a long campaign is.
+  const int to_run = only_run >= 0 ? 1 : runs;
+  const springbok::cli::Progress progress("leg_sim campaign", to_run, "runs", o.quiet);
+  int done = 0;
   for (int i = 0; i < runs; ++i) {
     if (only_run >= 0 && i != only_run) continue;
     const Perturbation p = draw(seed, i);
@@ -238,6 +243,10 @@ int run_campaign(const CampaignOptions& o) {
       std::printf("  run %d: %u/%d jumps, %s%s%s\n", i, r.jumps_completed, jumps,
                   r.fell ? ("FELL (" + r.termination + ") ").c_str() : "", r.faults.empty() ? "" : r.faults[0].c_str(),
                   r.simulator_failure.empty() ? "" : (" simulator: " + r.simulator_failure).c_str());
+    if (++done % 10 == 0 || done == to_run) {
+      std::fflush(stdout);  // a faulted run's line first, when both go to one terminal
+      progress.report(done);
+    }
   }
   std::printf("\n%-14s %5s %6s %7s %15s %6s %13s %10s %10s %8s %8s %8s %8s %7s %6s\n", "ground", "runs", "falls", "limits",
               "faults damped", "sim", "jumps", "aborts/fls", "hops/tmo", "false_det", "regen_J", "min_J", "max_J", "td_ms",
@@ -290,6 +299,7 @@ Command add_campaign_command(CLI::App& app) {
   cli::output_file(c->add_option("--json", o->json_path, "summary and per-run JSON"));
   c->add_option("--only-run", o->only_run, "run only this run index of the campaign (same draws as in the full one)");
   c->add_option("--log-dir", o->log_dir, "with --only-run: write its simulator and executive logs (CSV) here");
+  c->add_flag("--quiet", o->quiet, "no progress lines on stderr (every 10 runs and the last)");
   return [o, c]() -> int { return c->parsed() ? run_campaign(*o) : -1; };
 }
 

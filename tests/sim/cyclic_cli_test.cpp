@@ -161,6 +161,28 @@ TEST_F(CyclicCli, AnUncreatableOutputIsFoundBeforeSimulating) {
   EXPECT_EQ(c.output.find("leg_sim campaign: 4 runs"), std::string::npos) << "refused before the runs: " << c.output;
 }
 
+// Progress lines go to stderr only (one per completed jump; every 10 campaign runs and
+// the last) and --quiet silences them; stdout keeps just the results.
+TEST_F(CyclicCli, ProgressGoesToStderrUnlessQuiet) {
+  const std::string cyclic = std::string(LEG_SIM_EXE) + " cyclic" + leg() + " --jumps 2 --landing baseline";
+  const auto out = testing::run_tool("(" + cyclic + " 2>/dev/null)");
+  const auto err = testing::run_tool("(" + cyclic + " 2>&1 1>/dev/null)");
+  const auto quiet = testing::run_tool("(" + cyclic + " --quiet 2>&1 1>/dev/null)");
+  EXPECT_EQ(out.exit_code, 0) << out.output;
+  EXPECT_NE(out.output.find("baseline   jumps  2/2"), std::string::npos) << out.output;
+  EXPECT_EQ(out.output.find("elapsed"), std::string::npos) << "no progress on stdout: " << out.output;
+  EXPECT_NE(err.output.find("leg_sim cyclic: 1/2 jumps, "), std::string::npos) << err.output;
+  EXPECT_NE(err.output.find("leg_sim cyclic: 2/2 jumps, "), std::string::npos) << err.output;
+  EXPECT_EQ(quiet.output, "") << quiet.output;
+  const std::string campaign = std::string(LEG_SIM_EXE) + " campaign" + leg() + " --runs 11 --jumps 1";
+  const auto runs = testing::run_tool("(" + campaign + " 2>&1 1>/dev/null)");
+  EXPECT_EQ(runs.exit_code, 0) << runs.output;
+  EXPECT_NE(runs.output.find("leg_sim campaign: 10/11 runs, "), std::string::npos) << runs.output;
+  EXPECT_NE(runs.output.find("leg_sim campaign: 11/11 runs, "), std::string::npos) << runs.output;
+  EXPECT_EQ(runs.output.find("campaign: 1/11 runs"), std::string::npos) << "every 10 runs and the last: " << runs.output;
+  EXPECT_EQ(testing::run_tool("(" + campaign + " --quiet 2>&1 1>/dev/null)").output, "");
+}
+
 TEST_F(CyclicCli, FootHopCountersAreInTheExecutiveLogAndTheCampaign) {
   ASSERT_EQ(leg_sim("cyclic" + leg() + " --jumps 2 --landing baseline --json " + dir_ + "/c.json --log-dir " + dir_).exit_code, 0);
   const auto summary = read_json("c.json")["baseline"];

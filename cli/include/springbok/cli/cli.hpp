@@ -1,6 +1,7 @@
 #pragma once
 // Shared by every Springbok command-line tool: one error style, one exit code for
 // user errors (2), output files that appear only when complete, plots by matplotlib.
+#include <chrono>
 #include <fstream>
 #include <functional>
 #include <stdexcept>
@@ -72,6 +73,20 @@ void commit_all(const std::vector<OutputFile*>& outputs);
 
 /// Checks an output path now (before long work) without creating anything.
 void require_writable_output(const std::string& flag, const std::string& path);
+
+/// Progress of long work on stderr (stdout keeps the results), one line per report():
+/// "WHAT: DONE/TOTAL UNIT, S s elapsed". Silent when `quiet`.
+class Progress {
+ public:
+  Progress(std::string what, int total, std::string unit, bool quiet);
+  void report(int done) const;
+
+ private:
+  std::string what_, unit_;
+  int total_;
+  bool quiet_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 /// Runs scripts/NAME with Debian's python3 and matplotlib; `args` are passed as is.
 /// On failure throws std::runtime_error in one line naming `plot` (the output, e.g.

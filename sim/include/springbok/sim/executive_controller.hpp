@@ -6,6 +6,7 @@
 // executive's Outputs become the MIT commands, and every tick's phase, contact belief
 // and estimates are recorded for the analysis (sim/src/cyclic.cpp).
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "springbok/fsm/executive.hpp"
@@ -41,6 +42,8 @@ class ExecutiveController final : public Controller {
     /// After a fault latches, the run goes on this long (the latched, damped state is
     /// part of what is tested), then ends.
     double after_fault_s = 1.0;
+    /// Called with the count each time a jump completes (a tool's progress line); may be empty.
+    std::function<void(std::uint32_t jumps_completed)> on_jump;
   };
   /// `executive` must be in cyclic stance mode (ExecutiveConfig::stance.mode) for
   /// more than one jump; it is driven from Passive with Request::kStart.
