@@ -227,6 +227,10 @@ Command add_takeoff_command(CLI::App& app) {
     if (c->parsed()) {
       // The refined problem is solved by the coarse problem's solver unless asked otherwise.
       if (o->refine_solver.empty()) o->refine_solver = o->solver;
+      // Both only say where and how the table is written: without --table they would be ignored.
+      for (const char* flag : {"--commit", "--table-dir"})
+        if (o->table.empty() && c->count(flag) > 0)
+          throw cli::UsageError(std::string(flag) + ": only with --table NAME (no thrust table is written without it)");
       return run_takeoff(*o);
     }
     if (ic->parsed()) {

@@ -54,8 +54,9 @@ fsm::LandingMode landing_mode(const std::string& landing);
 
 /// The landing of `--landing optimized|baseline` at `impact_velocity_mps`: the compiled
 /// landing table's entry (piecewise-linear between entries) or the fixed baseline.
+/// `flag` is what the user gave for it (e.g. "--landing optimized"), named in errors.
 trajectories::LandingGains landing_gains(const std::string& which, const model::LegConfig& leg,
-                                         double impact_velocity_mps);
+                                         double impact_velocity_mps, const std::string& flag);
 
 /// --executive-config and --table, on the subcommands that run the executive
 /// (executive_common.cpp).

@@ -108,8 +108,9 @@ std::string temp_csv_path() {
 }
 
 /// `--landing optimized|baseline` for a drop: the gains at the free-fall impact velocity.
-void set_landing(const std::string& which, const model::LegConfig& leg, sim::DropSpec& spec) {
-  const trajectories::LandingGains g = landing_gains(which, leg, std::sqrt(2.0 * leg.gravity_mps2 * spec.height_m));
+/// `flag`: the user's flag, named in errors.
+void set_landing(const std::string& which, const model::LegConfig& leg, sim::DropSpec& spec, const std::string& flag) {
+  const trajectories::LandingGains g = landing_gains(which, leg, std::sqrt(2.0 * leg.gravity_mps2 * spec.height_m), flag);
   for (int j = 0; j < 2; ++j) {
     spec.q_landing_rad[j] = g.q_landing_rad[j];
     spec.kp_nm_per_rad[j] = g.kp_nm_per_rad[j];
@@ -139,7 +140,7 @@ int run_drop_command(const Common& common, const std::string& height_s, const st
   } else {
     if (!q_s.empty() || !kp_s.empty() || !kd_s.empty())
       throw UsageError("--landing " + landing + ": sets q_landing, Kp and Kd itself; drop --q-landing, --kp, --kd");
-    set_landing(landing, l.leg, spec);
+    set_landing(landing, l.leg, spec, "--landing " + landing);
   }
   spec.duration_s = number_flag("--duration", duration_s, 0.0, 60.0, true, "s");
 
@@ -270,7 +271,7 @@ int run_sweep_command(const Common& common, const std::string& height_s, const s
     opt.name = "optimized";
     opt.spec.height_m = height;
     opt.spec.duration_s = duration;
-    set_landing("optimized", l.leg, opt.spec);
+    set_landing("optimized", l.leg, opt.spec, "--include-optimized");
     fig6.push_back(opt);
     fig7.push_back(opt);
   }

@@ -299,7 +299,7 @@ int run_serve(const ServeOptions& o) {
     pose = {t->samples[0].q_rad[0], t->samples[0].q_rad[1]};  // where Settle takes the leg anyway
     pose_source = "thrust table " + fc.thrust_table + " (start pose)";
   } else {
-    const trajectories::LandingGains g = landing_gains("baseline", l.leg, 0);
+    const trajectories::LandingGains g = landing_gains("baseline", l.leg, 0, "baseline");
     pose = {g.q_landing_rad[0], g.q_landing_rad[1]};
     pose_source = "baseline landing configuration (thrust table " + fc.thrust_table + " is not compiled)";
   }

@@ -73,7 +73,11 @@ Loaded load(const Common& c) {
   springbok::cli::require_input_file("--config", c.config);
   springbok::cli::require_input_file("--sim-config", c.sim_config);
   Loaded l{model::load_leg_config(c.config), sim::load_sim_config(c.sim_config)};
-  if (!c.seed.empty()) l.sim.sensors.seed = static_cast<std::uint64_t>(number_flag("--seed", c.seed, 0, 2147483647, false, ""));
+  if (!c.seed.empty()) {
+    const double seed = number_flag("--seed", c.seed, 0, 2147483647, false, "");
+    if (seed != std::floor(seed)) throw UsageError("--seed: expected a whole number in [0, 2147483647], got " + c.seed);
+    l.sim.sensors.seed = static_cast<std::uint64_t>(seed);
+  }
   return l;
 }
 
@@ -90,7 +94,7 @@ fsm::LandingMode landing_mode(const std::string& landing) {
 }
 
 trajectories::LandingGains landing_gains(const std::string& which, const model::LegConfig& leg,
-                                         double impact_velocity_mps) {
+                                         double impact_velocity_mps, const std::string& flag) {
   namespace tr = springbok::trajectories;
   const tr::LandingTable& t = tr::landing_table();
   if (which == "baseline") return t.baseline;
@@ -98,7 +102,7 @@ trajectories::LandingGains landing_gains(const std::string& which, const model::
   const std::uint64_t hash = model::leg_config_hash(leg);
   const tr::LandingLookup st = tr::lookup_landing(t, hash, impact_velocity_mps, g);
   if (st != tr::LandingLookup::kOk)
-    throw UsageError("--landing optimized: " + tr::landing_lookup_message(t, hash, impact_velocity_mps, st));
+    throw UsageError(flag + ": " + tr::landing_lookup_message(t, hash, impact_velocity_mps, st));
   return g;
 }
 

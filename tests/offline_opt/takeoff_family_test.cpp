@@ -40,14 +40,19 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// Where and with which commit a --table in `extra` is written (refused without --table).
+std::string table_flags(const fs::path& dir, const std::string& extra) {
+  return extra.find("--table ") == std::string::npos ? "" : " --table-dir " + dir.string() + " --commit test";
+}
+
 // One run of `offline_opt takeoff` on the small problem into `dir`, --no-refine: the
 // summary of the re-sampled coarse optimum (a table from it is refused: its stretched
 // stance leaves interval defects above kMaxTableViolation).
 testing::ToolResult run_takeoff(const fs::path& dir, const std::string& extra, const std::string& problem = kCiProblem) {
   return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
                            "/awesome_leg.yaml --problem " + problem + " --out " + dir.string() + " --json " +
-                           (dir / "s.json").string() + " --solver ipopt --quiet --table-dir " + dir.string() +
-                           " --commit test --no-refine " + extra);
+                           (dir / "s.json").string() + " --solver ipopt --quiet" + table_flags(dir, extra) +
+                           " --no-refine " + extra);
 }
 
 // The same with the refined re-solve on the 5 ms grid (stance step fixed, flight step
@@ -56,8 +61,8 @@ testing::ToolResult run_takeoff_refined(const fs::path& dir, const std::string& 
                                         const std::string& solvers = "--solver ipopt --refine-solver ipopt") {
   return testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
                            "/awesome_leg.yaml --problem " + kCiProblem + " --out " + dir.string() + " --json " +
-                           (dir / "s.json").string() + " " + solvers + " --quiet --table-dir " + dir.string() +
-                           " --commit test " + extra);
+                           (dir / "s.json").string() + " " + solvers + " --quiet" + table_flags(dir, extra) + " " +
+                           extra);
 }
 
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(read_all(dir / "s.json")); }
@@ -191,6 +196,20 @@ TEST(TakeoffCli, AFailedPlotWritesNoOutput) {
     EXPECT_EQ(e.path().filename(), "fake") << e.path();
   }
   EXPECT_EQ(entries, 1u);
+}
+
+// --commit and --table-dir only say how the table is written: without --table they are
+// refused before solving (they used to be ignored silently).
+TEST(TakeoffCli, CommitAndTableDirWithoutATableAreRefused) {
+  const fs::path d = fresh_dir("no_table");
+  for (const std::string& extra : {std::string(" --commit abc"), " --table-dir " + d.string()}) {
+    const auto r = testing::run_tool(std::string(OFFLINE_OPT_BINARY) + " takeoff --config " SPRINGBOK_CONFIG_DIR
+                                     "/awesome_leg.yaml --problem " + kCiProblem + " --out " + d.string() + " --json " +
+                                     (d / "s.json").string() + " --quiet" + extra);
+    EXPECT_EQ(r.exit_code, 2) << extra << ": " << r.output;
+    EXPECT_NE(r.output.find(extra.substr(1, extra.find(' ', 1) - 1) + ": only with --table NAME"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::is_empty(d)) << "nothing written";
+  }
 }
 
 TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {

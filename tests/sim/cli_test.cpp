@@ -154,6 +154,20 @@ TEST_F(LegSimCli, AnOutputOnAnotherOutputOrOnTheConfigIsRefused) {
   EXPECT_EQ(files(), 2u) << "no temporary left";
 }
 
+// --seed must be a whole number (1.5 used to run as seed 1); drop-sweep's optimised
+// row names --include-optimized, the flag the user gave (was "--landing optimized").
+TEST_F(LegSimCli, FractionalSeedAndTheSweepsOptimizedRowNameTheirFlags) {
+  const auto seed = drop(cfg() + " --height 0.3 --landing baseline --seed 1.5");
+  EXPECT_EQ(seed.exit_code, 2) << seed.output;
+  EXPECT_NE(seed.output.find("--seed: expected a whole number"), std::string::npos) << seed.output;
+  EXPECT_EQ(drop(cfg() + " --height 0.3 --landing baseline --seed 7").exit_code, 0);
+  // 3 m: an impact velocity of 7.7 m/s, above the landing table's range.
+  const auto sweep = testing::run_tool(std::string(LEG_SIM_EXE) + " drop-sweep" + cfg() + " --height 3 --include-optimized --out-dir " + dir_);
+  EXPECT_EQ(sweep.exit_code, 2) << sweep.output;
+  EXPECT_NE(sweep.output.find("leg_sim: error: --include-optimized: impact velocity above"), std::string::npos) << sweep.output;
+  EXPECT_EQ(sweep.output.find("--landing"), std::string::npos) << sweep.output;
+}
+
 TEST_F(LegSimCli, DropSweepStraightLegHasTheLargestImpactLoss) {
   const auto r = testing::run_tool(std::string(LEG_SIM_EXE) + " drop-sweep" + cfg() + " --out-dir " + dir_);
   ASSERT_EQ(r.exit_code, 0) << r.output;
