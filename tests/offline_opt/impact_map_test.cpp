@@ -96,6 +96,22 @@ TEST_F(ImpactMapCli, AFailedPlotWritesNothingAndSaysWhyInOneLine) {
   EXPECT_TRUE(only_expected_files({"map.csv", "fake"})) << "no PNG, no temporary";
 }
 
+// --out F --plot F used to exit 0 with the CSV gone (the PNG renamed over it); and
+// calibrate-friction --json onto its --log replaced the log. Both refused, exit 2.
+TEST_F(ImpactMapCli, AnOutputOnAnotherOutputOrOnTheInputIsRefused) {
+  const std::string f = (dir / "f").string();
+  std::ofstream(f) << "an earlier file\n";
+  const auto same = testing::run_tool(kTool + " impact-map --config " + kConfig + " --resolution 3 --out " + f + " --plot " + f);
+  EXPECT_EQ(same.exit_code, 2) << same.output;
+  EXPECT_NE(same.output.find("--plot: " + f + " is the same file as --out"), std::string::npos) << same.output;
+  const auto log = testing::run_tool(kTool + " calibrate-friction --config " + kConfig + " --log " + f + " --json " + f);
+  EXPECT_EQ(log.exit_code, 2) << log.output;
+  EXPECT_NE(log.output.find("--json: " + f + " is the input --log"), std::string::npos) << log.output;
+  std::ifstream in(f);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "an earlier file\n");
+  EXPECT_TRUE(only_expected_files({"f"}));
+}
+
 TEST_F(ImpactMapCli, BadInputIsRefusedWithExitCodeTwoAndNoFileLeft) {
   const std::string out = (dir / "map.csv").string();
   struct Case {
