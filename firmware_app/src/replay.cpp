@@ -159,6 +159,7 @@ CsvLog read_csv_log(const std::string& path) {
   if (end_ticks != log.rows.size())
     throw std::runtime_error(path + ":" + std::to_string(end_line) + ": the end record counts " + std::to_string(end_ticks) +
                              " ticks written, the log has " + std::to_string(log.rows.size()) + " rows" + dropped);
+  log.dropped_tick_records = end_dropped;
   return log;
 }
 

@@ -414,6 +414,14 @@ int replay(const std::string& path, bool candump, const std::string& config_path
                 static_cast<unsigned long long>(r.first_differing_tick), static_cast<unsigned long long>(r.ticks - 1), r.difference.c_str());
     return 1;
   }
+  // Ticks the writer dropped after the last row (a gap is refused when read): what the
+  // executive did then is not in the log, so the run is not verified.
+  if (log.dropped_tick_records > 0) {
+    std::printf("replay %s: incomplete: the writer dropped %llu tick records (its log ring was full), so the run is not "
+                "verified; the %llu logged ticks replay identical\n",
+                path.c_str(), static_cast<unsigned long long>(log.dropped_tick_records), static_cast<unsigned long long>(r.ticks));
+    return 2;
+  }
   // The replay re-runs the executive only: the tier-2 supervisor and the mode depend on
   // what the CSV does not hold (bus errors, malformed replies), the timings on the clock.
   std::printf("replay %s: %llu ticks, outputs bit-identical (the executive's; supervisor_trips, mode, late_ns, compute_ns "
@@ -428,7 +436,9 @@ int main(int argc, char** argv) {
   CLI::App app{"firmware_app: the leg computer's program: drives over CAN, the executive at 1 kHz, tier-2 safety, logs "
                "(docs/firmware.md). Exit codes: 0 done or stopped by SIGINT/SIGTERM, 1 internal error, 2 bad flags or config, "
                "3 supervisor fault, 4 executive fault, 5 start-up failed, 6 the run's logs could not be written (a run "
-               "that faulted keeps 3/4/5), 7 the bus could not be opened (interface or socketcand server named).",
+               "that faulted keeps 3/4/5), 7 the bus could not be opened (interface or socketcand server named). "
+               "replay: 0 outputs bit-identical, 1 they differ, 2 the log is not complete (cut, a gap, ticks the writer "
+               "dropped) or not readable.",
                "firmware_app"};
   std::string config, transport, log_dir;
   bool dry_run = false, lockstep = false;

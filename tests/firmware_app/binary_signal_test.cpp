@@ -66,13 +66,15 @@ std::string only_file(const std::string& dir, const std::string& suffix) {
   return found;
 }
 
-TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
-  StandingDrives server;
-  char tmpl[] = "/tmp/springbok_fw_sig_XXXXXX";
-  const std::string dir = mkdtemp(tmpl);
-  const std::string out_path = dir + "/stdout.txt";
+// Runs the binary in lockstep against `server` with its logs in `dir` and its stdout in
+// `out_path`, a few hundred ticks (both drives commanded each tick), then SIGTERM; its
+// exit code, -1 (with a test failure) if it did not start commanding or did not exit.
+int run_until_sigterm(StandingDrives& server, const std::string& dir, const std::string& out_path) {
   const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
+  if (pid < 0) {
+    ADD_FAILURE() << "fork failed";
+    return -1;
+  }
   if (pid == 0) {
     freopen(out_path.c_str(), "w", stdout);
     const std::string transport = "socketcand:127.0.0.1:" + std::to_string(server.port) + ":can0";
@@ -85,9 +87,8 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
     execv(argv[0], const_cast<char* const*>(argv));
     _exit(127);
   }
-  // Let it run a few hundred ticks (both drives commanded each tick), then SIGTERM.
   for (int i = 0; i < 6000 && server.commands < 600; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_GE(server.commands.load(), 600) << "the firmware did not start commanding the drives";
+  if (server.commands < 600) ADD_FAILURE() << "the firmware did not start commanding the drives";
   kill(pid, SIGTERM);
   int status = 0;
   pid_t done = 0;
@@ -98,10 +99,20 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
   if (done == 0) {
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
-    FAIL() << "firmware_app did not exit within 60 s of SIGTERM";
+    ADD_FAILURE() << "firmware_app did not exit within 60 s of SIGTERM";
+    return -1;
   }
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), exit_code::kOk);
+  if (!WIFEXITED(status)) ADD_FAILURE() << "firmware_app was killed by a signal";
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
+  StandingDrives server;
+  char tmpl[] = "/tmp/springbok_fw_sig_XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string dir = tmpl;
+  const std::string out_path = dir + "/stdout.txt";
+  EXPECT_EQ(run_until_sigterm(server, dir, out_path), exit_code::kOk);
   std::ifstream out(out_path);
   const std::string text((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("exit 0"), std::string::npos) << text;
@@ -173,6 +184,33 @@ TEST(FirmwareBinary, ReplayOfALogWithoutTicksVerifiesNothing) {
   std::string out;
   EXPECT_EQ(run_firmware({"replay", csv}, dir.path, out), 2) << out;
   EXPECT_NE(out.find("firmware_empty.csv: nothing to replay"), std::string::npos) << out;
+  EXPECT_EQ(out.find("bit-identical"), std::string::npos) << out;
+}
+
+// A log whose writer dropped its last tick records has no gap and as many rows as its
+// end record's N, yet the run is not all there: the replay compares the rows it has and
+// says "incomplete", exit 2 (was: "N ticks, outputs bit-identical", exit 0).
+TEST(FirmwareBinary, ReplayOfALogWhoseWriterDroppedTicksIsIncomplete) {
+  StandingDrives server;
+  TempDir dir;
+  ASSERT_EQ(run_until_sigterm(server, dir.path, dir.path + "/stdout.txt"), exit_code::kOk);
+  const std::string csv = only_file(dir.path, ".csv");
+  ASSERT_FALSE(csv.empty());
+  std::string out;
+  ASSERT_EQ(run_firmware({"replay", csv}, dir.path, out), 0) << out;  // as written: complete
+  EXPECT_NE(out.find("outputs bit-identical"), std::string::npos) << out;
+  // The end record as a writer whose ring overflowed in the last 500 ticks writes it.
+  std::ifstream in(csv);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const std::string complete = " 0 tick records dropped\n";
+  ASSERT_GE(text.size(), complete.size());
+  ASSERT_EQ(text.compare(text.size() - complete.size(), complete.size(), complete), 0) << text.substr(text.rfind('#'));
+  text.replace(text.size() - complete.size(), complete.size(), " 500 tick records dropped\n");
+  std::ofstream(csv) << text;
+  EXPECT_EQ(run_firmware({"replay", csv}, dir.path, out), 2) << out;
+  EXPECT_NE(out.find("incomplete: the writer dropped 500 tick records"), std::string::npos) << out;
+  EXPECT_NE(out.find("logged ticks replay identical"), std::string::npos) << out;
   EXPECT_EQ(out.find("bit-identical"), std::string::npos) << out;
 }
 

@@ -17,13 +17,19 @@ namespace springbok::firmware_app {
 struct CsvLog {
   std::map<std::string, std::string> meta;  ///< the `# key: value` lines
   std::vector<TickRecord> rows;
+  /// The end record's D: tick records the writer's ring dropped. Non-zero with no gap in
+  /// `rows`, the dropped ticks were the run's last: the rows replay, but the run is not
+  /// verified (firmware_app replay says "incomplete", exit 2).
+  std::uint64_t dropped_tick_records = 0;
 };
 /// Reads a run's CSV, its columns by the header's names (any order); throws
 /// std::runtime_error naming the file, line and column, and on a header without a
 /// column this firmware_app needs (a log of an older one) naming the missing columns.
 /// A log is refused unless complete: every line ends with a line end, the ticks
 /// run 0, 1, 2, ... (a gap names its line and the missing ticks), and it ends with the
-/// writer's end record (kEndRecordPrefix) counting its rows.
+/// writer's end record (kEndRecordPrefix) counting its rows. A gap is refused even when
+/// the end record counts dropped records (the replay cannot run past it); dropped records
+/// after the last row read, counted in dropped_tick_records.
 CsvLog read_csv_log(const std::string& path);
 
 /// Empty when every field is bit-identical (NaN equals NaN), else the first that is not,
