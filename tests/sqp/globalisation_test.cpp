@@ -55,6 +55,9 @@ INSTANTIATE_TEST_SUITE_P(Stages, PendulumAgainstIpopt, ::testing::Values(100, 20
 // Armijo, after which Newton converges (|x| < 1).
 class OvershootingNewton final : public sqp::Nlp {
  public:
+  /// The objective's derivatives are refused (a non-finite result) for |x| above this:
+  /// at the first tentative point, x = -3.375, when set to 3.
+  double derivatives_up_to = sqp::kInfinity;
   int num_variables() const override { return 2; }
   int num_constraints() const override { return 1; }
   void bounds(sqp::Vec xl, sqp::Vec xu, sqp::Vec gl, sqp::Vec gu) const override {
@@ -78,7 +81,7 @@ class OvershootingNewton final : public sqp::Nlp {
   }
   bool gradient(sqp::ConstVec x, sqp::Vec g) override {
     g << x[0] / std::sqrt(1.0 + x[0] * x[0]), 0.0;
-    return true;
+    return std::abs(x[0]) <= derivatives_up_to;
   }
   bool constraints(sqp::ConstVec x, sqp::Vec g) override {
     g << x[0] - x[1];
@@ -90,7 +93,7 @@ class OvershootingNewton final : public sqp::Nlp {
   }
   bool hessian(sqp::ConstVec x, double sigma, sqp::ConstVec, sqp::Vec v) override {
     v << sigma * std::pow(1.0 + x[0] * x[0], -1.5);
-    return true;
+    return std::abs(x[0]) <= derivatives_up_to;
   }
 };
 
@@ -121,6 +124,30 @@ TEST(Watchdog, AFailedWatchdogReturnsToItsStoredIterateAndContinuesAsWithoutIt) 
     EXPECT_EQ(watched.lambda, plain.lambda);
     EXPECT_EQ(watched.objective, plain.objective);
   }
+}
+
+// A tentative point where the derivatives cannot be evaluated is a rejected one too: the
+// watchdog returns to its stored iterate and backtracks (without the watchdog the same
+// trial point is never accepted, so the solve must not end at it in numerical_failure),
+// and the solve continues exactly as without the watchdog: iterates and the final KKT
+// error (judged with the stored iterate's derivatives, re-evaluated on the return).
+TEST(Watchdog, ATentativePointWithoutDerivativesReturnsToTheStoredIterate) {
+  OvershootingNewton nlp;
+  nlp.derivatives_up_to = 3.0;
+  sqp::SqpOptions off = options_from_environment();
+  off.watchdog_iterations = 0;
+  const sqp::SqpResult plain = sqp::solve_sqp(nlp, off);
+  ASSERT_EQ(plain.status, sqp::SqpStatus::converged) << plain.message;
+  sqp::SqpOptions on = off;
+  on.watchdog_iterations = 1;
+  on.watchdog_trigger = 0;
+  const sqp::SqpResult watched = sqp::solve_sqp(nlp, on);
+  ASSERT_EQ(watched.status, sqp::SqpStatus::converged) << watched.message;
+  EXPECT_EQ(watched.watchdog_starts, 1);
+  EXPECT_EQ(watched.watchdog_returns, 1);
+  EXPECT_EQ(watched.x, plain.x);
+  EXPECT_EQ(watched.lambda, plain.lambda);
+  EXPECT_EQ(watched.kkt_error, plain.kkt_error);
 }
 
 }  // namespace

@@ -277,7 +277,12 @@ std::array<std::pair<Eigen::VectorXd*, Eigen::VectorXd*>, 7> SqpSolver::watchdog
 
 SqpSolver::Reference SqpSolver::return_to_watchdog_start() {
   f_ = watchdog_f_;
+  delta_last_ = watchdog_delta_last_;
   for (auto [stored, live] : watchdog_copies()) *live = *stored;
+  // The gradient and the model's Jacobian and Hessian back at the stored iterate (the
+  // tentative points overwrote them): the backtrack, a restoration phase and the final
+  // KKT error are judged there. The same evaluation was finite at this point before.
+  model_.evaluate_derivatives(x_, lambda_, grad_);
   watchdog_trial_ = 0;
   ++watchdog_returns_;
   return watchdog_ref_;
@@ -485,18 +490,20 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
     if (acceptable_count >= options_.acceptable_iterations)
       return finish(SqpStatus::acceptable, "KKT error below the acceptable tolerance for several iterations", iteration);
     if (iteration >= options_.max_iterations) return finish(SqpStatus::iteration_limit, "iteration limit reached", iteration);
-    if (!regularise()) return finish(SqpStatus::numerical_failure, "no regularisation makes the QP convex", iteration);
+    // In a watchdog, no convex QP or a failed one at the tentative point sends the solver
+    // back to the watchdog's start (below) instead of stopping there.
+    const bool convex = regularise();
+    if (!convex && watchdog_trial_ == 0)
+      return finish(SqpStatus::numerical_failure, "no regularisation makes the QP convex", iteration);
 
     double theta = violation(g_), phi = f_;
-    QpStatus qp_status = solve_qp(g_);
+    QpStatus qp_status = convex ? solve_qp(g_) : QpStatus::numerical_failure;
     // A singular Newton matrix or a stalled QP: regularise harder and retry.
-    for (int retry = 0; (qp_status == QpStatus::numerical_failure || qp_status == QpStatus::iteration_limit) && retry < 6;
-         ++retry) {
+    for (int retry = 0;
+         convex && (qp_status == QpStatus::numerical_failure || qp_status == QpStatus::iteration_limit) && retry < 6; ++retry) {
       model_.kkt().set_regularisation(std::max(10.0 * model_.kkt().regularisation(), kDeltaFirst));
       qp_status = solve_qp(g_);
     }
-    // In a watchdog a failed QP at the tentative point sends the solver back to the
-    // watchdog's start (below) instead of stopping there.
     if (qp_status == QpStatus::numerical_failure && watchdog_trial_ == 0)
       return finish(SqpStatus::numerical_failure, "QP solver failed", iteration);
     bool accepted = false, f_type = false, tentative = false;
@@ -539,10 +546,15 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
         if (watchdog_trial_ == 0) {
           watchdog_ref_ = ref;
           watchdog_f_ = f_;
+          watchdog_delta_last_ = delta_last_;
           for (auto [stored, live] : watchdog_copies()) *stored = *live;  // preallocated: no allocation
           ++watchdog_starts_;
         }
         ++watchdog_trial_;
+        // The next QP starts warm (a full step) from the last QP's slacks, which after a
+        // rejected second-order correction are the correction's, not the distances at
+        // x + d: measured on the pendulum, a cold start there takes 77 / 86 IP
+        // iterations (N = 100 / 200) against 76 / 84.
         x_trial_ = x_ + d_;  // the second-order correction may have overwritten it
         project_to_bounds(x_trial_);
         accepted = tentative = true;
@@ -551,17 +563,19 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
         accepted = backtrack(ref, f_trial, alpha, f_type);
       }
     }
-    if (!accepted && watchdog_trial_ > 0) {
-      // The watchdog's full steps did not pay off, or there is no step from its last
-      // point: back to the stored iterate and its step, whose full length was rejected
-      // there (no second-order correction: the backend holds another point's Jacobian).
+    // The watchdog's full steps did not pay off, or there is no step (or no derivatives)
+    // at its last point: back to the stored iterate and its step, whose full length was
+    // rejected there, backtracked from 1/2 as without the watchdog (its second-order
+    // correction was tried there already).
+    auto return_and_backtrack = [&] {
       ref = return_to_watchdog_start();
       theta = ref.theta;
       phi = ref.phi;
       kind = 'x';
-      accepted = backtrack(ref, f_trial, alpha, f_type);
-    }
-    if (accepted) {
+      tentative = false;
+      return backtrack(ref, f_trial, alpha, f_type);
+    };
+    auto take_step = [&] {
       if (!f_type && !tentative) add_to_filter(ref.theta, ref.phi);
       cut_steps_in_a_row_ = alpha < 1.0 ? cut_steps_in_a_row_ + 1 : 0;
       step_norm = alpha * d_.lpNorm<Eigen::Infinity>();
@@ -571,6 +585,13 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
       f_ = f_trial;
       g_ = g_trial_;
       warm_qp_ = alpha == 1.0;
+      return model_.evaluate_derivatives(x_, lambda_, grad_);
+    };
+    if (!accepted && watchdog_trial_ > 0) accepted = return_and_backtrack();
+    bool derivatives_finite = false;
+    if (accepted) {
+      derivatives_finite = take_step();
+      if (!derivatives_finite && tentative && (accepted = return_and_backtrack())) derivatives_finite = take_step();
     }
     if (!accepted) {
       SqpStatus status;
@@ -582,7 +603,7 @@ const SqpResult& SqpSolver::solve(const WarmStart& warm) {
       step_norm = 0.0;
       continue;
     }
-    if (!model_.evaluate_derivatives(x_, lambda_, grad_))
+    if (!derivatives_finite)
       return finish(SqpStatus::numerical_failure, "derivatives not finite at an accepted iterate", iteration);
     if (stop_early && stop_early(x_)) {
       stopped_early_ = true;

@@ -180,7 +180,7 @@ class SqpSolver {
   // Watchdog: the iterate it started from, and its step.
   int watchdog_trial_ = 0, cut_steps_in_a_row_ = 0, watchdog_starts_ = 0, watchdog_returns_ = 0;
   Reference watchdog_ref_{};
-  double watchdog_f_ = 0.0;
+  double watchdog_f_ = 0.0, watchdog_delta_last_ = 0.0;
   Eigen::VectorXd watchdog_x_, watchdog_g_, watchdog_lambda_, watchdog_z_, watchdog_d_, watchdog_qp_lambda_, watchdog_qp_z_;
   double restoration_theta_ = 0.0;
   Eigen::VectorXd restoration_start_;
