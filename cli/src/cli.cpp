@@ -204,7 +204,9 @@ void commit_all(const std::vector<OutputFile*>& outputs) {
 
 namespace {
 
-// The one line of a failed script's stderr that says what went wrong.
+// The one line of a failed script's stderr that says what went wrong: with a Python
+// traceback anywhere (warnings may come first, e.g. matplotlib building its font cache)
+// its last line, the exception; else the first line.
 std::string error_line(const std::string& err) {
   std::vector<std::string> lines;
   std::size_t start = 0;
@@ -216,7 +218,9 @@ std::string error_line(const std::string& err) {
     start = end + 1;
   }
   if (lines.empty()) return "no error output";
-  return lines.front().rfind("Traceback", 0) == 0 ? lines.back() : lines.front();
+  const bool traceback =
+      std::any_of(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("Traceback", 0) == 0; });
+  return traceback ? lines.back() : lines.front();
 }
 
 }  // namespace

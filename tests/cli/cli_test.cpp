@@ -1,6 +1,7 @@
 // springbok::cli: an output flag naming the same file as another output or an input is
 // refused before the tool's body runs (exit 2, both flags named); two OutputFiles of
-// one run never share a target.
+// one run never share a target; a failed plot script is reported by its exception.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -101,6 +102,41 @@ TEST_F(CliPaths, TwoOutputFilesOnOneTargetAreRefused) {
   again.commit();
   std::ifstream in(f);
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "second\n");
+}
+
+// A failed plot script is reported in one line: the exception (a traceback's last line)
+// even when something came before the traceback (matplotlib's font-cache notice was
+// reported instead), and the first line when there is no traceback. The scripts run on
+// a fake matplotlib (on PYTHONPATH) that prints that notice and fails.
+TEST_F(CliPaths, AFailedPlotScriptIsReportedByItsExceptionWhateverComesFirst) {
+  const fs::path fake = fs::path(dir_) / "fake" / "matplotlib";
+  fs::create_directories(fake);
+  const char* old = std::getenv("PYTHONPATH");
+  const std::string saved = old ? old : "";
+  ASSERT_EQ(setenv("PYTHONPATH", (fs::path(dir_) / "fake").c_str(), 1), 0);
+  auto failure = [&](const std::string& fake_init) {
+    std::ofstream(fake / "__init__.py") << fake_init;
+    try {
+      run_plot_script("plot_impact_map.py", {dir_ + "/map.csv", dir_ + "/map.png", ""}, "--plot map.png");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string notice = "import sys\nsys.stderr.write('Matplotlib is building the font cache; this may take a moment.\\n')\n";
+  std::string m = failure(notice + "raise RuntimeError('the fake matplotlib has no backend')\n");
+  EXPECT_NE(m.find("--plot map.png: plot script plot_impact_map.py failed (exit status 1): RuntimeError: the fake matplotlib "
+                   "has no backend; nothing written"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(m.find("font cache"), std::string::npos) << m;
+  // No traceback (the script exits with a message): its first line.
+  m = failure(notice + "sys.stderr.write('second line\\n')\nsys.exit(3)\n");
+  EXPECT_NE(m.find("failed (exit status 3): Matplotlib is building the font cache; this may take a moment.; nothing written"),
+            std::string::npos)
+      << m;
+  if (old) setenv("PYTHONPATH", saved.c_str(), 1);
+  else unsetenv("PYTHONPATH");
 }
 
 }  // namespace

@@ -91,7 +91,8 @@ class Progress {
 /// Runs scripts/NAME with Debian's python3 and matplotlib; `args` are passed as is.
 /// On failure throws std::runtime_error in one line naming `plot` (the output, e.g.
 /// "--plot out.png"), the script, its exit status and its error (a Python traceback's
-/// last line, the exception; else the first line it printed to stderr).
+/// last line, the exception, whatever came before it; else the first line it printed to
+/// stderr).
 void run_plot_script(const std::string& name, const std::vector<std::string>& args, const std::string& plot);
 
 }  // namespace springbok::cli
