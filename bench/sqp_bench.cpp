@@ -234,12 +234,14 @@ int main(int argc, char** argv) {
   double budget_s = 0.3;
   bool log = false, takeoff = true;
   std::string leg_config = SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml", takeoff_config = SPRINGBOK_CONFIG_DIR "/takeoff.yaml";
-  app.add_option("--json", json_path, "write the results as JSON to this file");
-  app.add_option("--leg-config", leg_config, "leg config (YAML) of the take-off and landing problems");
-  app.add_option("--takeoff-config", takeoff_config, "take-off problem config (YAML)");
+  springbok::cli::output_file(app.add_option("--json", json_path, "write the results as JSON to this file"));
+  // The defaults count as inputs too (capture_default_str): --json on config/takeoff.yaml is refused.
+  springbok::cli::input_file(
+      app.add_option("--leg-config", leg_config, "leg config (YAML) of the take-off and landing problems")->capture_default_str());
+  springbok::cli::input_file(app.add_option("--takeoff-config", takeoff_config, "take-off problem config (YAML)")->capture_default_str());
   std::string only;
   app.add_option("--only", only, "run only the problems whose name contains this string");
-  app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse and landing problems (~1 min each with both solvers)");
+  app.add_flag("!--no-takeoff", takeoff, "leave out the take-off coarse and landing problems (~20 s and ~10 s: both solvers, timed once, then once more for the evaluation split)");
   app.add_option("--budget", budget_s, "seconds of repeated solves per problem and solver (at least 3 solves)");
   app.add_flag("--log", log, "print our SQP's iteration log for each problem (one extra, untimed solve)");
   return springbok::cli::run(app, argc, argv, [&] {
