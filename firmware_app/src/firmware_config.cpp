@@ -187,10 +187,6 @@ void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, 
   }
 }
 
-}  // namespace springbok::firmware_app
-
-namespace springbok::firmware_app {
-
 void check_against_executive(const FirmwareConfig& fw, double executive_tick_s, double executive_min_bus_v, double executive_max_bus_v,
                              const std::string& executive_source, const model::LegConfig& leg) {
   // Both are decimal literals of one period: 1 / rate_hz and tick_s differ by rounding

@@ -169,12 +169,6 @@ TEST(TakeoffCli, AnUnreachableStanceTipXExitsTwoNamingIt) {
   EXPECT_EQ(r.output.find("iter"), std::string::npos) << "refused before solving: " << r.output;
 }
 
-// The foot placement (config `stance.tip_x_from_hip_m`): the start pose puts the tip at
-// the configured x relative to the hip, and the stance keeps it there (the tip is still).
-// Asked 3 cm ahead of the hip on the small problem, the re-sampled table's first sample
-// is there: an equality at node 0 of both problems, met to the solver's tolerance (m;
-// Ipopt's unscaled constr_viol_tol is that tolerance); the stance tip offset is the
-// transcription's (tip velocity held at every node), well under a millimetre.
 // All or nothing: when the plot fails (a matplotlib on PYTHONPATH whose import raises)
 // none of the node CSVs, the PNG or the JSON appears (the CSVs used to be renamed in
 // before the plot), and the error is one line naming the plot, not a traceback.
@@ -212,6 +206,12 @@ TEST(TakeoffCli, CommitAndTableDirWithoutATableAreRefused) {
   }
 }
 
+// The foot placement (config `stance.tip_x_from_hip_m`): the start pose puts the tip at
+// the configured x relative to the hip, and the stance keeps it there (the tip is still).
+// Asked 3 cm ahead of the hip on the small problem, the re-sampled table's first sample
+// is there: an equality at node 0 of both problems, met to the solver's tolerance (m;
+// Ipopt's unscaled constr_viol_tol is that tolerance); the stance tip offset is the
+// transcription's (tip velocity held at every node), well under a millimetre.
 TEST(TakeoffCli, TheStartPoseHoldsTheTipAtTheConfiguredStanceTipX) {
   const fs::path d = fresh_dir("tip_x");
   const fs::path moved = d / "moved.yaml";

@@ -122,10 +122,6 @@ TEST_F(CyclicCli, SmallCampaignStaysWithinTheJointRatings) {
   EXPECT_EQ(all["false_detections"].get<int>(), 0);
 }
 
-// The executive's foot-hop counters (fsm::Outputs::foot_hops, foot_placement_timeouts)
-// are columns of the executive log (--log-dir) and fields of the campaign's runs and
-// totals. The baseline landing puts the tip off the stance tip x, so every landing is
-// followed by a hop (docs/cyclic.md: 15 in 15 jumps): the counters are not all zero.
 // All or nothing: a failed plot (a matplotlib on PYTHONPATH whose import raises) leaves
 // no --json, --csv or --log-dir file (the logs used to be renamed in before the plot),
 // and says so in one line naming the plot.
@@ -183,6 +179,10 @@ TEST_F(CyclicCli, ProgressGoesToStderrUnlessQuiet) {
   EXPECT_EQ(testing::run_tool("(" + campaign + " --quiet 2>&1 1>/dev/null)").output, "");
 }
 
+// The executive's foot-hop counters (fsm::Outputs::foot_hops, foot_placement_timeouts)
+// are columns of the executive log (--log-dir) and fields of the campaign's runs and
+// totals. The baseline landing puts the tip off the stance tip x, so every landing is
+// followed by a hop (docs/cyclic.md: 15 in 15 jumps): the counters are not all zero.
 TEST_F(CyclicCli, FootHopCountersAreInTheExecutiveLogAndTheCampaign) {
   ASSERT_EQ(leg_sim("cyclic" + leg() + " --jumps 2 --landing baseline --json " + dir_ + "/c.json --log-dir " + dir_).exit_code, 0);
   const auto summary = read_json("c.json")["baseline"];

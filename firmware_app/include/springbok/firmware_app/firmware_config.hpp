@@ -86,10 +86,6 @@ FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::st
 /// tick 1). Throws ConfigError.
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
 
-/// Cross-checks against the executive: it never commands gains above its
-/// safety.max_kp_nm_per_rad / max_kd_nm_s_per_rad (it faults first), so the drives'
-/// Kp and Kd ranges must carry those, or the wire would clamp its commands silently.
-/// Throws ConfigError naming the drive's range key.
 /// Cross-checks against the executive: its tick_s is the loop's period 1 / loop.rate_hz
 /// (ConfigError on loop.rate_hz naming both files and keys), and its
 /// safety.bus_voltage_range_v holds the pack's nominal voltage (else it faults at tick 1;
@@ -97,6 +93,10 @@ void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
 void check_against_executive(const FirmwareConfig& fw, double executive_tick_s, double executive_min_bus_v, double executive_max_bus_v,
                              const std::string& executive_source, const model::LegConfig& leg);
 
+/// Cross-checks the drives' gain ranges against the executive: it never commands gains
+/// above its safety.max_kp_nm_per_rad / max_kd_nm_s_per_rad (it faults first), so the
+/// drives' Kp and Kd ranges must carry those, or the wire would clamp its commands silently.
+/// Throws ConfigError naming the drive's range key.
 void check_gains_fit_drives(const FirmwareConfig& fw, double max_kp_nm_per_rad, double max_kd_nm_s_per_rad,
                             const std::string& executive_source);
 
