@@ -93,8 +93,7 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.table_v_min_mps = range[0];
   s.table_v_max_mps = range[1];
   s.table_v_step_mps = t.number("impact_velocity_step_mps", model::Bound::kPositive);
-  // Counted in double before any rounding to int: a tiny step must not overflow it.
-  const double entries = std::floor((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps + 0.5) + 1.0;
+  const double entries = landing_table_entry_count(s);
   if (!(entries <= kMaxLandingTableEntries)) {
     std::ostringstream why;
     why << "expected a step giving at most " << kMaxLandingTableEntries << " table entries (each is one solve of a few "
@@ -135,11 +134,19 @@ std::uint64_t landing_settings_hash(const LandingSettings& s) {
   return f.value();
 }
 
+double landing_table_entry_count(const LandingSettings& s) {
+  // In double before any rounding to int: a tiny step must not overflow it.
+  return std::floor((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps + 0.5) + 1.0;
+}
+
 std::vector<double> landing_table_velocities(const LandingSettings& s) {
-  const int n = static_cast<int>(std::lround((s.table_v_max_mps - s.table_v_min_mps) / s.table_v_step_mps));
-  if (n < 0 || n + 1 > kMaxLandingTableEntries)
-    throw std::invalid_argument("landing table: " + std::to_string(n + 1) + " entries, expected 1 .. " +
-                                std::to_string(kMaxLandingTableEntries));
+  const double entries = landing_table_entry_count(s);
+  if (!(entries >= 1.0 && entries <= kMaxLandingTableEntries)) {
+    std::ostringstream why;
+    why << "landing table: " << entries << " entries, expected 1 .. " << kMaxLandingTableEntries;
+    throw std::invalid_argument(why.str());
+  }
+  const int n = static_cast<int>(entries) - 1;
   std::vector<double> v;
   for (int i = 0; i <= n; ++i) v.push_back(s.table_v_min_mps + i * s.table_v_step_mps);
   return v;

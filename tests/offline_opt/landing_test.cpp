@@ -190,8 +190,10 @@ TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {
 
 // A step giving more than kMaxLandingTableEntries entries is refused at load, naming the
 // key and the limit: 1e-9 m/s used to overflow the entry count (landing-table segfaulted)
-// and 1e-5 m/s asked for 300,001 solves. The largest step refused and the smallest
-// accepted bracket the limit exactly (3.0 m/s / 199 steps = 200 entries).
+// and 1e-5 m/s asked for 300,001 solves. Over 3.0 m/s the entries are
+// floor(3 / step + 1/2) + 1, at most 200 while 3 / step < 199.5, i.e. step > 3 / 199.5
+// = 0.0150376 m/s: 0.01503 (199.6 steps, rounded to 200: 201 entries) is refused and
+// 0.01504 (199.47 steps: 200 entries) accepted, bracketing the boundary to 1e-5 m/s.
 TEST(LandingSettings, ATableStepGivingTooManyEntriesIsRefused) {
   const std::string text = shipped_text();
   auto with_step = [&](const std::string& step) {
@@ -200,7 +202,7 @@ TEST(LandingSettings, ATableStepGivingTooManyEntriesIsRefused) {
     t.replace(t.find(key), key.size(), "impact_velocity_step_mps: " + step);
     return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
   };
-  for (const char* step : {"1.0e-9", "1.0e-5", "0.0150"}) {
+  for (const char* step : {"1.0e-9", "1.0e-5", "0.01503"}) {
     try {
       with_step(step);
       ADD_FAILURE() << "step " << step << " accepted";
@@ -211,8 +213,14 @@ TEST(LandingSettings, ATableStepGivingTooManyEntriesIsRefused) {
       EXPECT_GT(e.line(), 0) << what;
     }
   }
-  const LandingSettings finest = with_step("0.01508");  // 3.0 / 0.01508 = 198.9 -> 200 entries
+  const LandingSettings finest = with_step("0.01504");
+  EXPECT_EQ(landing_table_entry_count(finest), kMaxLandingTableEntries);
   EXPECT_EQ(landing_table_velocities(finest).size(), static_cast<std::size_t>(kMaxLandingTableEntries));
+  // The velocities are the count the load checked, here and past the limit alike.
+  LandingSettings past = finest;
+  past.table_v_step_mps = 0.01503;
+  EXPECT_EQ(landing_table_entry_count(past), kMaxLandingTableEntries + 1);
+  EXPECT_THROW(landing_table_velocities(past), std::invalid_argument);
   EXPECT_EQ(landing_table_velocities(settings()).size(), 13u) << "0.5 .. 3.5 m/s by 0.25";
 }
 

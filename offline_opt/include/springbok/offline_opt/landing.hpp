@@ -79,7 +79,12 @@ struct LandingSettings {
 /// beyond it): each entry is one solve of a few seconds (13 entries: ~1 min), so 200 is
 /// ~15 min of solving, and the firmware looks entries up by a linear scan each landing.
 inline constexpr int kMaxLandingTableEntries = 200;
-/// The table's impact velocities: min, min + step, ... up to max (within half a step).
+/// How many entries the table has: min, min + step, ... up to max (within half a step),
+/// in double (a tiny step gives a huge count, not an int overflow). The load's limit
+/// check and landing_table_velocities both use it.
+double landing_table_entry_count(const LandingSettings& s);
+/// The table's impact velocities: min, min + step, ... up to max (within half a step);
+/// std::invalid_argument unless 1 .. kMaxLandingTableEntries of them.
 std::vector<double> landing_table_velocities(const LandingSettings& s);
 
 LandingSettings read_landing_settings(const model::StrictNode& root);
