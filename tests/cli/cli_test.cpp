@@ -104,6 +104,32 @@ TEST_F(CliPaths, TwoOutputFilesOnOneTargetAreRefused) {
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "second\n");
 }
 
+// commit_all is not strictly all or nothing (cli.hpp): a rename failing part-way (here
+// the second target became a directory after the outputs were opened) throws naming
+// that output; the first is already in place and stays, and the second's temporary is
+// removed.
+TEST_F(CliPaths, ARenameFailingPartWayNamesItsOutputAndKeepsTheEarlierOnes) {
+  const std::string json = dir_ + "/out.json", csv = dir_ + "/out.csv";
+  {
+    OutputFile a("--json", json), b("--csv", csv);
+    a.stream() << "{}\n";
+    b.stream() << "x\n";
+    fs::create_directory(csv);
+    try {
+      commit_all({&a, &b});
+      ADD_FAILURE() << "a rename onto a directory succeeded";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("--csv: cannot rename into " + csv), std::string::npos) << e.what();
+    }
+  }
+  std::ifstream in(json);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{}\n") << "the first output stays in place";
+  EXPECT_TRUE(fs::is_directory(csv));
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) entries += e.path().filename().string().find(".partial.") != std::string::npos;
+  EXPECT_EQ(entries, 0u) << "no temporary left";
+}
+
 // A failed plot script is reported in one line: the exception (a traceback's last line)
 // even when something came before the traceback (matplotlib's font-cache notice was
 // reported instead), and the first line when there is no traceback. The scripts run on

@@ -65,10 +65,14 @@ class OutputFile {
   bool committed_ = false;
 };
 
-/// Commits a run's outputs all or nothing: closes every one first (a write failure,
-/// e.g. a full disk, throws before any is renamed), then renames each into place.
-/// Null entries (outputs not asked for) are skipped. Call it once everything the run
-/// makes, plots included, has succeeded.
+/// Commits a run's outputs together: closes every one first (a write failure, e.g. a
+/// full disk, throws before any is renamed), then renames each into place. Not strictly
+/// all or nothing: if a later rename fails (rare once every write succeeded: e.g. the
+/// target became a directory, or its directory was removed) the earlier outputs are
+/// already in place and stay (a replaced file cannot be brought back); the error names
+/// the output that failed. Null entries (outputs not asked for) are skipped. Call it
+/// once everything the run makes, plots included, has succeeded; anything derived from
+/// the committed files (takeoff's table index.cpp) is written after it.
 void commit_all(const std::vector<OutputFile*>& outputs);
 
 /// Checks an output path now (before long work) without creating anything.
