@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace springbok::firmware_app {
 
@@ -35,11 +36,15 @@ DriveConfig read_drive(const StrictNode& d, const std::string& joint) {
   // A reply comes on the host id and names its drive in its first byte (the MIT
   // protocol, docs/firmware.md), so a drive's id must fit that byte: an id of 258
   // would be answered as 2. 0 is the protocol's default host id, never a drive's.
-  c.id = static_cast<std::uint32_t>(d.integer("id", 1, 0x7FF));
-  if (c.id > kMaxDriveId)
-    d.fail("id", "expected a drive id of 1 to " + std::to_string(kMaxDriveId) + ", got " + std::to_string(c.id) +
-                     ": a reply names its drive in one byte, so a larger standard CAN id would be read as id " +
-                     std::to_string(c.id & 0xFF));
+  // Read unbounded so that every id out of range gets this message (an id past the
+  // 11-bit CAN range too: its reply byte would alias just the same).
+  const int id = d.integer("id", std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+  if (id < 1 || id > static_cast<int>(kMaxDriveId))
+    d.fail("id", "expected a drive id of 1 to " + std::to_string(kMaxDriveId) + ", got " + std::to_string(id) +
+                     (id < 1 ? std::string(": 0 is the protocol's host id, never a drive's")
+                             : ": a reply names its drive in one byte, so a larger id would be read as id " +
+                                   std::to_string(id & 0xFF)));
+  c.id = static_cast<std::uint32_t>(id);
   const StrictNode r = d.child("ranges");
   c.ranges.position_rad = range(r, "position_rad");
   c.ranges.velocity_rad_per_s = range(r, "velocity_rad_per_s");

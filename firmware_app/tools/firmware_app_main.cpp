@@ -435,8 +435,8 @@ int replay(const std::string& path, bool candump, const std::string& config_path
 int main(int argc, char** argv) {
   CLI::App app{"firmware_app: the leg computer's program: drives over CAN, the executive at 1 kHz, tier-2 safety, logs "
                "(docs/firmware.md). Exit codes: 0 done or stopped by SIGINT/SIGTERM, 1 internal error, 2 bad flags or config, "
-               "3 supervisor fault, 4 executive fault, 5 start-up failed, 6 the run's logs could not be written (a run "
-               "that faulted keeps 3/4/5), 7 the bus could not be opened (interface or socketcand server named). "
+               "3 supervisor fault, 4 executive fault, 5 start-up failed, 6 the run's log files could not be created or "
+               "written (a run that faulted keeps 3/4/5; a log directory that cannot be made is 2), 7 the bus could not be opened (interface or socketcand server named). "
                "replay: 0 outputs bit-identical, 1 they differ, 2 the log is not complete (cut, a gap, ticks the writer "
                "dropped) or not readable.",
                "firmware_app"};

@@ -11,8 +11,11 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -169,7 +172,9 @@ struct TempDir {
   std::string path;
   TempDir() {
     char tmpl[] = "/tmp/springbok_fw_bin_XXXXXX";
-    path = mkdtemp(tmpl);
+    // A constructor cannot ASSERT: the exception fails the test that made it.
+    if (!mkdtemp(tmpl)) throw std::runtime_error(std::string("mkdtemp /tmp/springbok_fw_bin_XXXXXX: ") + std::strerror(errno));
+    path = tmpl;
   }
   ~TempDir() { std::system(("rm -rf " + path).c_str()); }
 };
@@ -215,16 +220,20 @@ TEST(FirmwareBinary, ReplayOfALogWhoseWriterDroppedTicksIsIncomplete) {
 }
 
 // The committed config with `from` replaced by `to` and its relative paths made absolute,
-// written into `dir`.
+// written into `dir`. A `from` not in the file throws (failing the test): the edit the
+// test relies on (e.g. a shorter timeout) would silently not be made.
 std::string edited_config(const std::string& dir, const std::string& from, const std::string& to) {
   std::ifstream in(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const std::string key : {"leg_config: ", "executive_config: "}) {
     const auto at = text.find("\n" + key);
-    if (at != std::string::npos) text.insert(at + 1 + key.size(), SPRINGBOK_CONFIG_DIR "/");
+    if (at == std::string::npos) throw std::runtime_error("edited_config: no '" + key + "' line in firmware.yaml");
+    text.insert(at + 1 + key.size(), SPRINGBOK_CONFIG_DIR "/");
   }
   const auto at = text.find(from);
-  if (at != std::string::npos) text.replace(at, from.size(), to);
+  if (at == std::string::npos)
+    throw std::runtime_error("edited_config: '" + from + "' is not in " SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  text.replace(at, from.size(), to);
   const std::string path = dir + "/firmware.yaml";
   std::ofstream(path) << text;
   return path;
@@ -268,6 +277,25 @@ TEST(FirmwareBinary, ABusThatCannotBeOpenedExitsSevenAndCreatesNoLogDir) {
       << out;
   EXPECT_NE(out.find("cannot connect"), std::string::npos) << out;
   EXPECT_FALSE(exists(logs)) << out;
+}
+
+// A log directory that cannot be made is a bad --log-dir, exit 2 (docs/firmware.md,
+// --help, firmware_app(1)), not 6: exit 6 is for log files that could not be created or
+// written. Here an ancestor of the directory is a regular file, for any user (root too);
+// the bus opens first (a socketcand server), nothing is started.
+TEST(FirmwareBinary, ALogDirectoryThatCannotBeMadeExitsTwo) {
+  StandingDrives server;
+  TempDir dir;
+  std::ofstream(dir.path + "/a_file") << "not a directory\n";
+  const std::string logs = dir.path + "/a_file/logs";
+  std::string out;
+  EXPECT_EQ(run_firmware({"--config", SPRINGBOK_CONFIG_DIR "/firmware.yaml", "--transport",
+                          "socketcand:127.0.0.1:" + std::to_string(server.port) + ":can0", "--lockstep", "--log-dir", logs},
+                         dir.path, out),
+            2)
+      << out;
+  EXPECT_NE(out.find("--log-dir: cannot create directory " + logs), std::string::npos) << out;
+  EXPECT_EQ(server.commands.load(), 0) << "nothing commanded";
 }
 
 // replay --candump of a cut or garbled frame log: exit 2 naming the file and the line

@@ -101,12 +101,14 @@ TEST(FirmwareConfig, ATorqueRangeBelowTheDrivesPeakIsRefused) {
 }
 
 // A reply names its drive in its first byte (protocols.md): hip id 258 would be read as
-// the knee's 2. Ids above 255 are refused naming the key and the id they would alias.
+// the knee's 2. Ids above 255 are refused naming the key and the id they would alias,
+// with one message for all of them (2048 and up, past the 11-bit CAN range, used to get
+// the reader's generic range message instead); 0 and below name the 1 to 255 range too.
 TEST(FirmwareConfig, DriveIdsBeyondTheReplysIdByteAreRefused) {
   const std::string committed = committed_text();
   const auto hip_id = committed.find("    id: 1\n");
   ASSERT_NE(hip_id, std::string::npos);
-  for (const char* id : {"258", "256", "2047"}) {
+  for (const char* id : {"258", "256", "2047", "2048", "100000"}) {
     std::string text = committed;
     text.replace(hip_id, 10, std::string("    id: ") + id + "\n");
     try {
@@ -116,6 +118,17 @@ TEST(FirmwareConfig, DriveIdsBeyondTheReplysIdByteAreRefused) {
       EXPECT_EQ(e.key_path(), "drives.hip.id") << e.what();
       EXPECT_NE(std::string(e.what()).find("expected a drive id of 1 to 255"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("read as id " + std::to_string(std::stoi(id) & 0xFF)), std::string::npos) << e.what();
+    }
+  }
+  for (const char* id : {"0", "-3"}) {
+    std::string text = committed;
+    text.replace(hip_id, 10, std::string("    id: ") + id + "\n");
+    try {
+      parse_firmware_config(text, "firmware.yaml");
+      ADD_FAILURE() << "accepted hip id " << id;
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), "drives.hip.id") << e.what();
+      EXPECT_NE(std::string(e.what()).find("expected a drive id of 1 to 255, got " + std::string(id)), std::string::npos) << e.what();
     }
   }
   // 255 is the largest the byte carries: accepted.
