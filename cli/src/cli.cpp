@@ -187,9 +187,12 @@ void OutputFile::commit() {
 Progress::Progress(std::string what, int total, std::string unit, bool quiet)
     : what_(std::move(what)), unit_(std::move(unit)), total_(total), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
 
-void Progress::report(int done) const {
-  if (quiet_) return;
-  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+void Progress::report(int done) {
+  const auto now = std::chrono::steady_clock::now();
+  if (quiet_ || (reported_ && done < total_ && now - last_line_ < kMinInterval)) return;
+  reported_ = true;
+  last_line_ = now;
+  const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   char line[64];
   std::snprintf(line, sizeof line, "%.1f", elapsed_s);
   std::cerr << what_ << ": " << done << "/" << total_ << " " << unit_ << ", " << line << " s elapsed" << std::endl;

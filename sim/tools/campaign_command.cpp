@@ -184,7 +184,7 @@ int run_campaign(const CampaignOptions& o) {
               table.name, o.landing.c_str(), static_cast<unsigned long long>(seed));
   // ~1 s per run: a line every 10 runs (and the last) says how far a long campaign is.
   const int to_run = only_run >= 0 ? 1 : runs;
-  const springbok::cli::Progress progress("leg_sim campaign", to_run, "runs", o.quiet);
+  springbok::cli::Progress progress("leg_sim campaign", to_run, "runs", o.quiet);
   int done = 0;
   for (int i = 0; i < runs; ++i) {
     if (only_run >= 0 && i != only_run) continue;

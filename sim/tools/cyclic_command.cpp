@@ -134,8 +134,8 @@ int run_cyclic_command(const CyclicOptions& o) {
       logs.push_back(std::make_unique<springbok::cli::OutputFile>("--log-dir", o.log_dir + "/cyclic_" + which + "_executive.csv"));
     }
   std::vector<sim::CyclicResult> results;
-  // Progress over all the runs' jumps (--compare: 2 x --jumps), one line per jump.
-  const springbok::cli::Progress progress("leg_sim cyclic", jumps * static_cast<int>(landings.size()), "jumps", o.quiet);
+  // Progress over all the runs' jumps (--compare: 2 x --jumps), at most one line a second.
+  springbok::cli::Progress progress("leg_sim cyclic", jumps * static_cast<int>(landings.size()), "jumps", o.quiet);
   for (const std::string& which : landings) {
     sim::CyclicSpec spec;
     const int before = static_cast<int>(results.size()) * jumps;
@@ -226,7 +226,7 @@ Command add_cyclic_command(CLI::App& app) {
   cli::output_file(c->add_option("--csv", o->csv_path, "per-jump table CSV"));
   cli::output_file(c->add_option("--plot", o->plot_path, "paper Fig. 11 PNG: regenerated energy per jump and cumulative"));
   c->add_option("--log-dir", o->log_dir, "also write each run's simulator and executive logs (CSV) here");
-  c->add_flag("--quiet", o->quiet, "no progress lines on stderr (one per completed jump)");
+  c->add_flag("--quiet", o->quiet, "no progress lines on stderr (completed jumps, at most one line a second)");
   return [o, c]() -> int {
     if (!c->parsed()) return -1;
     if (o->compare && c->count("--landing") > 0) throw UsageError("--compare runs both landings: drop --landing");

@@ -1,7 +1,11 @@
 // springbok::cli: an output flag naming the same file as another output or an input is
 // refused before the tool's body runs (exit 2, both flags named); two OutputFiles of
-// one run never share a target; a failed plot script is reported by its exception.
+// one run never share a target; a failed plot script is reported by its exception;
+// progress lines are throttled.
+#include <algorithm>
 #include <cstdlib>
+#include <iostream>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -163,6 +167,24 @@ TEST_F(CliPaths, AFailedPlotScriptIsReportedByItsExceptionWhateverComesFirst) {
       << m;
   if (old) setenv("PYTHONPATH", saved.c_str(), 1);
   else unsetenv("PYTHONPATH");
+}
+
+// Progress prints its first and its last report and at most one line a second between:
+// 1000 reports in a tight loop (microseconds) give the two ends and far fewer than 1000
+// lines (each would need a second's stall before it); quiet prints nothing.
+TEST(Progress, PrintsTheEndsAndAtMostOneLineASecondBetween) {
+  std::ostringstream captured;
+  std::streambuf* const saved = std::cerr.rdbuf(captured.rdbuf());
+  Progress progress("tool", 1000, "steps", false);
+  for (int done = 1; done <= 1000; ++done) progress.report(done);
+  Progress quiet("quiet", 3, "steps", true);
+  for (int done = 1; done <= 3; ++done) quiet.report(done);
+  std::cerr.rdbuf(saved);
+  const std::string text = captured.str();
+  EXPECT_EQ(text.find("tool: 1/1000 steps, "), 0u) << text;
+  EXPECT_NE(text.find("tool: 1000/1000 steps, "), std::string::npos) << text;
+  EXPECT_LT(std::count(text.begin(), text.end(), '\n'), 100) << text;
+  EXPECT_EQ(text.find("quiet"), std::string::npos) << text;
 }
 
 }  // namespace

@@ -157,8 +157,9 @@ TEST_F(CyclicCli, AnUncreatableOutputIsFoundBeforeSimulating) {
   EXPECT_EQ(c.output.find("leg_sim campaign: 4 runs"), std::string::npos) << "refused before the runs: " << c.output;
 }
 
-// Progress lines go to stderr only (one per completed jump; every 10 campaign runs and
-// the last) and --quiet silences them; stdout keeps just the results.
+// Progress lines go to stderr only (the first and the last completed jump, at most one
+// a second between; every 10 campaign runs and the last) and --quiet silences them;
+// stdout keeps just the results.
 TEST_F(CyclicCli, ProgressGoesToStderrUnlessQuiet) {
   const std::string cyclic = std::string(LEG_SIM_EXE) + " cyclic" + leg() + " --jumps 2 --landing baseline";
   const auto out = testing::run_tool("(" + cyclic + " 2>/dev/null)");

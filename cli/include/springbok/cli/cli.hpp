@@ -78,18 +78,21 @@ void commit_all(const std::vector<OutputFile*>& outputs);
 /// Checks an output path now (before long work) without creating anything.
 void require_writable_output(const std::string& flag, const std::string& path);
 
-/// Progress of long work on stderr (stdout keeps the results), one line per report():
-/// "WHAT: DONE/TOTAL UNIT, S s elapsed". Silent when `quiet`.
+/// Progress of long work on stderr (stdout keeps the results): "WHAT: DONE/TOTAL UNIT,
+/// S s elapsed". report() prints the first and the last report and otherwise at most one
+/// line per `kMinInterval` (a 15-jump cyclic run reported 30 lines in 6 s). Silent when
+/// `quiet`.
 class Progress {
  public:
+  static constexpr std::chrono::seconds kMinInterval{1};
   Progress(std::string what, int total, std::string unit, bool quiet);
-  void report(int done) const;
+  void report(int done);
 
  private:
   std::string what_, unit_;
   int total_;
-  bool quiet_;
-  std::chrono::steady_clock::time_point start_;
+  bool quiet_, reported_ = false;
+  std::chrono::steady_clock::time_point start_, last_line_;
 };
 
 /// Runs scripts/NAME with Debian's python3 and matplotlib; `args` are passed as is.
