@@ -108,28 +108,27 @@ TEST(FirmwareConfig, DriveIdsBeyondTheReplysIdByteAreRefused) {
   const std::string committed = committed_text();
   const auto hip_id = committed.find("    id: 1\n");
   ASSERT_NE(hip_id, std::string::npos);
-  for (const char* id : {"258", "256", "2047", "2048", "100000"}) {
+  // The message for hip id `id`, which must be refused naming drives.hip.id.
+  auto refusal = [&](const std::string& id) -> std::string {
     std::string text = committed;
-    text.replace(hip_id, 10, std::string("    id: ") + id + "\n");
+    text.replace(hip_id, 10, "    id: " + id + "\n");
     try {
       parse_firmware_config(text, "firmware.yaml");
-      ADD_FAILURE() << "accepted hip id " << id;
     } catch (const model::ConfigError& e) {
       EXPECT_EQ(e.key_path(), "drives.hip.id") << e.what();
-      EXPECT_NE(std::string(e.what()).find("expected a drive id of 1 to 255"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("read as id " + std::to_string(std::stoi(id) & 0xFF)), std::string::npos) << e.what();
+      return e.what();
     }
+    ADD_FAILURE() << "accepted hip id " << id;
+    return "";
+  };
+  for (const std::string id : {"258", "256", "2047", "2048", "100000"}) {
+    const std::string m = refusal(id);
+    EXPECT_NE(m.find("expected a drive id of 1 to 255"), std::string::npos) << m;
+    EXPECT_NE(m.find("read as id " + std::to_string(std::stoi(id) & 0xFF)), std::string::npos) << m;
   }
-  for (const char* id : {"0", "-3"}) {
-    std::string text = committed;
-    text.replace(hip_id, 10, std::string("    id: ") + id + "\n");
-    try {
-      parse_firmware_config(text, "firmware.yaml");
-      ADD_FAILURE() << "accepted hip id " << id;
-    } catch (const model::ConfigError& e) {
-      EXPECT_EQ(e.key_path(), "drives.hip.id") << e.what();
-      EXPECT_NE(std::string(e.what()).find("expected a drive id of 1 to 255, got " + std::string(id)), std::string::npos) << e.what();
-    }
+  for (const std::string id : {"0", "-3"}) {
+    const std::string m = refusal(id);
+    EXPECT_NE(m.find("expected a drive id of 1 to 255, got " + id), std::string::npos) << m;
   }
   // 255 is the largest the byte carries: accepted.
   std::string text = committed;
