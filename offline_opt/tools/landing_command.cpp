@@ -65,6 +65,9 @@ LandingSettings load_settings(const std::string& problem, const model::Model& m)
   LandingSettings s = offline_opt::load_landing_settings(problem);
   try {
     offline_opt::check_stance_tip_x(m, s.stance_tip_x_from_hip_m, s.source);
+    offline_opt::check_pose_within_joint_limits(m, s.baseline.q_landing_rad, "baseline.q_landing_rad", s.source);
+    for (const auto& start : s.starts)
+      offline_opt::check_pose_within_joint_limits(m, start.gains.q_landing_rad, "starts." + start.name + ".q_landing_rad", s.source);
   } catch (const std::invalid_argument& e) {
     throw cli::UsageError(std::string("--problem: ") + e.what());
   }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -307,6 +308,30 @@ TEST_F(LandingCli, UnreachableStanceTipXExitsTwoNamingIt) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("stance.tip_x_from_hip_m 0.9"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("iterations"), std::string::npos) << "refused before solving: " << r.output;
+}
+
+// A baseline or start pose outside the joints' limits (+-2.4 rad) is a typo: refused
+// before solving, naming the key (a 9 rad baseline used to be evaluated and reported).
+TEST_F(LandingCli, APoseOutsideTheJointLimitsExitsTwoNamingIt) {
+  for (const auto& [from, to, key] :
+       {std::tuple{"  q_landing_rad: [0.6, 0.6]", "  q_landing_rad: [9.0, 0.6]", "baseline.q_landing_rad [9.0"},
+        std::tuple{"deep:            {q_landing_rad: [1.3, 1.3]", "deep:            {q_landing_rad: [1.3, -2.5]",
+                   "starts.deep.q_landing_rad [1.3"}}) {
+    const std::string path = dir_ + "/bad_pose.yaml";
+    {
+      std::string t = shipped_text();
+      ASSERT_NE(t.find(from), std::string::npos) << from;
+      t.replace(t.find(from), std::string(from).size(), to);
+      std::ofstream f(path);
+      f << t;
+    }
+    const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " + path +
+                                     json_flag() + " --impact-velocity 2.7 --quiet");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("position limits"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("iterations"), std::string::npos) << "refused before solving: " << r.output;
+  }
 }
 
 }  // namespace

@@ -169,6 +169,26 @@ TEST(TakeoffCli, AnUnreachableStanceTipXExitsTwoNamingIt) {
   EXPECT_EQ(r.output.find("iter"), std::string::npos) << "refused before solving: " << r.output;
 }
 
+// An initial guess outside the joints' limits is refused before solving, naming the key
+// (pose_rad [10, 1.8] used to end in "coarse take-off problem not solved: infeasible").
+TEST(TakeoffCli, AnInitialPoseOutsideTheJointLimitsExitsTwoNamingIt) {
+  const fs::path d = fresh_dir("bad_pose");
+  const fs::path bad = d / "bad.yaml";
+  std::string text = read_all(kCiProblem);
+  const std::string key = "pose_rad: [0.6, 1.2]";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "pose_rad: [10.0, 1.8]");
+  {
+    std::ofstream f(bad);
+    f << text;
+  }
+  const auto r = run_takeoff(d, "", bad.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("initial_guess.pose_rad [10.0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("position limits"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("iter"), std::string::npos) << "refused before solving: " << r.output;
+}
+
 // All or nothing: when the plot fails (a matplotlib on PYTHONPATH whose import raises)
 // none of the node CSVs, the PNG or the JSON appears (the CSVs used to be renamed in
 // before the plot), and the error is one line naming the plot, not a traceback.
