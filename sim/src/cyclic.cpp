@@ -57,7 +57,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
 
   ExecutiveController::Options copt;
   copt.jumps = static_cast<std::uint32_t>(spec.jumps);
-  if (spec.on_jump) copt.on_jump = [&spec](std::uint32_t n) { spec.on_jump(static_cast<int>(n)); };
+  copt.on_jump = spec.on_jump;
   ExecutiveController controller(executive, copt, static_cast<std::size_t>(duration_s * sim_config.control_rate_hz) + 8);
   RunOptions ro;
   ro.stop_when_settled = false;

@@ -139,7 +139,7 @@ int run_cyclic_command(const CyclicOptions& o) {
   for (const std::string& which : landings) {
     sim::CyclicSpec spec;
     const int before = static_cast<int>(results.size()) * jumps;
-    spec.on_jump = [&progress, before](int done) { progress.report(before + done); };
+    spec.on_jump = [&progress, before](std::uint32_t done) { progress.report(before + static_cast<int>(done)); };
     spec.jumps = jumps;
     spec.landing = landing_mode(which);
     spec.keep_logs = !o.log_dir.empty();

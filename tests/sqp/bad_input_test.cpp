@@ -9,6 +9,7 @@
 #include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
 #include "springbok/offline_opt/sqp/problem_suite.hpp"
 #include "springbok/offline_opt/sqp/sqp.hpp"
+#include "sqp_test_util.hpp"
 
 namespace sqp = springbok::offline_opt::sqp;
 
@@ -16,19 +17,11 @@ namespace {
 
 // min (x0 - 1)^2 + (x1 - 2)^2  s.t.  c(x) = x0^2 + x1^2 + shift (= 0 or in [lo, hi]);
 // flags break one thing at a time.
-class SmallNlp : public sqp::Nlp {
+class SmallNlp : public springbok::testing::TwoVariablesOneEqualityNlp {
  public:
   double shift = -1.0;
   bool jacobian_out_of_range = false, jacobian_size_mismatch = false, hessian_upper = false, nan_objective = false;
   double nan_beyond = std::numeric_limits<double>::infinity();  ///< objective is NaN for x0 > this
-  int num_variables() const override { return 2; }
-  int num_constraints() const override { return 1; }
-  void bounds(sqp::Vec xl, sqp::Vec xu, sqp::Vec gl, sqp::Vec gu) const override {
-    xl.setConstant(-sqp::kInfinity);
-    xu.setConstant(sqp::kInfinity);
-    gl << 0.0;
-    gu << 0.0;
-  }
   void initial_point(sqp::Vec x) const override { x << 0.5, 0.5; }
   void jacobian_structure(std::vector<int>& r, std::vector<int>& c) const override {
     r = {0, jacobian_out_of_range ? 3 : 0};

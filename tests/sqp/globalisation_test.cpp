@@ -53,19 +53,11 @@ INSTANTIATE_TEST_SUITE_P(Stages, PendulumAgainstIpopt, ::testing::Values(100, 20
 // The first full step is rejected (f rises from 1.80 to 3.52); a watchdog that takes it
 // tentatively must give up and return. From x = 1.5, half the step (x = -0.94) passes
 // Armijo, after which Newton converges (|x| < 1).
-class OvershootingNewton final : public sqp::Nlp {
+class OvershootingNewton final : public springbok::testing::TwoVariablesOneEqualityNlp {
  public:
   /// The objective's derivatives are refused (a non-finite result) for |x| above this:
   /// at the first tentative point, x = -3.375, when set to 3.
   double derivatives_up_to = sqp::kInfinity;
-  int num_variables() const override { return 2; }
-  int num_constraints() const override { return 1; }
-  void bounds(sqp::Vec xl, sqp::Vec xu, sqp::Vec gl, sqp::Vec gu) const override {
-    xl.setConstant(-sqp::kInfinity);
-    xu.setConstant(sqp::kInfinity);
-    gl << 0.0;
-    gu << 0.0;
-  }
   void initial_point(sqp::Vec x) const override { x << 1.5, 1.5; }
   void jacobian_structure(std::vector<int>& r, std::vector<int>& c) const override {
     r = {0, 0};

@@ -19,6 +19,7 @@
 //   executive is not in its latched Fault (a damped collapse after a fault is counted
 //   apart); a limit violation: an end-stop hit or a joint above its speed limit (the
 //   leg config's rating, model::speed_limit_rad_per_s).
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -100,7 +101,7 @@ struct CyclicSpec {
   fsm::LandingMode landing = fsm::LandingMode::kOptimized;
   bool keep_logs = false;             ///< keep RunResult::log and the ticks in the result
   /// Called with the count each time a jump completes (progress); may be empty.
-  std::function<void(int jumps_completed)> on_jump;
+  std::function<void(std::uint32_t jumps_completed)> on_jump;  ///< ExecutiveController::Options::on_jump
 };
 
 /// Runs the executive (built on `nominal_leg`, the leg it believes in) against the
