@@ -8,6 +8,7 @@
 
 #include "leg_mjcf.hpp"
 #include "springbok/model/derivatives.hpp"
+#include "springbok/model/fast_derivatives.hpp"
 
 namespace {
 
@@ -57,6 +58,51 @@ void BM_Springbok_ForwardDynamicsWithDerivatives(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_Springbok_ForwardDynamicsWithDerivatives);
+
+// The same derivatives in stance, both ways: the nested-dual reference (derivatives.hpp:
+// first-order duals for the Jacobian, second-order ones for the Hessian of a weighted
+// sum of the outputs) and the fast path (fast_derivatives.hpp: closed-form terms and the
+// implicit-function rule), first derivatives alone and with the weighted Hessian.
+void BM_Reference_StanceJacobian(benchmark::State& st) {
+  const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
+  model::ForwardDynamicsDerivatives der;
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ & 255;
+    model::forward_dynamics_derivatives(m, model::ContactMode::kStance, states.q[k], states.v[k], states.tau[k], der);
+    benchmark::DoNotOptimize(der.da_dq);
+  }
+}
+BENCHMARK(BM_Reference_StanceJacobian);
+
+void BM_Reference_StanceWeightedHessian(benchmark::State& st) {
+  const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ & 255;
+    const Eigen::Matrix<double, 9, 9> H = model::forward_dynamics_weighted_hessian(
+        m, model::ContactMode::kStance, states.q[k], states.v[k], states.tau[k], model::Vec3(0.3, -0.2, 0.5),
+        model::Vec2(0.1, 0.7));
+    benchmark::DoNotOptimize(H(0, 0));
+  }
+}
+BENCHMARK(BM_Reference_StanceWeightedHessian);
+
+template <bool kWithHessian>
+void BM_Fast_Stance(benchmark::State& st) {
+  const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
+  const model::LegTermsParameters p = model::leg_terms_parameters(m);
+  model::ForwardDynamicsSecondOrder out;
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ & 255;
+    model::forward_dynamics_second_order(m, p, model::ContactMode::kStance, states.q[k], states.v[k], states.tau[k],
+                                         model::Vec3(0.3, -0.2, 0.5), model::Vec2(0.1, 0.7), out, kWithHessian);
+    benchmark::DoNotOptimize(out.jacobian(0, 0));
+  }
+}
+BENCHMARK(BM_Fast_Stance<false>)->Name("BM_Fast_StanceJacobian");
+BENCHMARK(BM_Fast_Stance<true>)->Name("BM_Fast_StanceJacobianAndWeightedHessian");
 
 void BM_MuJoCo_ForwardAndFullM(benchmark::State& st) {
   springbok::testing::MujocoLeg mj(config(), {.rotor_inertia_as_armature = true});
@@ -113,6 +159,19 @@ int main(int argc, char** argv) {
   const double ours_d = reporter.ns["BM_Springbok_ForwardDynamicsWithDerivatives"];
   if (mj_fd > 0 && ours_d > 0)
     std::printf("  exact derivatives vs MuJoCo's centred-difference derivatives (mjd_transitionFD): %.2fx\n", mj_fd / ours_d);
+  const double value = reporter.ns["BM_Springbok_ForwardDynamicsStance"];
+  std::printf("\nStance forward dynamics, derivatives over [q, v, tau] (same run):\n");
+  for (const char* name : {"BM_Fast_StanceJacobian", "BM_Fast_StanceJacobianAndWeightedHessian",
+                           "BM_Reference_StanceJacobian", "BM_Reference_StanceWeightedHessian"}) {
+    const double t = reporter.ns[name];
+    if (t > 0 && value > 0) std::printf("  %-46s %8.1f ns   %6.2fx the value\n", name, t, t / value);
+  }
+  const double ref_j = reporter.ns["BM_Reference_StanceJacobian"], fast_j = reporter.ns["BM_Fast_StanceJacobian"];
+  const double ref_h = reporter.ns["BM_Reference_StanceWeightedHessian"];
+  const double fast_h = reporter.ns["BM_Fast_StanceJacobianAndWeightedHessian"];
+  if (fast_j > 0 && fast_h > 0)
+    std::printf("  fast over nested duals: first derivatives %.1fx, weighted Hessian (with the Jacobian) %.1fx\n",
+                ref_j / fast_j, ref_h / fast_h);
   benchmark::Shutdown();
   return 0;
 }

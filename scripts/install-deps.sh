@@ -20,7 +20,7 @@ PACKAGES="
   libmujoco-dev libqhull-dev
   coinor-libipopt-dev
   libsocketcan-dev can-utils
-  python3 python3-matplotlib
+  python3 python3-matplotlib python3-sympy
 "
 
 # The leg computer (arm64) from Debian's multiarch archive. Eigen, CLI11 and

@@ -15,6 +15,11 @@
 
 namespace springbok::offline_opt::sqp {
 
+/// Where a problem's derivatives come from: its fast path (closed-form terms and adjoint
+/// rules, model/fast_derivatives.hpp) or the nested-dual reference (model/autodiff.hpp),
+/// kept for the tests and the benchmark. Both are exact: they differ by rounding.
+enum class DerivativePath { kFast, kReference };
+
 struct StageDimensions {
   int states = 0;
   int controls = 0;
@@ -50,6 +55,9 @@ class OcpProblem {
     return evaluate_derivatives(stage, x, u, p, cost_gradient, dynamics_jacobian, path_jacobian) &&
            evaluate_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, hessian);
   }
+  /// Selects the derivative code of every later call; false (and nothing changes) if the
+  /// problem has only one.
+  virtual bool set_derivative_path(DerivativePath /*path*/) { return false; }
 };
 
 /// An OCP that forwards every call to another: the base of a problem that changes a few
@@ -84,6 +92,7 @@ class ForwardingOcp : public OcpProblem {
     return inner_.evaluate_derivatives_and_hessian(stage, x, u, p, cost_weight, dynamics_weights, path_weights, cost_gradient,
                                                    dynamics_jacobian, path_jacobian, hessian);
   }
+  bool set_derivative_path(DerivativePath path) override { return inner_.set_derivative_path(path); }
 
  private:
   OcpProblem& inner_;
