@@ -12,7 +12,7 @@ limits:
   design_friction_coefficient: 0.45   # the leg's is 0.6 (awesome_leg.yaml)
   position_margin_rad: 0.15           # from the end stops (+-2.4 rad)
   min_joint_height_m: 0.08            # hip and knee above the ground
-  design_current_limit_a: 45.0        # of the 50 A peak
+  design_current_fraction: 0.9        # of each joint's own drive peak (awesome_leg: 45 of 50 A)
   rest_velocity_si: 0.02              # |v| at the last node [m/s, rad/s]
   # The knee bent the take-off's way (its tables start at q_knee ~ +2.1 rad), so that
   # Recover never passes the loaded leg through straight; the other way's optimum is

@@ -71,7 +71,7 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
   s.position_margin_rad = lim.number("position_margin_rad", model::Bound::kNonNegative);
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
-  s.design_current_limit_a = lim.number("design_current_limit_a", model::Bound::kPositive);
+  s.design_current_fraction = lim.number_in("design_current_fraction", 0.0, 1.0);
   s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive);
   const std::string bend = lim.string("knee_bend", {"positive", "negative", "either"});
   s.knee_bend_sign = bend == "positive" ? 1 : bend == "negative" ? -1 : 0;
@@ -123,7 +123,7 @@ std::uint64_t landing_settings_hash(const LandingSettings& s) {
     for (int j = 0; j < 2; ++j) f.add(g.q_landing_rad[j]).add(g.kp_nm_per_rad[j]).add(g.kd_nm_s_per_rad[j]);
   };
   f.add(s.intervals).add(s.duration_s).add(s.design_friction_coefficient).add(s.position_margin_rad);
-  f.add(s.min_joint_height_m).add(s.design_current_limit_a).add(s.rest_velocity_si).add(s.knee_bend_sign);
+  f.add(s.min_joint_height_m).add(s.design_current_fraction).add(s.rest_velocity_si).add(s.knee_bend_sign);
   f.add(s.kp_bounds[0]).add(s.kp_bounds[1]).add(s.kd_bounds[0]).add(s.kd_bounds[1]);
   f.add(s.stance_tip_x_from_hip_m).add(s.constrain_stance_tip_x ? 1 : 0);
   f.add(s.positive_part_smoothing_w).add(s.w_impact_loss).add(s.w_kp).add(s.w_kd).add(s.w_terminal_velocity);
@@ -320,7 +320,7 @@ void LandingOcp::stage_bounds(int stage, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec,
       case kLqForceZ: lo = 0.0; break;
       case kLqConePlus: case kLqConeMinus: case kLqImpulseConePlus: case kLqImpulseConeMinus: hi = 0.0; break;
       case kLqCurrentHip: case kLqCurrentKnee:
-        hi = std::min(s_.design_current_limit_a, model::current_limit_a(model_, 0));
+        hi = s_.design_current_fraction * model::current_limit_a(model_, rows[r] == kLqCurrentHip ? 0 : 1);
         lo = -hi;
         break;
       case kLqKneeHeight: lo = s_.min_joint_height_m; break;
@@ -489,7 +489,8 @@ LandingEvaluation evaluate_landing(const model::Model& m, const LandingSettings&
     closed_loop<double>(m, physical_w(xs[k], g), d, iq);
     e.max_force_cone_ratio = std::max(e.max_force_cone_ratio, std::abs(d.contact_force.x()) / std::max(d.contact_force.y(), 1e-9));
     e.min_normal_force_n = std::min(e.min_normal_force_n, d.contact_force.y());
-    e.max_abs_iq_a = std::max({e.max_abs_iq_a, std::abs(iq[0]), std::abs(iq[1])});
+    for (int j = 0; j < 2; ++j) e.max_abs_iq_joint_a[j] = std::max(e.max_abs_iq_joint_a[j], std::abs(iq[j]));
+    e.max_abs_iq_a = std::max(e.max_abs_iq_joint_a[0], e.max_abs_iq_joint_a[1]);
     e.min_knee_height_m = std::min(e.min_knee_height_m, d.kin.knee.y());
     e.min_hip_height_m = std::min(e.min_hip_height_m, xs[k][0]);
     for (int j = 0; j < 2; ++j) {
@@ -506,7 +507,9 @@ LandingEvaluation evaluate_landing(const model::Model& m, const LandingSettings&
   if (e.impulse_cone_ratio > mu) fail("impact impulse outside the friction cone (slip at impact)");
   if (e.max_force_cone_ratio > mu) fail("contact force outside the friction cone (slip)");
   if (e.min_normal_force_n < 0.0) fail("normal force negative (lift-off)");
-  if (e.max_abs_iq_a > model::current_limit_a(m, 0)) fail("current above the drive's peak");
+  for (int j = 0; j < 2; ++j)
+    if (e.max_abs_iq_joint_a[j] > model::current_limit_a(m, j))
+      fail(std::string(j == 0 ? "hip" : "knee") + " current above its drive's peak");
   if (e.min_knee_height_m <= 0.0) fail("knee on the ground");
   if (e.min_hip_height_m <= 0.0) fail("hip on the ground");
   for (int j = 0; j < 2; ++j) {

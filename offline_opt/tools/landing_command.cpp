@@ -38,6 +38,7 @@ nlohmann::ordered_json eval_json(const LandingEvaluation& e) {
   j["max_force_cone_ratio"] = e.max_force_cone_ratio;
   j["min_normal_force_n"] = e.min_normal_force_n;
   j["max_abs_iq_a"] = e.max_abs_iq_a;
+  j["max_abs_iq_per_joint_a"] = e.max_abs_iq_joint_a;
   j["min_knee_height_m"] = e.min_knee_height_m;
   j["min_hip_height_m"] = e.min_hip_height_m;
   j["q_range_rad"] = {{"hip", {e.min_q_rad[0], e.max_q_rad[0]}}, {"knee", {e.min_q_rad[1], e.max_q_rad[1]}}};
@@ -164,7 +165,7 @@ int run_landing(const LandingOptions& o) {
     bare.design_friction_coefficient = m.config.friction_coefficient;
     bare.position_margin_rad = 0.0;
     bare.min_joint_height_m = 0.01;
-    bare.design_current_limit_a = model::current_limit_a(m, 0);
+    bare.design_current_fraction = 1.0;
     const LandingResult rb = offline_opt::solve_landing(m, bare, V, solver_of(o.solver), log);
     j["without_margins"] = {{"converged", rb.converged}, {"gains", gains_json(rb.gains)},
                             {"predicted_regen_energy_j", rb.predicted.regen_energy_j},

@@ -447,5 +447,34 @@ TEST(LandingSolve, TouchesDownAtTheStanceTipX) {
   }
 }
 
+// Each joint's current is bounded by its own drive: strong_knee_forward has a 40 A knee
+// against a 60 A hip. At 3.5 m/s (the table's fastest impact) the free optimum drives
+// the knee to 29.4 A and the hip to 15.7 A (measured, shipped 0.9 fraction: neither
+// bound active), so with a design fraction of 0.65 the knee's own bound (26 A) must
+// bind, where the hip's (39 A) would let the 29.4 A through. The leg's knee axis has
+// the other sign from awesome_leg's: the shipped starts and knee bend are mirrored in
+// the knee's angle (the same shapes). 1e-6 A: the solver's feasibility tolerance on
+// this unscaled row; 1e-3 A below it still counts as on the bound.
+TEST(LandingSolve, EachJointsCurrentStaysWithinItsOwnDrivesLimit) {
+  const model::Model m = model::Model::from_config(model::load_leg_config(SPRINGBOK_CONFIG_DIR "/legs/strong_knee_forward.yaml"),
+                                                   model::ModelOptions{.rotor_inertia_in_mass_matrix = true});
+  ASSERT_LT(m.config.actuators[1].peak_current_a, m.config.actuators[0].peak_current_a);
+  LandingSettings s = settings();
+  s.design_current_fraction = 0.65;
+  s.knee_bend_sign = -s.knee_bend_sign;
+  s.starts.resize(1);
+  s.starts[0].gains.q_landing_rad[1] = -s.starts[0].gains.q_landing_rad[1];
+  const LandingResult r = solve_landing(m, s, 3.5, LandingSolver::kSqp, nullptr);
+  ASSERT_TRUE(r.converged) << r.status;
+  const double knee_bound = s.design_current_fraction * m.config.actuators[1].peak_current_a;
+  const double hip_bound = s.design_current_fraction * m.config.actuators[0].peak_current_a;
+  std::printf("strong_knee_forward landing at 3.5 m/s: peak |i_q| hip %.3f A (bound %.1f), knee %.3f A (bound %.1f)\n",
+              r.predicted.max_abs_iq_joint_a[0], hip_bound, r.predicted.max_abs_iq_joint_a[1], knee_bound);
+  EXPECT_LE(r.predicted.max_abs_iq_joint_a[1], knee_bound + 1e-6);
+  EXPECT_GT(r.predicted.max_abs_iq_joint_a[1], knee_bound - 1e-3) << "the knee's own bound is not active here";
+  EXPECT_LE(r.predicted.max_abs_iq_joint_a[0], hip_bound + 1e-6);
+  EXPECT_TRUE(r.predicted.within_real_limits) << r.predicted.first_violation;
+}
+
 }  // namespace
 }  // namespace springbok::offline_opt

@@ -49,7 +49,8 @@ struct LandingSettings {
   double design_friction_coefficient = 0.45;
   double position_margin_rad = 0.15;
   double min_joint_height_m = 0.05;
-  double design_current_limit_a = 45.0;
+  /// Each joint's |i_q| bound: this fraction of its own drive's peak current.
+  double design_current_fraction = 0.9;
   double rest_velocity_si = 0.02;
   /// +1: the knee stays bent positively (q_knee >= position margin) from touchdown to
   /// rest, -1: negatively, 0: either (limits.knee_bend: positive | negative | either).
@@ -194,7 +195,8 @@ struct LandingEvaluation {
   double impulse_cone_ratio = 0;   ///< |Lambda_x| / Lambda_z
   double max_force_cone_ratio = 0; ///< max |f_x| / f_z over nodes
   double min_normal_force_n = 0;
-  double max_abs_iq_a = 0;
+  double max_abs_iq_a = 0;         ///< both joints
+  std::array<double, 2> max_abs_iq_joint_a{};  ///< hip, knee (each against its own drive's peak)
   double min_knee_height_m = 0, min_hip_height_m = 0;
   std::array<double, 2> min_q_rad{}, max_q_rad{};
   double final_speed_si = 0;       ///< max |v| at the last node
