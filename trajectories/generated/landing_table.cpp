@@ -25,7 +25,7 @@ constexpr LandingEntry kEntries[] = {
 
 extern const LandingTable kLandingTable;
 const LandingTable kLandingTable = {
-    {0x34dcac071eb736b2ull, 0x4c1493905eaccc23ull, "sqp", "tol 1e-06, max_iter 500, 2 starts, 120 RK4 intervals over 0.6 s", "1fe1c40a3d1ece19a15d75ef579283460e4b60d0"},
+    {0x34dcac071eb736b2ull, 0x49656789ac3f8c09ull, "sqp", "tol 1e-06, max_iter 500, 2 starts, 120 RK4 intervals over 0.6 s", "35cb38ea3d3eadfd2da36a8a3c7fb9bb26ce281a"},
     13,
     kEntries,
     {{0.6, 0.6}, {300, 300}, {10, 10}},
