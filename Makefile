@@ -1,15 +1,18 @@
 # Springbok: the user's entry point. See README.md.
 #   make demo   install deps, build, run the main job (outputs under out/)
 #   make test   install deps, build, run the whole test suite (ctest)
-#   make bench  install deps, build, run the speed comparisons (outputs under out/bench/)
+#   make bench  install deps, build, run the speed comparisons and the cyclic runs (outputs
+#               under out/bench/), then write docs/figures.md from them (`make figures`: only that)
 #   make firmware-arm64 / test-arm64 / package / package-arm64: the leg computer
 #               (README "Run on the leg computer", docs/deploy.md)
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 OUT_DIR ?= out
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# No "Entering directory" lines from the build's own make (cmake --build) or from ours.
+MAKEFLAGS += --no-print-directory
 
-.PHONY: all deps configure build test demo bench tables clean
+.PHONY: all deps configure build test demo bench figures tables clean
 .PHONY: deps-arm64 firmware-native firmware-arm64 test-arm64 package package-arm64 check-package
 
 all: build
@@ -55,17 +58,32 @@ demo: build
 	@echo "demo: wrote $(OUT_DIR)/cyclic/ (15 cyclic jumps, executive in the loop: cyclic.json, jumps.csv, paper Fig. 11"
 	@echo "      as fig11_regen.png, and each run's simulator and executive logs cyclic_*_{sim,executive}.csv)"
 
+# The figures of docs/figures.md: each benchmark's output under out/bench/ (stdout kept as
+# .txt where a benchmark writes no JSON), the 15-jump cyclic comparison and the 200-run
+# campaign (BENCH_CAMPAIGN_RUNS; the campaign takes a few minutes of one core).
+BENCH_CAMPAIGN_RUNS ?= 200
 bench: build
 	@mkdir -p $(OUT_DIR)/bench
 	$(BUILD_DIR)/bench/model_bench --benchmark_out=$(OUT_DIR)/bench/model_bench.json --benchmark_out_format=json
 	@if [ -x $(BUILD_DIR)/bench/sqp_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json"; \
-	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json; fi
+	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json > $(OUT_DIR)/bench/sqp_bench.txt && \
+	  cat $(OUT_DIR)/bench/sqp_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
-	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench; fi
+	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench > $(OUT_DIR)/bench/sim_bench.txt && \
+	  cat $(OUT_DIR)/bench/sim_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/executive_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/executive_bench"; $(BUILD_DIR)/bench/executive_bench \
 	    --benchmark_out=$(OUT_DIR)/bench/executive_bench.json --benchmark_out_format=json; fi
+	$(BUILD_DIR)/sim/leg_sim cyclic --config config/awesome_leg.yaml --jumps 15 --compare --quiet \
+	  --json $(OUT_DIR)/bench/cyclic.json
+	$(BUILD_DIR)/sim/leg_sim campaign --config config/awesome_leg.yaml --runs $(BENCH_CAMPAIGN_RUNS) --jumps 5 \
+	  --seed 1 --quiet --json $(OUT_DIR)/bench/campaign.json
+	@$(MAKE) figures
+
+# docs/figures.md from the outputs under out/bench/ and the compiled tables (no runs).
+figures:
+	python3 scripts/bench_figures.py --bench-dir $(OUT_DIR)/bench --tables trajectories/generated --out docs/figures.md
 
 # Regenerates the compiled tables under trajectories/generated/ (committed; the
 # firmware builds without running this).
@@ -85,8 +103,8 @@ landing-table:
 
 # The thrust tables (docs/takeoff.md): the highest jump, then the family of jumps from
 # 0.10 m up to it in 0.05 m steps (least battery energy for each), $(JOBS) at a time,
-# then the index of every table. Meant to be deterministic (the same commit, the same
-# bytes; session 5 saw two tables differ in their last digits: docs/takeoff.md).
+# then the index of every table. Deterministic: the same commit, the same bytes
+# (docs/takeoff.md).
 # The highest jump: coarse problem and the refined 1 kHz re-solve (stance step 1 ms,
 # flight step free within 10 %, the flight re-sampled at 1 kHz by the table writer) by
 # our SQP (Riccati backend); the family: both by Ipopt (our SQP fails on most heights),
