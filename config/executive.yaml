@@ -62,8 +62,8 @@ thrust:
   # the plan's. Settle and Recover hop the foot across first (foot_placement, below); if
   # that timed out, the thrust's start blend lifts the foot across to the plan's pose
   # (true force 0 for ~0.1 s, the estimate -300 N), it lands back ~0.125 s in (an impact
-  # spike of -600 N in the estimate) and the jump goes on (e80be5d's tables: 15/15, apex
-  # within 1.8 %; c56d124's: the foot lifted again, every jump aborted once). From a foot
+  # spike of -600 N in the estimate) and the jump goes on (within 1.8 % of its apex; from
+  # some start poses the foot lifts again and the thrust aborts). From a foot
   # not placed (further than foot_placement.tolerance_m from the plan's start, or its
   # placement timed out) the check is armed only from replaced_from_s after the thrust's
   # start (measured: the 10 ms mean is back above 380 N by 0.15 s); from the plan's foot

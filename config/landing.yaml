@@ -21,7 +21,7 @@ limits:
   kp_bounds_nm_per_rad: [0.0, 4000.0]
   kd_bounds_nm_s_per_rad: [0.0, 100.0]
 
-# The foot placement (the session's decision: one stance tip x for every stance). After a
+# The foot placement (one stance tip x for every stance). After a
 # landing the foot stays where it touched down (rigid stance, no slip by design) and the
 # hip moves vertically only, so Recover reaches the thrust table's start pose only if the
 # landing touches down at the start pose's tip x. An equality at touchdown (node 0; the

@@ -27,7 +27,7 @@ limits:
   design_friction_coefficient: 0.5
   # Current and torque limits: from the leg config.
 
-# The foot placement (the session's decision: one stance tip x for every stance). On the
+# The foot placement (one stance tip x for every stance). On the
 # guide the hip moves vertically only, so with the tip stuck the stance has one free
 # coordinate and Recover reaches this table's start pose only if the landing put the tip
 # where the take-off holds it. The take-off holds the tip here (an equality on the start
@@ -57,7 +57,7 @@ weights:
   force: 1.0e-8           # per (N)^2 s
   yank: 1.0e-10           # per (N/s)^2 s
   velocity: 1.0e-6        # per (rad/s)^2 s
-  # Acceleration: 1e-6, not the 1e-9 of sessions 1-5. With 1e-9 (~1e-8 per solver unit^2
+  # Acceleration: 1e-6, not less. With 1e-9 (~1e-8 per solver unit^2
   # over a 1 ms step) the joint accelerations had almost no curvature: our SQP's QP steps
   # on the refined 1 ms problem reshaped the start crouch (0.4 rad) and the flight swing
   # at the full step and broke the guide rows, so it stalled (docs/takeoff.md). At 1e-6

@@ -12,9 +12,9 @@ import sys
 
 
 # A family member this close to the highest jump is that jump (max_height's table): the
-# least-energy jump to exactly H has almost no feasible set left. Measured (session 6,
-# acceleration weight 1e-6): 0.50 m, 2.7 mm below the maximum 0.50274 m, ended at Ipopt's
-# 1500-iteration limit (with a 4000 limit still at inf_pr 3.8e-3 when stopped) and infeasible on our SQP.
+# least-energy jump to exactly H has almost no feasible set left: 0.50 m, 2.7 mm below a
+# maximum of 0.50274 m, ends at Ipopt's iteration limit (still at inf_pr 3.8e-3 after 3448
+# iterations) and infeasible on our SQP.
 TOP_MARGIN_M = 0.01
 
 

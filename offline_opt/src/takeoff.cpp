@@ -149,7 +149,7 @@ TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& setting
   first_rows_.push_back(kTipAccZ);
   // The foot placement: on the guide the hip moves vertically only and the tip is still
   // through the stance, so the start pose fixes the tip's x relative to the hip for the
-  // whole stance; every stance of the session uses the same one (config/takeoff.yaml).
+  // whole stance; every stance uses the same one (config/takeoff.yaml).
   first_rows_.push_back(kTipXFromHip);
   flight_rows_ = {kGuideForce, kTorqueHip, kTorqueKnee, kCurrentHip, kCurrentKnee, kKneeHeight, kTipHeight};
   // The lift-off node: no force any more, and the tip still at rest (it was held until

@@ -53,7 +53,7 @@ TakeoffMultipliers map_takeoff_multipliers(const TakeoffOcp& coarse, const OcpSo
   out.lambda = Eigen::VectorXd::Zero(lf.num_constraints);
   out.bound = Eigen::VectorXd::Zero(lf.num_variables);
   // The fine steps are the refined problem's start: the stance step fixed, the flight step
-  // the re-sampled flight's (it differs from the stance step since 5188163).
+  // the re-sampled flight's (free within +-10 % of the stance step).
   Eigen::Matrix<double, kTakeoffNp, 1> fine_steps;
   fine.initial_parameters(fine_steps);
   const double ratio_stance = fine_steps[0] / solved.z[lc.p_offset];

@@ -4,7 +4,7 @@
 // energy spans the executive's landing window, from the tick it DETECTS the touchdown
 // to the tick it leaves Braking, so the ledger is read over those same ticks.
 //
-// Why that matters (measured at d4a67ee, 3 jumps): the ledger from the TRUE touchdown
+// Why that matters (measured, 3 jumps): the ledger from the TRUE touchdown
 // also holds what the drives regenerate in the 0.2-0.8 ms before the detection, right
 // after the impact when the joint speeds and the damping torque peak: 0.13-0.27 J of the
 // baseline's 2.9-3.1 J per landing (4-9 %), 0.10-0.46 J of the optimised 31.4 J (0.3-1.5 %).

@@ -105,8 +105,7 @@ TEST(EnergyMeter, StiffBrakingAgainstTheExactIntegral) {
   // Left to the meter: the first tick, with no acceleration yet (Kd a v dt^2 / 2 =
   // 0.026 J, 0.26 %), the parabola's acceleration centred half a tick early, and the
   // power's zero crossing inside each tick resolved by eight midpoints; measured -0.84 %.
-  // A constant-speed meter read -7.1 % here (measured at b47cbf8 with the acceleration
-  // zeroed), the Flight deficit of docs/executive.md.
+  // A constant-speed meter (the acceleration zeroed) reads -7.1 % here, the Flight deficit of docs/executive.md.
   const double tolerance = 0.015 * exact_j;
   ASSERT_GT(0.7 * constant_speed_deficit_j, 3.0 * tolerance) << "the case would not tell the two meters apart";
   EXPECT_NEAR(metered_j, exact_j, tolerance);
@@ -139,9 +138,10 @@ TEST(EnergyMeter, ImpactSpeedStepAgainstTheExactIntegral) {
               100.0 * (landing_metered_j / landing_exact_j - 1.0));
   // The tick after the impact with the speed held constant is off by Kd a v dt^2 / 2
   // for its true a (~ -400 rad/s^2: 0.017 J, ~5 % of the tick), measured -1.7 %; with
-  // the step's acceleration in it, it read -21.6 % (measured at b47cbf8).
+  // the step's acceleration in it, it reads -21.6 %.
   EXPECT_NEAR(next_tick_metered_j, next_tick_exact_j, 0.05 * next_tick_exact_j);
-  // From the impact tick on, the ticks are smooth (measured -0.46 %; b47cbf8: -3.15 %):
+  // From the impact tick on, the ticks are smooth (measured -0.46 %; without the step
+  // check -3.15 %):
   // the first-tick and parabola errors as in the braking test, at 1/5 of its jerk.
   EXPECT_NEAR(landing_metered_j, landing_exact_j, 0.01 * landing_exact_j);
 }

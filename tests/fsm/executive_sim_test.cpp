@@ -174,9 +174,9 @@ sim::CyclicResult baseline_cycles(const ExecutiveConfig& cfg, int jumps) {
 // stance) not aborted, no fall. After an abort the foot lies where the aborted hop put
 // it: near the plan's stance the next thrust completes; elsewhere it aborts again, and
 // the thrust.max_consecutive_aborts-th in a row latches Fault(stance_lost), damped.
-// Which one follows depends on the table (e80be5d's max_height: the Fault; b7fa984's
-// and f61844d's, shipped since d97a658: a later thrust completes), so both are checked
-// as they come (the test prints which).
+// Which one follows depends on the table (for some start poses the Fault, for the
+// shipped tables a later thrust completes), so both are checked as they come (the test
+// prints which).
 TEST(ExecutiveSim, AFootOffTheGroundInTheThrustAbortsIntoBrakingAndRecovers) {
   ExecutiveConfig cfg = load_executive_config(SPRINGBOK_CONFIG_DIR "/executive.yaml");
   cfg.foot_placement.tolerance_m = 1.0;

@@ -169,7 +169,7 @@ TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {
     return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
   };
   const LandingSettings shipped = load_text(text);
-  EXPECT_EQ(shipped.stance_tip_x_from_hip_m, 0.0) << "the session's stance tip x";
+  EXPECT_EQ(shipped.stance_tip_x_from_hip_m, 0.0) << "the one stance tip x of every stance";
   EXPECT_TRUE(shipped.constrain_stance_tip_x);
   const std::string key = "  tip_x_from_hip_m: 0.0";
   ASSERT_NE(text.find(key), std::string::npos);

@@ -110,7 +110,7 @@ TEST(TakeoffFamily, ReachesExactlyTheRequestedApexWithLessEnergyThanTheHighestJu
   ASSERT_EQ(rl.exit_code, 0) << rl.output;
   const auto s = summary(low);
   // An equality at the last node of both problems, met to the solver's tolerance (Ipopt's
-  // unscaled constr_viol_tol is that tolerance since 842428d; the row is in metres).
+  // unscaled constr_viol_tol is set to that tolerance; the row is in metres).
   EXPECT_NEAR(s["apex_tip_height_m"].get<double>(), std::stod(std::to_string(target)),
               load_takeoff_settings(kCiProblem).tolerance);
   EXPECT_LT(s["battery_energy_drawn_j"].get<double>(), summary(top)["battery_energy_drawn_j"].get<double>());

@@ -12,13 +12,13 @@ namespace springbok::offline_opt {
 namespace {
 
 // Our SQP on its Riccati backend (the pipeline's) against Ipopt on the same coarse
-// problem. With the stance tip x held (8571a90) the two reach different local optima
+// problem. With the stance tip x held the two reach different local optima
 // from the crouched guess (docs/sqp.md, docs/takeoff.md): the stance duration and the
 // start crouch are a flat direction of the apex. So the check is the optimum's, not a
 // shared path's: ours confirmed by Ipopt itself (warm-started at ours it stays there),
-// no more iterations than Ipopt (issue 4's rule), and an apex as high as Ipopt's to
-// within what the flat direction scatters. Since the acceleration weight 1e-6
-// (config/takeoff.yaml, session 6) ours is the lower of the two on the coarse problem
+// no more iterations than Ipopt, and an apex as high as Ipopt's to
+// within what the flat direction scatters. With the acceleration weight 1e-6
+// (config/takeoff.yaml) ours is the lower of the two on the coarse problem
 // (objective -0.48186 vs Ipopt's -0.48443, apex 0.4959 vs 0.4977 m); refined, ours is
 // the higher (0.50274 vs Ipopt's coarse + refined 0.50270 m, docs/takeoff.md).
 TEST(TakeoffCoarse, SqpReachesALocalOptimumIpoptConfirmsWithinACentimetreOfIpoptsApex) {
@@ -26,7 +26,7 @@ TEST(TakeoffCoarse, SqpReachesALocalOptimumIpoptConfirmsWithinACentimetreOfIpopt
   const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_CONFIG_DIR "/takeoff.yaml");
   TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
   // The reference at tol 1e-8: at Ipopt's 1e-6 its objective is still ~1e-5 relative
-  // above its optimum (measured on the problem of 3a9acfd), ours at 1e-6 within 3e-7.
+  // above its optimum (measured), ours at 1e-6 within 3e-7.
   TakeoffSettings reference = s;
   reference.tolerance = 1e-8;
   const TakeoffSolveReport ipopt = solve_takeoff_problem(ocp, SolverChoice::kIpopt, reference, nullptr);
@@ -53,10 +53,10 @@ TEST(TakeoffCoarse, SqpReachesALocalOptimumIpoptConfirmsWithinACentimetreOfIpopt
   EXPECT_LE(a.max_constraint_violation, s.tolerance);  // what the solver converged to (solver units)
 }
 
-// Issue 5's must-show on the shipped problem, the pipeline of `offline_opt takeoff
+// The shipped problem, the pipeline of `offline_opt takeoff
 // --refine-solver sqp` (and of `make thrust-tables`' max_height): coarse and refined by
 // our SQP, both converged, within the paper's 79 + 48 iterations, the current limit
-// active, >= 800 refined nodes. Measured at session 6: 83 + 7, 807 nodes (the node count
+// active, >= 800 refined nodes. Measured: 83 + 7, 807 nodes (the node count
 // follows the stance duration the coarse optimum picks, a flat direction: 807 is near
 // the bound, docs/takeoff.md).
 TEST(TakeoffPipeline, ShippedProblemConvergesOnOurSqpCoarseAndRefinedWithinTheBudget) {

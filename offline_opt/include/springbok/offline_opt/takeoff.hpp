@@ -45,8 +45,8 @@ struct TakeoffSettings {
   /// The friction cone the plan keeps (below the leg's real coefficient): the margin
   /// absorbs the horizontal force the replay's tracking adds (config/takeoff.yaml).
   double design_friction_coefficient = 0.6;
-  /// The tip's x relative to the hip, held through the stance (the session's one
-  /// stance tip x: the landing touches down there, so Recover can reach the thrust's
+  /// The tip's x relative to the hip, held through the stance (the one stance tip x of
+  /// every stance: the landing touches down there, so Recover can reach the thrust's
   /// start pose; config/takeoff.yaml `stance.tip_x_from_hip_m`).
   double stance_tip_x_from_hip_m = 0.0;
   TrackingRipple tracking;

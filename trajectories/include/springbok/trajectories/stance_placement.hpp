@@ -32,12 +32,12 @@ namespace springbok::trajectories {
 /// along x seen at the tip with the hip free to move vertically. The take-off plans its
 /// contact force inside a design friction cone 0.5 against the leg's 0.6
 /// (config/takeoff.yaml), a reserve of 0.1 x the 118.3 N standing weight = 11.8 N at the
-/// start, used up by dx = 11.8 N / k_x. That depends on the start pose: 1.06 mm for
-/// 6eed164's deep max_height start [1.439, 2.133] rad (|d tip_x / d q| = 0.52 m/rad,
-/// k_x 11.1 N/mm), 1.64..2.44 mm for the tables of e80be5d (0.65..0.79 m/rad). So 1 mm,
+/// start, used up by dx = 11.8 N / k_x. That depends on the start pose: 1.06 mm for a
+/// deep crouch [1.439, 2.133] rad (|d tip_x / d q| = 0.52 m/rad, k_x 11.1 N/mm),
+/// 1.64..2.44 mm for the start poses of the shipped tables (0.65..0.79 m/rad). So 1 mm,
 /// below all of them: a pair within it starts the thrust with most of the friction
-/// reserve the take-off was designed with. The pairing before the placement (6eed164's
-/// max_height at -0.0087 m against landings at +0.005..+0.06 m) was 13-69 times outside.
+/// reserve the take-off was designed with. Tables made with the tip x free (a thrust at
+/// -0.0087 m against landings at +0.005..+0.06 m) are 13-69 times outside.
 inline constexpr double kStancePlacementToleranceM = 1e-3;
 
 /// Tip x minus hip x [m] of the joint angles (hip, knee) [rad].
