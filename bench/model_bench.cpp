@@ -92,13 +92,16 @@ template <bool kWithHessian>
 void BM_Fast_Stance(benchmark::State& st) {
   const model::Model m = model::Model::from_config(config(), {.rotor_inertia_in_mass_matrix = true});
   const model::LegTermsParameters p = model::leg_terms_parameters(m);
-  model::ForwardDynamicsSecondOrder out;
+  model::ForwardDynamicsPoint point;
   std::size_t i = 0;
   for (auto _ : st) {
     const std::size_t k = i++ & 255;
-    model::forward_dynamics_second_order(m, p, model::ContactMode::kStance, states.q[k], states.v[k], states.tau[k],
-                                         model::Vec3(0.3, -0.2, 0.5), model::Vec2(0.1, 0.7), out, kWithHessian);
-    benchmark::DoNotOptimize(out.jacobian(0, 0));
+    point.compute(m, p, model::ContactMode::kStance, states.q[k], states.v[k], states.tau[k], kWithHessian);
+    benchmark::DoNotOptimize(point.jacobian(0, 0));
+    if constexpr (kWithHessian) {
+      const model::Mat9 H = point.weighted_hessian(model::Vec3(0.3, -0.2, 0.5), model::Vec2(0.1, 0.7));
+      benchmark::DoNotOptimize(H(0, 0));
+    }
   }
 }
 BENCHMARK(BM_Fast_Stance<false>)->Name("BM_Fast_StanceJacobian");

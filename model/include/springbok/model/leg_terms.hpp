@@ -12,10 +12,12 @@ namespace springbok::model {
 
 /// A term and its derivatives in z = (q_hip, q_knee, v_hip, v_knee); z_base and v_base
 /// do not enter the terms (the guide only translates the leg).
+/// Not initialised by default (the generated code writes every entry it is asked for;
+/// Term2{} is zero).
 struct Term2 {
-  double v = 0;
-  double d[4] = {};
-  double dd[4][4] = {};  ///< lower triangle only (dd[a][b], b <= a): use second(a, b)
+  double v;
+  double d[4];
+  double dd[4][4];  ///< lower triangle only (dd[a][b], b <= a): use second(a, b)
   double second(int a, int b) const { return a >= b ? dd[a][b] : dd[b][a]; }
 };
 
