@@ -62,10 +62,10 @@ void closed_loop(const model::Model& m, const Eigen::Matrix<S, kLandingNw, 1>& w
 }
 }  // namespace
 
-LandingSettings read_landing_settings(const model::StrictNode& root) {
+LandingSettings read_landing_settings(const model::StrictNode& root, const model::Model* leg) {
   LandingSettings s;
   const auto h = root.child("horizon");
-  s.intervals = h.integer("intervals", 4, 100000);
+  s.intervals = h.integer("intervals", 4, kMaxLandingIntervals);
   s.duration_s = h.number("duration_s", model::Bound::kPositive);
   const auto lim = root.child("limits");
   s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
@@ -75,6 +75,7 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive);
   const std::string bend = lim.string("knee_bend", {"positive", "negative", "either"});
   s.knee_bend_sign = bend == "positive" ? 1 : bend == "negative" ? -1 : 0;
+  if (leg) check_limits_against_leg(lim, *leg, s.position_margin_rad, s.min_joint_height_m, s.knee_bend_sign);
   s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative, /*strict=*/false);
   s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
@@ -111,8 +112,9 @@ LandingSettings read_landing_settings(const model::StrictNode& root) {
   return s;
 }
 
-LandingSettings load_landing_settings(const std::string& path) {
-  LandingSettings s = model::read_strict(model::StrictDocument::from_file(path), read_landing_settings);
+LandingSettings load_landing_settings(const std::string& path, const model::Model* leg) {
+  LandingSettings s = model::read_strict(model::StrictDocument::from_file(path),
+                                         [&](const model::StrictNode& root) { return read_landing_settings(root, leg); });
   s.source = path;
   return s;
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/autodiff.hpp"
@@ -31,15 +33,31 @@ void scale_in_place(Eigen::Ref<Eigen::VectorXd> v, int offset) {
 }
 }  // namespace
 
-TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
+TakeoffSettings read_takeoff_settings(const model::StrictNode& root, const model::Model* leg) {
   TakeoffSettings s;
   const auto grid = root.child("grid");
-  s.stance_intervals = grid.integer("stance_intervals", 2, 10000);
-  s.flight_intervals = grid.integer("flight_intervals", 2, 10000);
+  s.stance_intervals = grid.integer("stance_intervals", 2, kMaxTakeoffIntervals / 2);
+  s.flight_intervals = grid.integer("flight_intervals", 2, kMaxTakeoffIntervals / 2);
   const auto dt = grid.interval("time_step_bounds_s", model::Bound::kPositive, /*strict=*/false);
   s.dt_min_s = dt[0];
   s.dt_max_s = dt[1];
+  // The coarse steps: no jump's stance or flight needs a step beyond kMaxTakeoffStepS.
+  if (s.dt_max_s > kMaxTakeoffStepS)
+    grid.fail("time_step_bounds_s", "expected steps in (0, " + std::to_string(kMaxTakeoffStepS) + "] s, got an upper bound of " +
+                                        std::to_string(s.dt_max_s) + " s");
   s.refined_dt_s = grid.number("refined_time_step_s", model::Bound::kPositive);
+  // The refined grid re-samples the coarse horizon (at most its intervals at the longest
+  // step) at this step: at most kMaxTakeoffIntervals intervals, and no step longer than
+  // the coarse grid's longest (a refinement, and a time step below the horizon).
+  const double horizon_s = (s.stance_intervals + s.flight_intervals) * s.dt_max_s;
+  const double min_refined_s = horizon_s / kMaxTakeoffIntervals;
+  if (!(s.refined_dt_s >= min_refined_s && s.refined_dt_s <= s.dt_max_s)) {
+    std::ostringstream why;
+    why << "expected a step in [" << min_refined_s << ", " << s.dt_max_s << "] s (at most " << kMaxTakeoffIntervals
+        << " intervals over the coarse horizon of up to " << horizon_s << " s, and no longer than the longest coarse step), got "
+        << s.refined_dt_s << " s";
+    grid.fail("refined_time_step_s", why.str());
+  }
   const auto lim = root.child("limits");
   s.position_margin_rad = lim.number("position_margin_rad", model::Bound::kNonNegative);
   s.speed_limit_rad_per_s = lim.number("speed_limit_rad_per_s", model::Bound::kPositive);
@@ -47,6 +65,9 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
   s.min_normal_force_n = lim.number("min_normal_force_n", model::Bound::kNonNegative);
   s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
+  if (leg)
+    check_limits_against_leg(lim, *leg, s.position_margin_rad, s.min_joint_height_m, /*knee_bend_sign=*/0,
+                             &s.min_normal_force_n);
   s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
   const auto tr = root.child("tracking");
   s.tracking.kp_nm_per_rad = tr.numbers<2>("kp_nm_per_rad", model::Bound::kNonNegative);
@@ -67,8 +88,9 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root) {
   return s;
 }
 
-TakeoffSettings load_takeoff_settings(const std::string& path) {
-  TakeoffSettings s = model::read_strict(model::StrictDocument::from_file(path), read_takeoff_settings);
+TakeoffSettings load_takeoff_settings(const std::string& path, const model::Model* leg) {
+  TakeoffSettings s = model::read_strict(model::StrictDocument::from_file(path),
+                                         [&](const model::StrictNode& root) { return read_takeoff_settings(root, leg); });
   s.source = path;
   return s;
 }

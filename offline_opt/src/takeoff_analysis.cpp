@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/battery.hpp"
@@ -27,6 +29,22 @@ double max_violation(TakeoffOcp& ocp, const Eigen::VectorXd& z) {
 
 using State = Eigen::Matrix<double, 6, 1>;  // [q, v]
 
+// The samples at 0, dt, 2 dt, ... up to `duration_s`, counted before the loop: a loop that
+// adds dt to a time never ends on an infinite duration or a step below its rounding.
+// More than kMaxAnalysisSamples (a 10 s trajectory at 0.1 ms) is refused: no jump lasts so
+// long, and the take-off settings' ranges keep every solved one far below.
+constexpr long kMaxAnalysisSamples = 100000;
+long sample_count(double duration_s, double dt_s) {
+  const double n = std::floor(duration_s / dt_s) + 1;
+  if (!(dt_s > 0) || !(n <= kMaxAnalysisSamples)) {
+    std::ostringstream msg;
+    msg << "take-off analysis: " << duration_s << " s at a " << dt_s << " s step is more than " << kMaxAnalysisSamples
+        << " samples";
+    throw std::invalid_argument(msg.str());
+  }
+  return static_cast<long>(n);
+}
+
 // Open-loop re-simulation: the joint torques the plan implies, applied to the
 // forward dynamics with the tip held until the planned lift-off, then free, up to
 // the apex of the CoM. RK4 at `dt`.
@@ -50,7 +68,9 @@ double resimulate_apex(const model::Model& m, const TakeoffTrajectory& t, double
   State s;
   s << t.x[0].head<3>(), t.x[0].segment<3>(3);
   double best_tip = -1e9;
-  for (double time = 0; time < t_end + 0.2; time += dt) {
+  const long steps = sample_count(t_end + 0.2, dt);
+  for (long i = 0; i < steps; ++i) {
+    const double time = i * dt;
     const bool stance = time < t_takeoff;
     const State k1 = f(time, s, stance), k2 = f(time + dt / 2, s + dt / 2 * k1, stance),
                 k3 = f(time + dt / 2, s + dt / 2 * k2, stance), k4 = f(time + dt, s + dt * k3, stance);
@@ -97,7 +117,9 @@ TakeoffAnalysis analyse_takeoff(const model::Model& m, TakeoffOcp& ocp, const Ta
   model::Kinematics k0;
   model::forward_kinematics<double>(m, model::Vec3(t.x[0].head<3>()), model::Vec3(t.x[0].segment<3>(3)), k0);
   const model::Vec2 tip0 = k0.tip;
-  for (double time = 0; time <= t.time_of(N); time += resample_dt_s) {
+  const long samples = sample_count(t.time_of(N), resample_dt_s);
+  for (long i = 0; i < samples; ++i) {
+    const double time = i * resample_dt_s;
     const auto x = t.state_at(time);
     const auto nq = node_quantities<double>(m, mu, x);
     a.max_guide_force_residual_n = std::max(a.max_guide_force_residual_n, std::abs(nq[kGuideForce]));

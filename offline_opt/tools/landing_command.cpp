@@ -62,7 +62,7 @@ model::Model load_model(const std::string& config) {
 }
 
 LandingSettings load_settings(const std::string& problem, const model::Model& m) {
-  LandingSettings s = offline_opt::load_landing_settings(problem);
+  LandingSettings s = offline_opt::load_landing_settings(problem, &m);
   try {
     offline_opt::check_stance_tip_x(m, s.stance_tip_x_from_hip_m, s.source);
     offline_opt::check_pose_within_joint_limits(m, s.baseline.q_landing_rad, "baseline.q_landing_rad", s.source);

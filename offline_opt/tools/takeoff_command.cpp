@@ -85,7 +85,7 @@ int run_takeoff(const TakeoffOptions& o) {
   }
 
   const model::Model m = model::Model::from_config(model::load_leg_config(o.config));
-  offline_opt::TakeoffSettings s = offline_opt::load_takeoff_settings(o.problem);
+  offline_opt::TakeoffSettings s = offline_opt::load_takeoff_settings(o.problem, &m);
   try {
     offline_opt::check_stance_tip_x(m, s.stance_tip_x_from_hip_m, o.problem);
     offline_opt::check_pose_within_joint_limits(m, s.guess_pose_rad, "initial_guess.pose_rad", o.problem);

@@ -135,7 +135,8 @@ std::string shipped_text() {
 TEST(LandingSettings, RefusesUnknownKeysAndReversedBounds) {
   const std::string text = shipped_text();
   auto load_text = [](const std::string& t) {
-    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"),
+                               [](const model::StrictNode& r) { return read_landing_settings(r); });
   };
   EXPECT_NO_THROW(load_text(text));
   std::string typo = text;
@@ -166,7 +167,8 @@ TEST(LandingSettings, RefusesUnknownKeysAndReversedBounds) {
 TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {
   const std::string text = shipped_text();
   auto load_text = [](const std::string& t) {
-    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"),
+                               [](const model::StrictNode& r) { return read_landing_settings(r); });
   };
   const LandingSettings shipped = load_text(text);
   EXPECT_EQ(shipped.stance_tip_x_from_hip_m, 0.0) << "the session's stance tip x";
@@ -201,7 +203,8 @@ TEST(LandingSettings, ATableStepGivingTooManyEntriesIsRefused) {
     std::string t = text;
     const std::string key = "impact_velocity_step_mps: 0.25";
     t.replace(t.find(key), key.size(), "impact_velocity_step_mps: " + step);
-    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"), read_landing_settings);
+    return model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"),
+                               [](const model::StrictNode& r) { return read_landing_settings(r); });
   };
   for (const char* step : {"1.0e-9", "1.0e-5", "0.01503"}) {
     try {
@@ -290,6 +293,29 @@ TEST_F(LandingCli, LandingTableRefusesATinyStepBeforeSolving) {
   EXPECT_NE(r.output.find("table.impact_velocity_step_mps"), std::string::npos) << r.output;
   for (const auto& entry : std::filesystem::directory_iterator(dir_))
     EXPECT_EQ(entry.path().extension(), ".yaml") << "left behind: " << entry.path();
+}
+
+// A position margin over half the knee's range on its bend side (1.2 rad of the
+// shipped leg's knee, bent positive) crosses the knee's bounds: refused at load, exit 2
+// naming file:line and the key, before any solve. It used to crash the solver's
+// restoration phase (exit 139) for margins of 1.5 to 2.5 rad.
+TEST_F(LandingCli, APositionMarginThatCrossesTheKneesBoundsExitsTwoNamingIt) {
+  for (const char* margin : {"1.5", "2.5", "1e308"}) {
+    const std::string path = dir_ + "/margin.yaml";
+    {
+      std::string t = shipped_text();
+      const std::string key = "position_margin_rad: 0.15";
+      ASSERT_NE(t.find(key), std::string::npos);
+      t.replace(t.find(key), key.size(), std::string("position_margin_rad: ") + margin);
+      std::ofstream f(path);
+      f << t;
+    }
+    const auto r = testing::run_tool(tool() + " landing --config " SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml --problem " +
+                                     path + json_flag() + " --impact-velocity 2.7 --quiet");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(path + ":"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("limits.position_margin_rad: expected a number in [0, 1.2)"), std::string::npos) << r.output;
+  }
 }
 
 // A stance tip x the leg cannot reach (beyond its 0.751 m straight length) is refused

@@ -189,6 +189,38 @@ TEST(TakeoffCli, AnInitialPoseOutsideTheJointLimitsExitsTwoNamingIt) {
   EXPECT_EQ(r.output.find("iter"), std::string::npos) << "refused before solving: " << r.output;
 }
 
+// Limits past which the problem's own bounds cross (a margin over half the joint range,
+// a joint height above the shank, a normal-force floor above the weight) and a refined
+// step beyond the horizon are refused at load, exit 2 naming file:line, the key and the
+// allowed range, before any solve. They used to crash the solver's restoration phase
+// (exit 139) or, for the step, loop in the take-off analysis for minutes.
+TEST(TakeoffCli, LimitsThatCrossTheProblemsBoundsExitTwoNamingTheKeyBeforeSolving) {
+  const fs::path d = fresh_dir("crossed_limits");
+  const std::string text = read_all(kCiProblem);
+  struct Case {
+    std::string shipped, bad, message;
+  };
+  for (const Case& c : {Case{"position_margin_rad: 0.04", "position_margin_rad: 2.5",
+                             ":11:24: limits.position_margin_rad: expected a number in [0, 2.4)"},
+                        Case{"position_margin_rad: 0.04", "position_margin_rad: 1e308", "limits.position_margin_rad"},
+                        Case{"min_joint_height_m: 0.02", "min_joint_height_m: 1e308",
+                             "limits.min_joint_height_m: expected a number in [0, 0.451) (the shank length)"},
+                        Case{"min_normal_force_n: 30.0", "min_normal_force_n: 1e200",
+                             "limits.min_normal_force_n: expected a number in [0, 118.328) (the leg's weight)"},
+                        Case{"refined_time_step_s: 0.005", "refined_time_step_s: 1e308",
+                             "grid.refined_time_step_s: expected a step in [5.1e-05, 0.03] s"}}) {
+    std::string t = text;
+    ASSERT_NE(t.find(c.shipped), std::string::npos) << c.shipped;
+    t.replace(t.find(c.shipped), c.shipped.size(), c.bad);
+    const fs::path bad = d / "bad.yaml";
+    std::ofstream(bad) << t;
+    const auto r = run_takeoff(d, "", bad.string());
+    EXPECT_EQ(r.exit_code, 2) << c.bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << r.output;
+  }
+}
+
 // All or nothing: when the plot fails (a matplotlib on PYTHONPATH whose import raises)
 // none of the node CSVs, the PNG or the JSON appears (the CSVs used to be renamed in
 // before the plot), and the error is one line naming the plot, not a traceback.

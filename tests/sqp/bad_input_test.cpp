@@ -163,4 +163,52 @@ TEST(BadInput, OcpStageWithoutVariables) {
   EXPECT_TRUE(mentions(r.message, "stage 2")) << r.message;
 }
 
+// x_{k+1} = x_k + u_k, cost u_k^2, with stage 1's state bounds crossed (lower 1 above
+// upper -1), as a take-off or landing margin beyond half a joint's range makes them.
+// Such bounds used to reach the restoration phase, whose problem (the same bounds) was
+// refused by its own set-up, and the solver then read its empty result (exit 139).
+class CrossedBoundsOcp final : public sqp::OcpProblem {
+ public:
+  int evaluations = 0;
+  int num_stages() const override { return 2; }
+  sqp::StageDimensions dimensions(int k) const override { return {1, k < 2 ? 1 : 0, 0}; }
+  void stage_bounds(int k, sqp::Vec x_lo, sqp::Vec x_hi, sqp::Vec u_lo, sqp::Vec u_hi, sqp::Vec, sqp::Vec) const override {
+    x_lo.setConstant(k == 1 ? 1.0 : -10.0);
+    x_hi.setConstant(k == 1 ? -1.0 : 10.0);
+    u_lo.setConstant(-10.0);
+    u_hi.setConstant(10.0);
+  }
+  void initial_guess(int, sqp::Vec x, sqp::Vec u) const override {
+    x.setZero();
+    u.setZero();
+  }
+  bool evaluate(int, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec, double& cost, sqp::Vec next, sqp::Vec) override {
+    ++evaluations;
+    cost = u.size() > 0 ? u[0] * u[0] : 0.0;
+    if (u.size() > 0) next[0] = x[0] + u[0];
+    return true;
+  }
+  bool evaluate_derivatives(int, sqp::ConstVec, sqp::ConstVec u, sqp::ConstVec, sqp::Vec grad, sqp::Mat dyn, sqp::Mat) override {
+    ++evaluations;
+    grad.setZero();
+    if (u.size() > 0) grad[1] = 2 * u[0], dyn << 1.0, 1.0;
+    return true;
+  }
+  bool evaluate_hessian(int, sqp::ConstVec, sqp::ConstVec u, sqp::ConstVec, double w, sqp::ConstVec, sqp::ConstVec,
+                        sqp::Mat h) override {
+    ++evaluations;
+    h.setZero();
+    if (u.size() > 0) h(1, 1) = 2 * w;
+    return true;
+  }
+};
+
+TEST(BadInput, CrossedOcpBoundsAreRefusedBeforeAnyEvaluationNamingTheStage) {
+  CrossedBoundsOcp ocp;
+  const sqp::SqpResult r = sqp::solve_sqp(ocp);
+  EXPECT_EQ(r.status, sqp::SqpStatus::invalid_problem) << r.message;
+  EXPECT_TRUE(mentions(r.message, "stage 1 state 0 has lower bound 1 above upper bound -1")) << r.message;
+  EXPECT_EQ(ocp.evaluations, 0);
+}
+
 }  // namespace

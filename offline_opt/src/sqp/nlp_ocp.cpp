@@ -1,4 +1,5 @@
 #include <sstream>
+#include <string>
 
 #include "springbok/offline_opt/sqp/ocp.hpp"
 
@@ -65,7 +66,8 @@ OcpLayout::OcpLayout(const OcpProblem& ocp) {
   num_constraints = con;
 }
 
-std::string validate_ocp(const OcpProblem& ocp) {
+namespace {
+std::string dimensions_error(const OcpProblem& ocp) {
   std::ostringstream err;
   if (ocp.num_stages() < 1) {
     err << ocp.name() << ": " << ocp.num_stages() << " stages (expected >= 1)";
@@ -83,6 +85,37 @@ std::string validate_ocp(const OcpProblem& ocp) {
       return err.str();
     }
   }
+  return {};
+}
+}  // namespace
+
+std::string validate_ocp(const OcpProblem& ocp) {
+  if (std::string error = dimensions_error(ocp); !error.empty()) return error;
+  std::ostringstream err;
+  // Crossed bounds make every QP infeasible and the restoration problem (the same
+  // bounds) invalid: refused here, before any work, naming the stage and the entry.
+  const OcpLayout layout(ocp);
+  Eigen::VectorXd x_lo(layout.num_variables), x_hi(layout.num_variables), g_lo(layout.num_constraints),
+      g_hi(layout.num_constraints);
+  ocp_bounds(ocp, layout, x_lo, x_hi, g_lo, g_hi);
+  auto crossed = [&](const std::string& entry, double lo, double hi) {
+    err << ocp.name() << ": " << entry << " has lower bound " << lo << " above upper bound " << hi;
+    return err.str();
+  };
+  for (std::size_t k = 0; k < layout.stages.size(); ++k) {
+    const auto& s = layout.stages[k];
+    const std::string stage = "stage " + std::to_string(k) + " ";
+    for (int i = 0; i < s.nx + s.nu; ++i)
+      if (!(x_lo[s.x_offset + i] <= x_hi[s.x_offset + i]))
+        return crossed(stage + (i < s.nx ? "state " + std::to_string(i) : "control " + std::to_string(i - s.nx)),
+                       x_lo[s.x_offset + i], x_hi[s.x_offset + i]);
+    for (int i = 0; i < s.ng; ++i)
+      if (!(g_lo[s.g_offset + i] <= g_hi[s.g_offset + i]))
+        return crossed(stage + "path constraint " + std::to_string(i), g_lo[s.g_offset + i], g_hi[s.g_offset + i]);
+  }
+  for (int i = 0; i < layout.num_parameters; ++i)
+    if (!(x_lo[layout.p_offset + i] <= x_hi[layout.p_offset + i]))
+      return crossed("parameter " + std::to_string(i), x_lo[layout.p_offset + i], x_hi[layout.p_offset + i]);
   return {};
 }
 
@@ -110,7 +143,7 @@ void ocp_initial_point(const OcpProblem& ocp, const OcpLayout& L, Vec x) {
 }
 
 OcpAsNlp::OcpAsNlp(OcpProblem& ocp) : ocp_(ocp) {
-  if (!validate_ocp(ocp).empty()) return;  // the model reports it; an empty layout stays harmless
+  if (!dimensions_error(ocp).empty()) return;  // the model reports it; an empty layout stays harmless
   layout_ = OcpLayout(ocp);
   const int np = layout_.num_parameters;
   values_at_.resize(layout_.num_variables);

@@ -407,6 +407,13 @@ bool SqpSolver::restore(double theta, double phi, SqpStatus& status, const char*
   restoration_start_ = restoration_nlp.start();
   const SqpResult& r = restoration_solver_->solve(WarmStart{&restoration_start_, nullptr, nullptr});
   qp_iterations_total_ += r.qp_iterations;
+  // A restoration problem its own set-up refused (its bounds are this problem's) has an
+  // empty result: report the refusal, never read the point it does not have.
+  if (r.status == SqpStatus::invalid_problem || r.x.size() != restoration_start_.size()) {
+    status = SqpStatus::invalid_problem;
+    message = r.message.c_str();
+    return false;
+  }
   x_ = r.x.head(n_);
   if (!model_.evaluate_values(x_, f_, g_)) {
     status = SqpStatus::numerical_failure;

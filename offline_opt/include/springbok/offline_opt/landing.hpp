@@ -87,8 +87,15 @@ double landing_table_entry_count(const LandingSettings& s);
 /// std::invalid_argument unless 1 .. kMaxLandingTableEntries of them.
 std::vector<double> landing_table_velocities(const LandingSettings& s);
 
-LandingSettings read_landing_settings(const model::StrictNode& root);
-LandingSettings load_landing_settings(const std::string& path);
+/// The braking horizon holds at most this many shooting intervals: memory grows by about
+/// 24 kB an interval (100000 took 2.4 GB), so 5000 stay near 120 MB; the shipped
+/// problem has 120.
+inline constexpr int kMaxLandingIntervals = 5000;
+
+/// Every value range-checked (docs/config.md). With `leg`, also the limits that depend on
+/// it (check_limits_against_leg): the tools pass the leg they solve for.
+LandingSettings read_landing_settings(const model::StrictNode& root, const model::Model* leg = nullptr);
+LandingSettings load_landing_settings(const std::string& path, const model::Model* leg = nullptr);
 /// Fingerprint of every value (the source path excluded).
 std::uint64_t landing_settings_hash(const LandingSettings& s);
 

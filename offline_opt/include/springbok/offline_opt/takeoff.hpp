@@ -65,8 +65,18 @@ struct TakeoffSettings {
 /// is of order one like the apex height of problem 21.
 inline constexpr double kTakeoffEnergyScaleJ = 100.0;
 
-TakeoffSettings read_takeoff_settings(const model::StrictNode& root);
-TakeoffSettings load_takeoff_settings(const std::string& path);
+/// The coarse and the refined grids hold at most this many intervals (stance plus flight):
+/// the refined problem's memory and solve time grow with it, and the shipped refined
+/// problem has about 1100.
+inline constexpr int kMaxTakeoffIntervals = 20000;
+/// The longest coarse step [s]: the shipped ones are 10 ms at most, and a 60-interval
+/// stance at 0.1 s lasts 6 s, far beyond any jump.
+inline constexpr double kMaxTakeoffStepS = 0.1;
+
+/// Every value range-checked (docs/config.md). With `leg`, also the limits that depend on
+/// it (check_limits_against_leg): the tools pass the leg they solve for.
+TakeoffSettings read_takeoff_settings(const model::StrictNode& root, const model::Model* leg = nullptr);
+TakeoffSettings load_takeoff_settings(const std::string& path, const model::Model* leg = nullptr);
 
 inline constexpr int kTakeoffNx = 11;  ///< [q(3), v(3), a(3), f(2)]
 inline constexpr int kTakeoffNu = 5;   ///< [jerk(3), yank(2)]

@@ -110,7 +110,8 @@ struct OcpLayout {
 /// Gathers all bounds and the initial guess of an OCP into flat vectors.
 void ocp_bounds(const OcpProblem& ocp, const OcpLayout& layout, Vec x_lo, Vec x_hi, Vec g_lo, Vec g_hi);
 void ocp_initial_point(const OcpProblem& ocp, const OcpLayout& layout, Vec x);
-/// Empty string when the OCP's dimensions are consistent, otherwise what is wrong.
+/// Empty string when the OCP's dimensions are consistent and no bound is crossed (lower above
+/// upper), otherwise what is wrong.
 std::string validate_ocp(const OcpProblem& ocp);
 
 class OcpAsNlp final : public Nlp {
