@@ -3,6 +3,11 @@ add_library(springbok_sim
   src/sim_config.cpp
   src/sensors.cpp
   src/leg_sim.cpp
+  src/leg_dynamics.cpp
+  src/cvode_integrator.cpp
+  src/run_loop.cpp
+  src/contact_events.cpp
+  src/csv_log.cpp
   src/drop.cpp
   src/excite.cpp
   src/executive_controller.cpp
