@@ -1,11 +1,15 @@
 // The take-off problem's stage functions: exact derivatives against central finite
 // differences, and the transcription's exact interval integration.
+#include <algorithm>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "ocp_stage_check.hpp"
 #include "test_leg.hpp"
+#include "springbok/model/leg_config.hpp"
+#include "springbok/model/config_hash.hpp"
 #include "springbok/offline_opt/table_writer.hpp"
 #include "springbok/offline_opt/takeoff_analysis.hpp"
 #include "springbok/trajectories/thrust_table.hpp"
@@ -191,6 +195,30 @@ TEST(ThrustTables, ShippedTablesHoldTheTipAtTheStanceTipX) {
       model::forward_kinematics<double>(m, model::Vec3(s.z_base_m, s.q_rad[0], s.q_rad[1]), model::Vec3::Zero(), k);
       EXPECT_NEAR(k.tip[0] - k.hip[0], tip_x, 1e-5) << "sample " << i;
     }
+  }
+}
+
+// Every shipped thrust table was made from the committed config/takeoff.yaml and leg: a
+// change to either without `make thrust-tables` shows here, as the landing table's
+// ShippedTableMatchesTheShippedProblem does for landing.yaml. A family member's hash
+// includes its target apex, which its name carries as `make thrust-tables` writes it
+// (apex_0p35: --apex-tip-height 0.35).
+TEST(ThrustTables, ShippedTablesMatchTheShippedProblem) {
+  const std::uint64_t leg_hash = model::leg_config_hash(model::load_leg_config(SPRINGBOK_CONFIG_DIR "/awesome_leg.yaml"));
+  ASSERT_FALSE(trajectories::thrust_tables().empty());
+  for (const trajectories::ThrustTable* t : trajectories::thrust_tables()) {
+    SCOPED_TRACE(t->name);
+    TakeoffSettings s = settings();
+    const std::string name = t->name;
+    if (name.rfind("apex_", 0) == 0) {
+      std::string height = name.substr(5);
+      std::replace(height.begin(), height.end(), 'p', '.');
+      s.target_apex_tip_height_m = std::stod(height);
+    } else {
+      ASSERT_EQ(name, "max_height") << "a table this test cannot map to its problem";
+    }
+    EXPECT_EQ(t->provenance.problem_hash, takeoff_settings_hash(s)) << "regenerate with `make thrust-tables`";
+    EXPECT_EQ(t->provenance.leg_config_hash, leg_hash);
   }
 }
 
