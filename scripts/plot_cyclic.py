@@ -33,7 +33,7 @@ def main():
     runs = load(sys.argv[1])
     if not runs:
         sys.exit("plot_cyclic.py: no jumps in " + sys.argv[1])
-    fig, (ax_jump, ax_cum) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, (ax_jump, ax_cum) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     width = 0.8 / len(runs)
     for i, (name, r) in enumerate(runs.items()):
         colour = COLOURS.get(name, None)
@@ -46,10 +46,11 @@ def main():
         ax_cum.set_title("optimised / baseline: %.2f x" % ratio, fontsize=10)
     ax_jump.set_ylabel("regenerated per landing [J]")
     ax_jump.set_title(sys.argv[3])
-    ax_jump.legend(loc="best", fontsize=9)
+    # Outside the axes: the bars fill its whole width, and "best" put the legend on the last ones.
+    ax_jump.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
     ax_cum.set_ylabel("cumulative regenerated [J]")
     ax_cum.set_xlabel("jump")
-    ax_cum.legend(loc="best", fontsize=9)
+    ax_cum.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
     for ax in (ax_jump, ax_cum):
         ax.grid(True, alpha=0.3)
     fig.tight_layout()

@@ -27,7 +27,7 @@ def main():
     im = ax.imshow(grid, origin="lower", extent=[qh[0], qh[-1], qk[0], qk[-1]], aspect="auto", cmap="viridis")
     cs = ax.contour(qh, qk, grid, levels=12, colors="white", linewidths=0.5, alpha=0.6)
     ax.clabel(cs, fontsize=7, fmt="%.1f")
-    fig.colorbar(im, ax=ax, label=r"impact ratio $\rho = \hat f_n / v_{fall}$  [N s/m]")
+    fig.colorbar(im, ax=ax, label=r"impact ratio $\rho = \hat f_n / v_{fall}$  [kg]")
     for i, m in enumerate(marks.split(";")):
         h, k = (float(x) for x in m.split(","))
         ax.plot(h, k, "o", color="red", markersize=6, markeredgecolor="white")

@@ -33,7 +33,7 @@ int run_impact_map(const ImpactMapOptions& o) {
   std::cout << "impact-map: " << rows.size() << " configurations (" << o.resolution << " x " << o.resolution
             << ") -> " << o.out << "\n";
 
-  std::cout << "  config   q_hip  q_knee   rho (eq. 32)   rho (sticking)   [N s/m]\n";
+  std::cout << "  config   q_hip  q_knee   rho (eq. 32)   rho (sticking)   [kg]\n";
   int worst = 0;
   double worst_abs = 0;
   std::string marks;

@@ -172,11 +172,14 @@ int run_takeoff(const TakeoffOptions& o) {
   j["refined_status"] = r.refined.status;
   json.stream() << j.dump(2) << "\n";
 
+  // Each joint's own limits, as "HIP,KNEE".
+  auto per_joint = [&](double (*limit)(const model::Model&, int)) {
+    return std::to_string(limit(m, 0)) + "," + std::to_string(limit(m, 1));
+  };
   cli::run_plot_script("plot_takeoff.py", {refined_csv.temporary_path(), plot.temporary_path(),
-                                           std::to_string(model::speed_limit_rad_per_s(m, 0)),
+                                           per_joint(model::speed_limit_rad_per_s),
                                            std::to_string(s.speed_limit_rad_per_s),
-                                           std::to_string(model::current_limit_a(m, 0)),
-                                           std::to_string(model::torque_limit_nm(m, 0)),
+                                           per_joint(model::current_limit_a), per_joint(model::torque_limit_nm),
                                            o.no_refine ? "Take-off trajectory (coarse optimum re-sampled at 1 kHz, not re-solved)"
                                                        : "Take-off trajectory (refined, 1 kHz nodes)"},
                        "--out " + dir + "takeoff.png");

@@ -363,10 +363,11 @@ const SqpResult& SqpSolver::finish(SqpStatus status, const char* message, int it
   result_.lambda = lambda_;
   result_.z = z_;
   if (options_.log) {
-    char line[160];
-    std::snprintf(line, sizeof line, "SQP: %s after %d iterations (%d QP iterations): %s, objective %.10e\n", to_string(status),
-                  iteration, qp_iterations_total_, message, f_);
-    *options_.log << line;
+    // Streamed, not formatted into a fixed buffer: the message has no length limit.
+    char objective[32];
+    std::snprintf(objective, sizeof objective, "%.10e", f_);
+    *options_.log << "SQP: " << to_string(status) << " after " << iteration << " iterations (" << qp_iterations_total_
+                  << " QP iterations): " << message << ", objective " << objective << "\n";
   }
   return result_;
 }
