@@ -363,10 +363,11 @@ const SqpResult& SqpSolver::finish(SqpStatus status, const char* message, int it
   result_.lambda = lambda_;
   result_.z = z_;
   if (options_.log) {
-    char line[160];
-    std::snprintf(line, sizeof line, "SQP: %s after %d iterations (%d QP iterations): %s, objective %.10e\n", to_string(status),
-                  iteration, qp_iterations_total_, message, f_);
-    *options_.log << line;
+    // Streamed, not formatted into a fixed buffer: the message has no length limit.
+    char objective[32];
+    std::snprintf(objective, sizeof objective, "%.10e", f_);
+    *options_.log << "SQP: " << to_string(status) << " after " << iteration << " iterations (" << qp_iterations_total_
+                  << " QP iterations): " << message << ", objective " << objective << "\n";
   }
   return result_;
 }
@@ -407,6 +408,13 @@ bool SqpSolver::restore(double theta, double phi, SqpStatus& status, const char*
   restoration_start_ = restoration_nlp.start();
   const SqpResult& r = restoration_solver_->solve(WarmStart{&restoration_start_, nullptr, nullptr});
   qp_iterations_total_ += r.qp_iterations;
+  // A restoration problem its own set-up refused (its bounds are this problem's) has an
+  // empty result: report the refusal, never read the point it does not have.
+  if (r.status == SqpStatus::invalid_problem || r.x.size() != restoration_start_.size()) {
+    status = SqpStatus::invalid_problem;
+    message = r.message.c_str();
+    return false;
+  }
   x_ = r.x.head(n_);
   if (!model_.evaluate_values(x_, f_, g_)) {
     status = SqpStatus::numerical_failure;
