@@ -8,6 +8,8 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <csignal>
+#include <limits.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -86,6 +88,60 @@ std::set<std::string>& live_outputs() {
   return targets;
 }
 
+// The temporaries of the live OutputFiles, for the signal handler: an interrupted tool
+// (SIGINT, SIGTERM, SIGHUP) removes them and dies of the signal, so no *.partial.PID
+// file stays behind. Fixed slots of plain chars: the handler may only read memory and
+// call unlink(), both async-signal-safe. A slot's path is written before it is marked
+// used, and unmarked before it is reused.
+constexpr int kTemporarySlots = 64;
+struct TemporarySlot {
+  char path[PATH_MAX];
+  volatile std::sig_atomic_t used;
+};
+TemporarySlot g_temporaries[kTemporarySlots];
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP};
+
+extern "C" void remove_temporaries_and_die(int sig) {
+  for (TemporarySlot& t : g_temporaries)
+    if (t.used) unlink(t.path);
+  std::signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+// Installs the handler for the signals nobody else handles (a tool with its own
+// handler, e.g. a server that stops cleanly, keeps it), once per process.
+void install_cleanup_handler() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  for (int sig : kCleanupSignals) {
+    struct sigaction old{};
+    if (sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
+    struct sigaction sa{};
+    sa.sa_handler = remove_temporaries_and_die;
+    sigemptyset(&sa.sa_mask);
+    for (int other : kCleanupSignals) sigaddset(&sa.sa_mask, other);  // one cleanup at a time
+    sigaction(sig, &sa, nullptr);
+  }
+}
+
+// The slot now holding `path`, or -1 when all are taken (the file is still removed by the
+// destructor on an exception; only a signal could then leave it).
+int track_temporary(const std::string& path) {
+  install_cleanup_handler();
+  if (path.size() >= PATH_MAX) return -1;
+  for (int i = 0; i < kTemporarySlots; ++i) {
+    if (g_temporaries[i].used) continue;
+    std::memcpy(g_temporaries[i].path, path.c_str(), path.size() + 1);
+    g_temporaries[i].used = 1;
+    return i;
+  }
+  return -1;
+}
+void untrack_temporary(int slot) {
+  if (slot >= 0) g_temporaries[slot].used = 0;
+}
+
 
 }  // namespace
 
@@ -152,9 +208,11 @@ OutputFile::OutputFile(const std::string& flag, const std::string& path) : flag_
   const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
   tmp_ = dir + "." + base + ".partial." + std::to_string(getpid());
+  temporary_slot_ = track_temporary(tmp_);  // before the file exists: a signal between removes nothing
   out_.open(tmp_, std::ios::out | std::ios::trunc);
   if (!out_) {
     const int err = errno;
+    untrack_temporary(temporary_slot_);
     live_outputs().erase(target);
     throw UsageError(flag + ": cannot create " + tmp_ + ": " + std::strerror(err));
   }
@@ -167,6 +225,7 @@ OutputFile::~OutputFile() {
     out_.close();
     std::remove(tmp_.c_str());
   }
+  untrack_temporary(temporary_slot_);
 }
 
 void OutputFile::close() {
@@ -182,6 +241,7 @@ void OutputFile::commit() {
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     throw std::runtime_error(flag_ + ": cannot rename into " + path_ + ": " + std::strerror(errno));
   committed_ = true;
+  untrack_temporary(temporary_slot_);
 }
 
 Progress::Progress(std::string what, int total, std::string unit, bool quiet)

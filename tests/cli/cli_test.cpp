@@ -11,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <csignal>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "springbok/cli/cli.hpp"
@@ -167,6 +171,48 @@ TEST_F(CliPaths, AFailedPlotScriptIsReportedByItsExceptionWhateverComesFirst) {
       << m;
   if (old) setenv("PYTHONPATH", saved.c_str(), 1);
   else unsetenv("PYTHONPATH");
+}
+
+// An interrupted run leaves no temporary: a child with two outputs written and not
+// committed (one committed before) is stopped by each cleanup signal; it dies of that
+// signal, its temporaries are gone, the committed output stays.
+TEST_F(CliPaths, ASignalRemovesTheTemporariesAndKillsTheTool) {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    SCOPED_TRACE(sig);
+    fs::remove_all(dir_);
+    fs::create_directory(dir_);
+    int ready[2];
+    ASSERT_EQ(pipe(ready), 0);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      close(ready[0]);
+      OutputFile done("--done", dir_ + "/done.json");
+      done.stream() << "{}\n";
+      done.commit();
+      OutputFile a("--json", dir_ + "/a.json"), b("--csv", dir_ + "/b.csv");
+      a.stream() << "partial";
+      b.stream() << "partial";
+      a.close();  // written out, as a long run's first output would be
+      if (write(ready[1], "x", 1) != 1) _exit(3);
+      pause();    // until the signal
+      _exit(4);   // not reached: the handler re-raises the signal
+    }
+    close(ready[1]);
+    char c = 0;
+    ASSERT_EQ(read(ready[0], &c, 1), 1);
+    close(ready[0]);
+    std::size_t partial = 0;
+    for (const auto& e : fs::directory_iterator(dir_)) partial += e.path().filename().string().find(".partial.") != std::string::npos;
+    EXPECT_EQ(partial, 2u) << "the two temporaries exist while the child runs";
+    kill(pid, sig);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << status;
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir_)) left.push_back(e.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"done.json"});
+  }
 }
 
 // Progress prints its first and its last report and at most one line a second between:

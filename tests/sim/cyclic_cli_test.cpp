@@ -141,6 +141,20 @@ TEST_F(CyclicCli, AFailedPlotWritesNoOutputAndNoLog) {
   EXPECT_TRUE(fs::is_empty(dir_ + "/logs"));
 }
 
+// An interrupted run leaves nothing: SIGTERM while the jumps are simulated (its --json
+// and --csv temporaries exist from the start) ends leg_sim by that signal (exit status
+// 128 + 15 in the shell) with no *.partial.PID file and no output in the directory.
+TEST_F(CyclicCli, SigtermMidRunLeavesNoPartialFiles) {
+  const std::string out = dir_ + "/out";
+  fs::create_directory(out);
+  const auto r = testing::run_tool("sh -c '" + std::string(LEG_SIM_EXE) + " cyclic" + leg() + " --jumps 15 --quiet --json " +
+                                   out + "/c.json --csv " + out + "/c.csv & pid=$!; "
+                                   "while ! ls " + out + "/.c.csv.partial.* >/dev/null 2>&1; do sleep 0.05; done; "
+                                   "sleep 0.3; kill -TERM $pid; wait $pid; echo status $?'");
+  EXPECT_NE(r.output.find("status 143"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::is_empty(out)) << (fs::is_empty(out) ? "" : fs::directory_iterator(out)->path().string());
+}
+
 // An output that cannot be created (here in /proc, which passes access(W_OK) for root)
 // is refused before any jump is simulated: the run summary, printed after the runs,
 // never appears. Also for campaign --only-run --log-dir's logs.

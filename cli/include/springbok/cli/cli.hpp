@@ -38,7 +38,10 @@ CLI::Option* input_file(CLI::Option* opt);
 CLI::Option* output_file(CLI::Option* opt);
 
 /// A file written to a temporary name beside its target and renamed into place by
-/// commit(): a failed run never leaves a partial file that looks complete.
+/// commit(): a failed run never leaves a partial file that looks complete. An
+/// interrupted one (SIGINT, SIGTERM, SIGHUP, unless the tool handles them itself) leaves
+/// none at all: a signal handler removes the live temporaries, then the tool dies of the
+/// signal as it would have.
 class OutputFile {
  public:
   /// Throws UsageError naming `flag` if the directory is missing or unwritable, or
@@ -63,6 +66,7 @@ class OutputFile {
   std::string registered_;  ///< the resolved target, in this process's set of live outputs
   std::ofstream out_;
   bool committed_ = false;
+  int temporary_slot_ = -1;  ///< where the signal handler finds tmp_ (-1: not tracked)
 };
 
 /// Commits a run's outputs together: closes every one first (a write failure, e.g. a
