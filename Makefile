@@ -78,7 +78,7 @@ bench: build
 	$(BUILD_DIR)/sim/leg_sim cyclic --config config/awesome_leg.yaml --jumps 15 --compare --quiet \
 	  --json $(OUT_DIR)/bench/cyclic.json
 	$(BUILD_DIR)/sim/leg_sim campaign --config config/awesome_leg.yaml --runs $(BENCH_CAMPAIGN_RUNS) --jumps 5 \
-	  --seed 1 --quiet --json $(OUT_DIR)/bench/campaign.json
+	  --seed 1 --quiet --timing --json $(OUT_DIR)/bench/campaign.json
 	@$(MAKE) figures
 
 # docs/figures.md from the outputs under out/bench/ and the compiled tables (no runs).

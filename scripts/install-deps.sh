@@ -21,6 +21,7 @@ PACKAGES="
   coinor-libipopt-dev
   libsocketcan-dev can-utils
   python3 python3-matplotlib
+  parallel
 "
 
 # The leg computer (arm64) from Debian's multiarch archive. Eigen, CLI11 and

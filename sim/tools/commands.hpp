@@ -24,6 +24,7 @@ Command add_replay_command(CLI::App& app);
 Command add_excite_command(CLI::App& app);
 Command add_cyclic_command(CLI::App& app);
 Command add_campaign_command(CLI::App& app);
+Command add_campaign_merge_command(CLI::App& app);
 
 std::string fmt(double x);
 /// A finite number in [lo, hi] (or (lo, hi] when lo_open); UsageError naming the flag otherwise.

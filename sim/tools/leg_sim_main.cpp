@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       sim_tool::add_excite_command(app),
       sim_tool::add_cyclic_command(app),
       sim_tool::add_campaign_command(app),
+      sim_tool::add_campaign_merge_command(app),
   };
   return cli::run(app, argc, argv, [&]() -> int {
     for (const auto& run : commands)

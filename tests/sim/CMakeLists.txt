@@ -14,3 +14,9 @@ springbok_add_gtest(sim_cyclic_tests SOURCES sim_test_util.cpp sim_features_test
 add_dependencies(sim_cyclic_tests leg_sim offline_opt)
 target_compile_definitions(sim_cyclic_tests PRIVATE LEG_SIM_EXE="$<TARGET_FILE:leg_sim>" OFFLINE_OPT_EXE="$<TARGET_FILE:offline_opt>")
 target_include_directories(sim_cyclic_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Campaign shards on GNU parallel (scripts/install-deps.sh installs it), merged: the
+# single machine's summary JSON byte for byte.
+find_program(SPRINGBOK_GNU_PARALLEL parallel REQUIRED)
+add_test(NAME sim_campaign_shards_merge_to_the_single_run
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/campaign_shards_test.sh $<TARGET_FILE:leg_sim>
+                 ${SPRINGBOK_GNU_PARALLEL} ${SPRINGBOK_CONFIG_DIR}/awesome_leg.yaml)
