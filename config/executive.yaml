@@ -111,6 +111,24 @@ recover:
   # the joint speed squared: in 1 s that lifted the foot off (base rising at 1.5 m/s).
   max_unloading: 0.5
 
+# The controlled stop: a Stop request is honoured in Settle or Stance (a jump in progress
+# lands, brakes and recovers first). Damped at the stance's crouch the leg would fold:
+# the knee holds ~32 Nm of the weight there and folds onto its end stop at ~4 rad/s. So
+# the leg stands up along the line of poses that keep the stuck foot where it is, to the
+# most bent pose whose stance hold torques are within max_friction_fraction of each
+# joint's static friction (this leg: knee ~0.2 rad, 1.2 / 4.1 Nm against 3.24 /
+# 10.72 Nm; 0.4 leaves room for a leg with 30 % less friction and 10 % more mass), holds
+# it with the settle gains, fades kp and the hold torque out over release_s (the damping
+# stays) and goes to Passive once the joints are still (braking.rest_speed_rad_per_s for
+# braking.rest_hold_s), or rest_timeout_s after the release.
+park:
+  duration_s: 1.5                # at least: longer if the move would unload the foot (recover.max_unloading)
+  hold_s: 0.3
+  release_s: 0.5
+  rest_timeout_s: 1.0
+  max_friction_fraction: 0.4
+  min_knee_bend_rad: 0.1         # the straightest pose considered: the straight knee is a singularity
+
 # Settle and Recover end with the foot where the plan's stance has it. On the guide the
 # hip moves vertically only, so with the foot stuck the joints reach the start pose only
 # if the foot stands at its tip x: a landing that leaves it elsewhere (the baseline

@@ -67,6 +67,11 @@ supervisor:                      # tier 2 (docs/firmware.md), independent of the
   rest_velocity_rad_per_s: 0.05  # at rest: every joint slower than this ...
   rest_duration_s: 0.2           # ... this long (then exit motor mode)
   shutdown_timeout_s: 3.0        # leave the damped state after this even if not at rest (falls of < 1 m take < 0.5 s)
+  # A stop (SIGINT/SIGTERM, or after --jumps N) asks the executive for its controlled stop:
+  # a jump in progress lands, brakes and recovers (<= ~5 s from a thrust's start), then the
+  # leg parks (move >= 1.5 s, hold 0.3 s, release 0.5 s, still <= 1 s). Not in Passive by
+  # this long after the request: the damped state above.
+  stop_timeout_s: 12.0
 
 log:
   dir: ../out/firmware_logs

@@ -143,8 +143,9 @@ void Controller::read_bus(std::int64_t log_us) {
 }
 
 fsm::Request Controller::sequence() {
-  if (stop_requested_ || mode_ != ControlMode::kRun) return fsm::Request::kStop;
-  if (jumps_ > 0 && last_out_.jumps_completed >= static_cast<std::uint32_t>(jumps_) && !stopping_) {
+  if (mode_ != ControlMode::kRun) return fsm::Request::kStop;
+  const bool jumps_done = jumps_ > 0 && last_out_.jumps_completed >= static_cast<std::uint32_t>(jumps_);
+  if ((stop_requested_ || jumps_done) && !stopping_) {
     stopping_ = true;
     stop_tick_ = tick_;
   }
@@ -194,15 +195,13 @@ void Controller::tick(const TickTime& t) {
   if (mode_ == ControlMode::kRun) {
     if (supervisor_.latched())
       enter(ControlMode::kDamp, exit_code::kSupervisorFault);
-    else if (stop_requested_)
-      enter(ControlMode::kDamp, exit_code::kOk);
     else if (out.phase == fsm::Phase::kFault) {
       enter(ControlMode::kDamp, exit_code::kExecutiveFault);
       executive_damps_ = true;  // tier 1 holds its own damped state; tier 2 overrides only on its trips
     }
     else if (stopping_ && out.phase == fsm::Phase::kPassive)
       enter(ControlMode::kExit, exit_code::kOk);
-    else if (stopping_ && static_cast<double>(tick_ - stop_tick_) * period_s_ > config_.supervisor.shutdown_timeout_s)
+    else if (stopping_ && static_cast<double>(tick_ - stop_tick_) * period_s_ > config_.supervisor.stop_timeout_s)
       enter(ControlMode::kDamp, exit_code::kOk);  // the executive did not come to Passive: damp and leave
   } else if (mode_ == ControlMode::kDamp) {
     if (supervisor_.latched() && exit_code_ == exit_code::kOk) exit_code_ = exit_code::kSupervisorFault;

@@ -110,6 +110,7 @@ FirmwareConfig read(const StrictNode& root, const std::string& base_dir) {
   c.supervisor.rest_velocity_rad_per_s = s.number("rest_velocity_rad_per_s", Bound::kPositive);
   c.supervisor.rest_duration_s = s.number_in("rest_duration_s", 0.0, 10.0);
   c.supervisor.shutdown_timeout_s = s.number_in("shutdown_timeout_s", 0.0, 60.0);
+  c.supervisor.stop_timeout_s = s.number_in("stop_timeout_s", 0.0, 60.0);
   for (const auto& d : c.drives) {
     if (c.supervisor.damping_kd_nm_s_per_rad > d.ranges.kd_nm_s_per_rad.max)
       s.fail("damping_kd_nm_s_per_rad", "expected a damping within the drives' Kd range (at most " + std::to_string(d.ranges.kd_nm_s_per_rad.max) + ")");

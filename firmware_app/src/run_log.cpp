@@ -12,7 +12,7 @@ namespace springbok::firmware_app {
 
 namespace {
 
-const char* const kPhases[] = {"Passive", "Settle", "Stance", "Thrust", "Flight", "Touchdown", "Braking", "Recover", "Fault"};
+const char* const kPhases[] = {"Passive", "Settle", "Stance", "Thrust", "Flight", "Touchdown", "Braking", "Recover", "Fault", "Park"};
 const char* const kFaults[] = {"None", "NonFiniteInput", "PositionLimit", "SpeedLimit", "CurrentLimit", "BusUnderVoltage",
                                "BusOverVoltage", "DriveStale", "EstimatorUnhealthy", "TimeNotMonotonic", "TableRefused",
                                "NonFiniteCommand", "LiftoffNotDetected", "TouchdownNotDetected", "CommandOutOfRange",

@@ -59,6 +59,7 @@ const std::array<Executive::PhaseOps, kNumPhases> Executive::kPhaseOps = {{
     {&Executive::enter_braking, &Executive::run_landing_impedance, &Executive::check_braking, &Executive::exit_braking},
     {&Executive::enter_recover, &Executive::run_recover, &Executive::check_recover, &Executive::nothing},
     {&Executive::enter_fault, &Executive::run_fault, &Executive::check_fault, &Executive::nothing},
+    {&Executive::enter_park, &Executive::run_park, &Executive::check_park, &Executive::nothing},
 }};
 
 Executive::Executive(const model::Model& model, const ExecutiveConfig& config, const trajectories::ThrustTable& thrust,
@@ -132,6 +133,9 @@ void Executive::reset() {
   force_window_filled_ = force_window_next_ = 0;
   stance_abort_ = false;
   stance_check_from_s_ = 0;
+  park_from_q_.setZero();
+  park_q_.setZero();
+  park_move_s_ = park_still_s_ = 0;
   enter_passive();
   phase_entry_s_ = 0;
 }
@@ -646,7 +650,7 @@ void Executive::exit_braking() {
 
 void Executive::enter_recover() {
   begin_move_to_start();
-  recover_duration_s_ = std::max(config_.recover.duration_s, unloading_duration_s(move_from_q_));
+  recover_duration_s_ = std::max(config_.recover.duration_s, unloading_duration_s(move_from_q_, start_q_));
 }
 void Executive::run_recover() { move_then_hop(recover_duration_s_); }
 Event Executive::check_recover() {
@@ -698,13 +702,13 @@ Event Executive::place_foot(bool move_held, Event placed_event) {
   return ground_force_lost() ? Event::kStanceLost : placed_event;
 }
 
-double Executive::unloading_duration_s(const Vec2& from) {
+double Executive::unloading_duration_s(const Vec2& from, const Vec2& to) {
   // With the tip on the ground the CoM's height above it is h(q); along the minimum-jerk
   // path q(x) = from + s(x) dq, x = t / T, its acceleration is (J_h dq s'' + dq' H dq s'^2) / T^2
   // (J_h, H: gradient and Hessian of h). The foot carries M (g + a_com): the shortest T
   // keeps a_com >= -max_unloading g. The path's largest downward acceleration at T = 1 s
   // from 33 samples (the min-jerk s'' and s'^2 are smooth quartics: 1/32 resolves them).
-  const Vec2 dq = start_q_ - from;
+  const Vec2 dq = to - from;
   double worst = 0;  // largest downward CoM acceleration at T = 1 s [m/s^2]
   constexpr int kSamples = 32;
   for (int i = 0; i <= kSamples; ++i) {

@@ -73,6 +73,14 @@ ExecutiveConfig read_executive_config(const StrictNode& root) {
   c.recover.hold_s = recover.number("hold_s", Bound::kNonNegative);
   c.recover.max_unloading = recover.number_in("max_unloading", 0.05, 0.95);
 
+  const StrictNode park = root.child("park");
+  c.park.duration_s = park.number_in("duration_s", 0.1, 10.0);
+  c.park.hold_s = park.number_in("hold_s", 0.0, 5.0);
+  c.park.release_s = park.number_in("release_s", 0.01, 5.0);
+  c.park.rest_timeout_s = park.number_in("rest_timeout_s", 0.0, 10.0);
+  c.park.max_friction_fraction = park.number_in("max_friction_fraction", 0.01, 0.9);
+  c.park.min_knee_bend_rad = park.number_in("min_knee_bend_rad", 0.01, 1.0);
+
   const StrictNode placement = root.child("foot_placement");
   c.foot_placement.tolerance_m = placement.number("tolerance_m", Bound::kPositive);
   c.foot_placement.hop_blend_s = placement.number("hop_blend_s", Bound::kPositive);

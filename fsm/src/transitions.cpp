@@ -17,13 +17,13 @@ constexpr Edge kEdges[] = {
     {Phase::kPassive, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kSettle, Event::kSettled, Phase::kStance},
-    {Phase::kSettle, Event::kStop, Phase::kPassive},
+    {Phase::kSettle, Event::kStop, Phase::kPark},
     {Phase::kSettle, Event::kStanceLost, Phase::kFault},  // the foot's placement timed out, unloaded
     {Phase::kSettle, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kStance, Event::kJump, Phase::kThrust},
     {Phase::kStance, Event::kDwellElapsed, Phase::kThrust},
-    {Phase::kStance, Event::kStop, Phase::kPassive},
+    {Phase::kStance, Event::kStop, Phase::kPark},
     {Phase::kStance, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kThrust, Event::kLiftoff, Phase::kFlight},
@@ -48,6 +48,9 @@ constexpr Edge kEdges[] = {
     {Phase::kRecover, Event::kFaultDetected, Phase::kFault},
 
     {Phase::kFault, Event::kReset, Phase::kPassive},
+
+    {Phase::kPark, Event::kParked, Phase::kPassive},
+    {Phase::kPark, Event::kFaultDetected, Phase::kFault},
 };
 
 using Table = std::array<std::array<Phase, kNumEvents>, kNumPhases>;
@@ -78,6 +81,7 @@ const char* to_string(Phase p) {
     case Phase::kBraking: return "braking";
     case Phase::kRecover: return "recover";
     case Phase::kFault: return "fault";
+    case Phase::kPark: return "park";
   }
   return "?";
 }
@@ -101,6 +105,7 @@ const char* to_string(Event e) {
     case Event::kBrakingTimeout: return "braking_timeout";
     case Event::kRecovered: return "recovered";
     case Event::kStanceLost: return "stance_lost";
+    case Event::kParked: return "parked";
   }
   return "?";
 }

@@ -155,7 +155,10 @@ struct E2eRun {
   int firmware_rc = -1, serve_rc = -1;
   std::string csv, candump;
 
-  void run(const std::vector<std::string>& serve_extra, int jumps) {
+  /// `signal_in`: SIGTERM to the firmware once its CSV log has shown that phase (its
+  /// name in the log) for `ticks_in_phase` ticks; empty: none.
+  void run(const std::vector<std::string>& serve_extra, int jumps, const std::string& signal_in = "",
+           int ticks_in_phase = 1) {
     std::vector<std::string> sargs = {kLegSim, "serve", "--config", kConfigDir + "/awesome_leg.yaml", "--socketcand", "0",
                                       "--firmware-config", firmware_config(), "--json", dir.path + "/serve.json"};
     sargs.insert(sargs.end(), serve_extra.begin(), serve_extra.end());
@@ -176,6 +179,11 @@ struct E2eRun {
                     "--lockstep", "--log-dir", dir.path},
                    dir.path + "/firmware.out", dir.path + "/firmware.err");
     ASSERT_GT(firmware.pid, 0);
+    if (!signal_in.empty()) {
+      const bool sent = signal_when_logged(firmware.pid, signal_in, ticks_in_phase);
+      EXPECT_TRUE(sent) << "the firmware's log never showed " << ticks_in_phase << " ticks of " << signal_in;
+      signalled_tick = sent ? last_logged_tick : -1;
+    }
     // Generous wall-clock bounds: a few jumps take ~10-20 s of real time; these only
     // keep a hung run from hanging ctest.
     firmware_rc = firmware.wait(240);
@@ -192,6 +200,58 @@ struct E2eRun {
     csv = csvs[0];
     candump = logs[0];
   }
+  long signalled_tick = -1;  ///< the log's last tick when the signal went (the firmware is a little further)
+  long last_logged_tick = -1;
+
+  /// Follows the firmware's CSV log as it is written (the writer drains every 2 ms; a
+  /// row reaches the file within a few ticks) and sends SIGTERM once the phase column has
+  /// read `phase` for `ticks` rows; false if the run ended (or 240 s passed) first.
+  bool signal_when_logged(pid_t pid, const std::string& phase, int ticks) {
+    std::string csv_path;
+    std::size_t offset = 0;
+    std::string pending;
+    long phase_col = -1, tick_col = -1;
+    int in_phase = 0;
+    for (auto end = Clock::now() + std::chrono::seconds(240); Clock::now() < end;) {
+      if (csv_path.empty()) {
+        const auto csvs = files_with(dir.path, "firmware_", ".csv");
+        if (!csvs.empty()) csv_path = csvs[0];
+      }
+      if (!csv_path.empty()) {
+        std::ifstream f(csv_path);
+        f.seekg(static_cast<std::streamoff>(offset));
+        std::string chunk((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        offset += chunk.size();
+        pending += chunk;
+        for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
+          const std::string line = pending.substr(0, nl);
+          if (line.empty() || line[0] == '#') continue;
+          std::vector<std::string> fields;
+          std::stringstream ss(line);
+          for (std::string x; std::getline(ss, x, ',');) fields.push_back(x);
+          if (phase_col < 0) {
+            for (std::size_t i = 0; i < fields.size(); ++i) {
+              if (fields[i] == "phase") phase_col = static_cast<long>(i);
+              if (fields[i] == "tick") tick_col = static_cast<long>(i);
+            }
+            continue;
+          }
+          if (static_cast<long>(fields.size()) <= std::max(phase_col, tick_col)) continue;
+          last_logged_tick = std::stol(fields[static_cast<std::size_t>(tick_col)]);
+          in_phase = fields[static_cast<std::size_t>(phase_col)] == phase ? in_phase + 1 : 0;
+          if (in_phase >= ticks) {
+            ::kill(pid, SIGTERM);
+            return true;
+          }
+        }
+      }
+      int status = 0;
+      if (::waitpid(pid, &status, WNOHANG) == pid) return false;  // reaped here: wait() will not find it
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+
   std::string where() const {
     return "\n(run directory " + dir.path + ")\nfirmware stdout:\n" + firmware_out + "\nfirmware stderr:\n" + firmware_err +
            "\nserve summary:\n" + serve.dump(1);
@@ -230,7 +290,9 @@ TEST(e2e_firmware, ThreeJumpsOverSocketcand) {
   EXPECT_FALSE(r.serve["fell"].get<bool>()) << r.where();
   EXPECT_EQ(r.serve["end_stop_hits"], 0) << r.where();
   EXPECT_EQ(r.serve["faults_seen"]["watchdog_trips"], 0) << r.where();
-  EXPECT_EQ(r.serve["faults_seen"]["damped_ticks"], 0) << "the supervisor's damped state was on the bus" << r.where();
+  // Damped commands (Kp 0, Kd > 0, no feed-forward) end the run: the parked leg, released
+  // (docs/executive.md, "The controlled stop"); the supervisor's own damping, never.
+  EXPECT_NE(r.firmware_out.find("damping frames sent 0"), std::string::npos) << r.where();
   EXPECT_EQ(r.serve["bus"]["errors_to_client"], 0) << r.where();
   EXPECT_EQ(r.serve["end_reason"], "client_disconnected") << r.where();
 
@@ -266,6 +328,51 @@ TEST(e2e_firmware, ThreeJumpsOverSocketcand) {
   const int rc = replay.wait(120);
   EXPECT_EQ(rc, 0) << replay.stdout_text() << replay.stderr_text();
   EXPECT_NE(replay.stdout_text().find("bit-identical"), std::string::npos) << replay.stdout_text();
+  if (!HasFailure()) std::system(("rm -rf " + r.dir.path).c_str());
+}
+
+// SIGTERM is the executive's controlled stop (docs/executive.md, "The controlled stop"),
+// end to end: standing (no --jumps: the leg stands in Stance, its crouch) and in the
+// flight of a jump. Either way the run exits 0 with no supervisor trip and no damping
+// of its own on the bus; the simulator saw no end-stop hit and no fall; the firmware's
+// log shows the leg parked (Park, then Passive) with the knee nearly straight.
+void expect_parked_after_sigterm(E2eRun& r, int jumps_completed) {
+  EXPECT_EQ(r.firmware_rc, 0) << r.where();
+  EXPECT_NE(r.firmware_out.find("exit 0"), std::string::npos) << r.where();
+  EXPECT_EQ(r.serve["end_stop_hits"], 0) << r.where();
+  EXPECT_FALSE(r.serve["fell"].get<bool>()) << r.where();
+  // Damped commands (Kp 0, Kd > 0, no feed-forward) end the run: the parked leg, released
+  // (docs/executive.md, "The controlled stop"); the supervisor's own damping, never.
+  EXPECT_NE(r.firmware_out.find("damping frames sent 0"), std::string::npos) << r.where();
+  EXPECT_EQ(r.serve["faults_seen"]["watchdog_trips"], 0) << r.where();
+  const Csv c = read_csv(r.csv);
+  ASSERT_GT(c.rows.size(), 100u) << r.where();
+  bool parked = false;
+  for (std::size_t i = 0; i < c.rows.size(); ++i) {
+    ASSERT_EQ(c.at(i, "fault"), "None") << "tick " << c.at(i, "tick") << r.where();
+    ASSERT_EQ(c.at(i, "supervisor_trips"), "0") << "tick " << c.at(i, "tick") << r.where();
+    parked |= c.at(i, "phase") == "Park";
+  }
+  EXPECT_TRUE(parked) << r.where();
+  const std::size_t last = c.rows.size() - 1;
+  EXPECT_EQ(c.at(last, "phase"), "Passive") << r.where();
+  EXPECT_EQ(c.at(last, "jumps_completed"), std::to_string(jumps_completed)) << r.where();
+  EXPECT_LT(std::abs(std::stod(c.at(last, "knee_q_rad"))), 0.5) << "parked standing, not folded" << r.where();
+}
+
+TEST(e2e_firmware, SigtermStandingParksTheLegAndExitsZero) {
+  E2eRun r;
+  r.run({}, 0, "Stance", 500);
+  if (HasFatalFailure()) return;
+  expect_parked_after_sigterm(r, 0);
+  if (!HasFailure()) std::system(("rm -rf " + r.dir.path).c_str());
+}
+
+TEST(e2e_firmware, SigtermInFlightLandsRecoversParksAndExitsZero) {
+  E2eRun r;
+  r.run({}, 3, "Flight", 50);
+  if (HasFatalFailure()) return;
+  expect_parked_after_sigterm(r, 1);
   if (!HasFailure()) std::system(("rm -rf " + r.dir.path).c_str());
 }
 

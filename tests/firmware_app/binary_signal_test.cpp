@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -109,7 +110,7 @@ int run_until_sigterm(StandingDrives& server, const std::string& dir, const std:
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
+TEST(FirmwareBinary, SigtermIsTheExecutivesControlledStopThenExitsMotorModeAndExitsZero) {
   StandingDrives server;
   char tmpl[] = "/tmp/springbok_fw_sig_XXXXXX";
   ASSERT_NE(mkdtemp(tmpl), nullptr);
@@ -119,9 +120,12 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
   std::ifstream out(out_path);
   const std::string text((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("exit 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("damping frames sent 0"), std::string::npos) << "the supervisor's damping was not needed: " << text;
 
-  // The frame log: the last commands to each drive are the supervisor's damping (at
-  // least the 200 ms rest), then exit motor mode.
+  // The frame log: after the signal the executive parks the leg (docs/executive.md, "The
+  // controlled stop": the settle gains hold the park pose, then kp and the feed-forward
+  // fade to zero), so the last command to each drive has kp 0 and no feed-forward (within
+  // one wire step), one before it still some stiffness; then exit motor mode.
   const std::string log = only_file(dir, ".log");
   ASSERT_FALSE(log.empty());
   std::ifstream in(log);
@@ -135,9 +139,14 @@ TEST(FirmwareBinary, SigtermDampsEveryDriveThenExitsMotorModeAndExitsZero) {
   for (int j = 0; j < 2; ++j) {
     ASSERT_GT(to[j].size(), 300u);
     EXPECT_EQ(as_special(to[j].back()), SpecialCommand::kExitMotorMode);
-    std::size_t damped = 0;
-    for (std::size_t i = to[j].size() - 1; i-- > 0 && is_damping(to[j][i], j);) ++damped;
-    EXPECT_GE(damped, 200u) << "joint " << j;
+    const DriveRanges& r = test_config().drives[j].ranges;
+    const DriveCommand last = decode_command(to[j][to[j].size() - 2], r);
+    EXPECT_EQ(last.kp_nm_per_rad, 0.0) << "joint " << j;
+    EXPECT_LE(std::abs(last.torque_ff_nm), (r.torque_nm.max - r.torque_nm.min) / 4095) << "joint " << j;
+    bool held = false;
+    for (const CanFrame& f : to[j])
+      held |= !as_special(f) && decode_command(f, r).kp_nm_per_rad >= 0.9 * 300.0;  // the settle gains (executive.yaml)
+    EXPECT_TRUE(held) << "joint " << j << ": never held at the settle gains";
     EXPECT_EQ(as_special(to[j].front()), std::nullopt);  // the probe came first, not motor mode
   }
   std::system(("rm -rf " + dir).c_str());

@@ -189,28 +189,65 @@ TEST(Controller, NonFiniteCommandIsNeverSentAndLatchesDamping) {
   expect_damped_then_exit(rig, 180);  // tick 180's own frames are already damping
 }
 
-// SIGTERM in flight: the leg lands on the damped impedance (moving joints: no exit),
-// comes to rest, and only then leaves motor mode; exit code 0.
-TEST(Controller, StopRequestInFlightLandsDampedThenExitsMotorMode) {
+// SIGTERM in flight is the executive's controlled stop: the stop request goes to it every
+// tick from then on; its own commands keep going out (no damping frame: the flight lands
+// and brakes as planned, then the stance honours the stop), and once it is Passive the
+// run leaves motor mode, exit code 0.
+TEST(Controller, StopRequestInFlightIsTheExecutivesControlledStop) {
   Rig rig(3);
   rig.run_until(fsm::Phase::kFlight);
   rig.run(20);
   ASSERT_EQ(rig.exec.phase(), fsm::Phase::kFlight);
+  const std::uint32_t jumps = rig.ctrl.last_outputs().jumps_completed;
   rig.ctrl.request_stop();
   const std::uint64_t at = rig.ctrl.tick_index();
-  rig.drives.drive[1].velocity_rad_per_s = 3.0;  // landing: the knee yields against the damping
-  rig.run(150);
-  EXPECT_EQ(rig.ctrl.mode(), ControlMode::kDamp);
-  rig.drives.drive[1].velocity_rad_per_s = 0.0;  // at rest on the ground
   rig.run(10000);
   ASSERT_TRUE(rig.ctrl.done());
   EXPECT_EQ(rig.ctrl.exit_code(), exit_code::kOk);
   EXPECT_FALSE(rig.ctrl.supervisor().latched());
-  expect_damped_then_exit(rig, at);
-  // Damped for the 150 moving ticks plus the 200 ms rest, not fewer.
-  const std::size_t damped = rig.drives.to(1, at).size() - 1;
-  EXPECT_GE(damped, 150u + 200u);
-  EXPECT_LE(damped, 150u + 200u + 2u);
+  EXPECT_EQ(rig.ctrl.stats().damping_frames, 0u);
+  EXPECT_EQ(rig.ctrl.last_outputs().jumps_completed, jumps + 1) << "the flight's jump was finished, no other begun";
+  for (std::size_t k = at; k < rig.exec.seen.size(); ++k)
+    ASSERT_EQ(rig.exec.seen[k].request, fsm::Request::kStop) << "tick " << k;
+  for (int j = 0; j < 2; ++j) {
+    const auto frames = rig.drives.to(j, at);
+    ASSERT_GE(frames.size(), 2u);
+    for (std::size_t i = 0; i + 1 < frames.size(); ++i) ASSERT_FALSE(is_damping(frames[i], j)) << "joint " << j << " frame " << i;
+    ASSERT_TRUE(as_special(frames.back()));
+    EXPECT_EQ(*as_special(frames.back()), SpecialCommand::kExitMotorMode);
+  }
+}
+
+// An executive that never reaches Passive after the stop (here: a stance that ignores
+// it) is taken over by the damped state stop_timeout_s after the request; exit code 0.
+TEST(Controller, AStopTheExecutiveDoesNotFinishEndsDampedAfterTheTimeout) {
+  FirmwareConfig cfg = test_config();
+  cfg.supervisor.stop_timeout_s = 0.5;
+  LoopbackTransport bus{4096};
+  testing::FakeDrives drives{bus};
+  testing::ScriptedExecutive exec;
+  exec.ignore_stop = true;
+  Controller ctrl(cfg, testing::test_model(), bus, exec, 0, nullptr);
+  std::uint64_t k = 0;
+  for (; k < 300; ++k) {
+    ctrl.tick(TickTime{static_cast<std::int64_t>(k) * 1000000, 0, 0});
+    drives.service(k);
+  }
+  ctrl.request_stop();
+  const std::uint64_t at = k;
+  for (; k < 20000 && !ctrl.done(); ++k) {
+    ctrl.tick(TickTime{static_cast<std::int64_t>(k) * 1000000, 0, 0});
+    drives.service(k);
+  }
+  ASSERT_TRUE(ctrl.done());
+  EXPECT_EQ(ctrl.exit_code(), exit_code::kOk);
+  const auto frames = drives.to(1, at);
+  std::size_t first_damped = 0;
+  while (first_damped < frames.size() && !is_damping(frames[first_damped], 1)) ++first_damped;
+  // Commanded by the executive for the timeout (500 ticks, +-1 for where the check
+  // falls in the tick), then damped.
+  EXPECT_NEAR(static_cast<double>(first_damped), 500.0, 1.5);
+  EXPECT_GT(ctrl.stats().damping_frames, 0u);
 }
 
 // An executive Fault is tier 1's own latched damped state: its commands keep going out

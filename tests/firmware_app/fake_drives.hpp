@@ -78,6 +78,7 @@ class FakeDrives {
 class ScriptedExecutive final : public TickStepper {
  public:
   long nan_at_tick = -1;
+  bool ignore_stop = false;  ///< a stance that never honours Request::kStop
   long ticks = 0;
   std::vector<fsm::Inputs> seen;
 
@@ -90,7 +91,7 @@ class ScriptedExecutive final : public TickStepper {
         break;
       case Phase::kStance:
         if (in.request == fsm::Request::kJump) enter(Phase::kThrust);
-        if (in.request == fsm::Request::kStop) enter(Phase::kPassive);
+        if (in.request == fsm::Request::kStop && !ignore_stop) enter(Phase::kPassive);
         break;
       case Phase::kThrust:
         if (in_phase_ >= 100) enter(Phase::kFlight);

@@ -9,6 +9,6 @@ if(TARGET springbok::sim)  # not in firmware-only builds
   target_include_directories(springbok_executive_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(springbok_executive_sim PUBLIC springbok::fsm springbok::sim)
   springbok_add_gtest(fsm_sim_tests
-    SOURCES executive_sim_test.cpp allocation_test.cpp
+    SOURCES executive_sim_test.cpp allocation_test.cpp park_sim_test.cpp
     LIBS springbok_executive_sim springbok_counting_allocator)
 endif()

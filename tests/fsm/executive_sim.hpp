@@ -40,6 +40,7 @@ class ExecutiveController final : public sim::Controller {
  public:
   explicit ExecutiveController(fsm::Executive& ex) : ex_(ex) {}
   sim::JointCommands step(const sim::SensorReadings& r) override;
+  bool finished() const override { return finished_when(); }
 
   /// Request for the tick at time t (default: kStart at the first tick).
   std::function<fsm::Request(double)> request_at = [](double t) {
@@ -47,6 +48,8 @@ class ExecutiveController final : public sim::Controller {
   };
   /// Whether joint j's reply at tick k is missed.
   std::function<bool(long, int)> drop_reply = [](long, int) { return false; };
+  /// Ends the run after a tick (default: never; the run's duration ends it).
+  std::function<bool()> finished_when = [] { return false; };
   /// Called around every step() (the allocation test counts inside).
   std::function<void(bool)> around_step = [](bool) {};
   std::vector<fsm::Inputs> inputs;

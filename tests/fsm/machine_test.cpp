@@ -227,12 +227,29 @@ TEST_F(Machine, AFarFootHopsNoFasterThanTheSpeedGuard) {
   EXPECT_GT(fastest, 0.5 * config_.thrust.speed_guard_fraction * model::speed_limit_rad_per_s(model_, 0));
 }
 
-TEST_F(Machine, StopInStanceGoesPassive) {
+// A Stop in Stance parks the leg (docs/executive.md, "The controlled stop"): Park at
+// once, commanding the settle gains towards a straighter knee; after the move, the hold
+// and the release (readings still: the rest is seen at once) Passive, and the last Park
+// tick already had no stiffness and no feed-forward.
+TEST_F(Machine, StopInStanceParksThenGoesPassive) {
   auto ex = make(table_.table);
   double t = 0;
   to_stance(*ex, t);
-  run(*ex, t, 1, Request::kStop);
+  const Outputs first = run(*ex, t, 1, Request::kStop);
+  EXPECT_EQ(first.phase, Phase::kPark);
+  EXPECT_EQ(first.joints[1].kp_nm_per_rad, config_.settle.gains.kp_nm_per_rad[1]);
+  const auto& p = config_.park;
+  const int to_released = static_cast<int>((p.duration_s + p.hold_s + p.release_s) / 0.001);
+  Outputs last_park = run(*ex, t, to_released - 2);
+  ASSERT_EQ(last_park.phase, Phase::kPark);  // standing readings: the move lasts duration_s, not longer
+  EXPECT_LT(std::abs(last_park.joints[1].position_rad), std::abs(kCrouch[1]));  // towards straight
+  const int rest = static_cast<int>(config_.braking.rest_hold_s / 0.001) + 5;
+  for (int k = 0; k < rest && ex->phase() == Phase::kPark; ++k) last_park = run(*ex, t, 1);
   EXPECT_EQ(ex->phase(), Phase::kPassive);
+  for (const JointCommand& c : last_park.joints) {
+    EXPECT_EQ(c.kp_nm_per_rad, 0.0);
+    EXPECT_EQ(c.torque_ff_nm, 0.0);
+  }
 }
 
 TEST_F(Machine, ALiftoffThatNeverComesFaultsAtTheTablesLastSample) {

@@ -17,12 +17,12 @@ Phase specified(Phase p, Event e) {
     case Phase::kPassive: return e == Event::kStart ? Phase::kSettle : p;
     case Phase::kSettle:
       if (e == Event::kSettled) return Phase::kStance;
-      if (e == Event::kStop) return Phase::kPassive;
+      if (e == Event::kStop) return Phase::kPark;  // the controlled stop
       if (e == Event::kStanceLost) return Phase::kFault;  // the foot's placement timed out, unloaded
       return p;
     case Phase::kStance:
       if (e == Event::kJump || e == Event::kDwellElapsed) return Phase::kThrust;
-      if (e == Event::kStop) return Phase::kPassive;
+      if (e == Event::kStop) return Phase::kPark;
       return p;
     case Phase::kThrust:
       if (e == Event::kLiftoff) return Phase::kFlight;
@@ -43,6 +43,7 @@ Phase specified(Phase p, Event e) {
       if (e == Event::kStanceLost) return Phase::kFault;  // the foot's placement timed out, unloaded
       return p;
     case Phase::kFault: return e == Event::kReset ? Phase::kPassive : p;
+    case Phase::kPark: return e == Event::kParked ? Phase::kPassive : p;
   }
   return Phase::kFault;
 }
@@ -58,8 +59,8 @@ TEST(Transitions, EveryPhaseEventPairAnswersAsSpecified) {
       ++pairs;
       moves += to != from;
     }
-  EXPECT_EQ(pairs, 9 * 17);
-  EXPECT_EQ(moves, 27);  // the edges of docs/executive.md's diagram
+  EXPECT_EQ(pairs, 10 * 18);
+  EXPECT_EQ(moves, 29);  // the edges of docs/executive.md's diagram
 }
 
 TEST(Transitions, FaultIsReachableFromEveryPhaseAndLeftOnlyByReset) {

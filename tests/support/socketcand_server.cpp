@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -57,6 +58,10 @@ void SocketcandServer::serve() {
   }
   if (stop_) return;
   const int fd = ::accept(listen_fd_, nullptr, nullptr);
+  // A reply per command, as socketcand sends them: with Nagle's algorithm the second of
+  // a tick's two replies waited for the first's delayed ACK (~40 ms a lock-step tick).
+  const int one = 1;
+  setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
   const auto put = [fd](const std::string& s) { ::send(fd, s.data(), s.size(), MSG_NOSIGNAL); };
   put("< hi >");
   firmware_app::SocketcandFramer framer;

@@ -93,7 +93,9 @@ class Controller {
   /// tick first waits up to `budget_us` for the replies to the previous commands.
   /// 0 (the default, and always on a real bus): never wait.
   void set_lockstep_reply_wait(std::int64_t budget_us) { reply_wait_us_ = budget_us; }
-  /// From the signal handler's flag: land on the damped impedance, then exit motor mode.
+  /// From the signal handler's flag: the executive's controlled stop (a jump in progress
+  /// lands and recovers, then the leg parks; Passive), then exit motor mode. The damped
+  /// state only if the executive faults or is not in Passive by supervisor.stop_timeout_s.
   void request_stop() { stop_requested_ = true; }
   bool done() const { return mode_ == ControlMode::kDone; }
   int exit_code() const { return exit_code_; }

@@ -59,6 +59,10 @@ struct SupervisorConfig {
   double rest_velocity_rad_per_s = 0.05;
   double rest_duration_s = 0.2;
   double shutdown_timeout_s = 3.0;
+  /// A stop (SIGINT/SIGTERM, or after --jumps N) is the executive's controlled stop: a
+  /// jump in progress is landed and recovered, then the leg parked; not in Passive by
+  /// this long after the request, the damped state takes over.
+  double stop_timeout_s = 12.0;
 };
 
 struct FirmwareConfig {

@@ -112,6 +112,9 @@ class Executive {
   void enter_fault();
   void run_fault();
   Event check_fault();
+  void enter_park();
+  void run_park();
+  Event check_park();
   void nothing() {}
 
   // Helpers.
@@ -138,9 +141,12 @@ class Executive {
   double min_jerk_within_speed_guard_s(int j, double dq_rad) const;
   int table_index() const;
   double thrust_feedforward(const trajectories::ThrustSample& s, int joint) const;
-  /// The shortest minimum-jerk move from `from` to the start pose that keeps the foot
-  /// loaded with at least (1 - recover.max_unloading) of the weight.
-  double unloading_duration_s(const model::Vec2& from);
+  /// The shortest minimum-jerk move from `from` to `to` that keeps the foot loaded with
+  /// at least (1 - recover.max_unloading) of the weight.
+  double unloading_duration_s(const model::Vec2& from, const model::Vec2& to);
+  /// Park: the most bent pose, with the foot where it is at `from`, whose stance hold
+  /// torques are within park.max_friction_fraction of each joint's static friction.
+  model::Vec2 park_pose(const model::Vec2& from);
   /// From the base estimator's lift-off state: apex and touchdown prediction, landing
   /// gains, ramp timing (at Flight entry, and again if the estimator restarts the flight).
   void plan_landing();
@@ -214,6 +220,9 @@ class Executive {
   bool stance_abort_ = false;    ///< this Braking is a thrust's abort, not a landing
   double stance_check_from_s_ = 0;  ///< the thrust's stance check is armed from this time
   double start_tip_x_m_ = 0;     ///< the plan's start pose: tip x relative to the hip
+  model::Vec2 park_from_q_ = model::Vec2::Zero(), park_q_ = model::Vec2::Zero();  ///< Park: from, to
+  double park_move_s_ = 0;   ///< Park: the move's duration (park.duration_s or longer)
+  double park_still_s_ = 0;  ///< Park, released: how long the joints have been still
 };
 
 }  // namespace springbok::fsm

@@ -84,6 +84,16 @@ struct ExecutiveConfig {
     double hold_s = 0;
     double max_unloading = 0;             ///< fraction of the weight the motion may take off the foot
   } recover;
+  /// The controlled stop (Phase::kPark): a Stop in Settle or Stance stands the leg up along
+  /// the foot's line to a pose its structure and joint friction hold, then releases it.
+  struct {
+    double duration_s = 0;            ///< the move, at least (longer when recover.max_unloading asks)
+    double hold_s = 0;                ///< held there with the settle gains and the hold torque
+    double release_s = 0;             ///< then kp and the hold torque fade to zero (the damping stays)
+    double rest_timeout_s = 0;        ///< released: Passive once still, or after this
+    double max_friction_fraction = 0; ///< the pose: hold torques within this of each joint's static friction
+    double min_knee_bend_rad = 0;     ///< the straightest pose considered (the knee's singularity kept away)
+  } park;
   /// Settle and Recover end with the foot at the plan's stance (config/executive.yaml).
   struct {
     double tolerance_m = 0;   ///< placed: tip x from the hip within this of the start pose's

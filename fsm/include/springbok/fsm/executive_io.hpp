@@ -19,6 +19,7 @@ enum class Phase : std::uint8_t {
   kBraking,    ///< landing impedance held, regenerated energy metered
   kRecover,    ///< back to the start pose, then Stance
   kFault,      ///< latched: damped joints, no feed-forward; leaves only by kReset
+  kPark,       ///< the controlled stop: to a pose the leg's structure holds, then released to Passive
 };
 
 /// Why the executive latched kFault (kNone otherwise).
@@ -53,7 +54,7 @@ enum class Request : std::uint8_t {
   kNone,
   kStart,   ///< Passive -> Settle
   kJump,    ///< Stance -> Thrust (one jump)
-  kStop,    ///< finish the current jump safely, then Passive
+  kStop,    ///< finish the current jump safely, park the leg (Phase::kPark), then Passive
   kReset,   ///< Fault -> Passive (the only way out of Fault)
 };
 

@@ -31,9 +31,10 @@ enum class Event : std::uint8_t {
   /// the foot loaded); Braking after such an abort: the force is still not back;
   /// Settle / Recover: the foot's placement timed out with no ground force.
   kStanceLost,
+  kParked,            ///< Park: moved, held, released, and the joints still (or the rest timed out)
 };
-inline constexpr int kNumEvents = static_cast<int>(Event::kStanceLost) + 1;
-inline constexpr int kNumPhases = static_cast<int>(Phase::kFault) + 1;
+inline constexpr int kNumEvents = static_cast<int>(Event::kParked) + 1;
+inline constexpr int kNumPhases = static_cast<int>(Phase::kPark) + 1;
 
 /// The table's answer; the phase itself means "stay".
 Phase next_phase(Phase from, Event event);
