@@ -58,19 +58,20 @@ demo: build
 	@echo "demo: wrote $(OUT_DIR)/cyclic/ (15 cyclic jumps, executive in the loop: cyclic.json, jumps.csv, paper Fig. 11"
 	@echo "      as fig11_regen.png, and each run's simulator and executive logs cyclic_*_{sim,executive}.csv)"
 
-# The figures of docs/figures.md: each benchmark's output under out/bench/ (stdout kept as
-# .txt where a benchmark writes no JSON), the 15-jump cyclic comparison and the 200-run
-# campaign (BENCH_CAMPAIGN_RUNS; the campaign takes a few minutes of one core).
+# The figures of docs/figures.md: each benchmark's JSON and printed report (.txt) under
+# out/bench/, the 15-jump cyclic comparison and the 200-run campaign (BENCH_CAMPAIGN_RUNS;
+# the campaign takes a few minutes of one core).
 BENCH_CAMPAIGN_RUNS ?= 200
 bench: build
 	@mkdir -p $(OUT_DIR)/bench
-	$(BUILD_DIR)/bench/model_bench --benchmark_out=$(OUT_DIR)/bench/model_bench.json --benchmark_out_format=json
+	$(BUILD_DIR)/bench/model_bench --benchmark_out=$(OUT_DIR)/bench/model_bench.json --benchmark_out_format=json \
+	  --benchmark_color=false > $(OUT_DIR)/bench/model_bench.txt && cat $(OUT_DIR)/bench/model_bench.txt
 	@if [ -x $(BUILD_DIR)/bench/sqp_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json"; \
 	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json > $(OUT_DIR)/bench/sqp_bench.txt && \
 	  cat $(OUT_DIR)/bench/sqp_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
-	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench > $(OUT_DIR)/bench/sim_bench.txt && \
+	  echo "$(BUILD_DIR)/bench/sim_bench config"; $(BUILD_DIR)/bench/sim_bench config > $(OUT_DIR)/bench/sim_bench.txt && \
 	  cat $(OUT_DIR)/bench/sim_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/executive_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/executive_bench"; $(BUILD_DIR)/bench/executive_bench \

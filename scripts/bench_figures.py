@@ -33,7 +33,13 @@ def fmt(x, digits=3):
         return str(x)
     if x == 0:
         return "0"
+    if 1e3 <= abs(x) < 1e9:
+        return f"{x:.0f}"  # no exponent for times in ms or ns
     return f"{x:.{digits}g}"
+
+
+def ratio(x):
+    return (f"{x:.1f}" if x < 100 else f"{x:.0f}") + "x"
 
 
 def table(header, rows):
@@ -60,46 +66,35 @@ def sqp_section(bench_dir):
         speedup = p["ipopt_time_s"] / p["sqp_time_s"] if p["sqp_time_s"] > 0 else float("nan")
         row = [p["name"], p["stages"], p["variables"], p["constraints"], p["sqp_iterations"],
                p.get("sqp_qp_iterations", ""), p["ipopt_iterations"], fmt(1e3 * p["sqp_time_s"]),
-               fmt(1e3 * p["ipopt_time_s"]), fmt(speedup, 2) + "x", "yes" if p["optima_agree"] else "**no**"]
+               fmt(1e3 * p["ipopt_time_s"]), ratio(speedup), "yes" if p["optima_agree"] else "**no**"]
         (hs if p["stages"] == 0 else rows).append(row)
     header = ["problem", "stages", "n", "m", "SQP it", "QP it", "Ipopt it", "SQP ms", "Ipopt ms",
               "speed-up", "agree"]
     if hs:
-        sp = [float(r[9][:-1]) for r in hs]
+        sp = [p["ipopt_time_s"] / p["sqp_time_s"] for p in j["problems"] if p["stages"] == 0]
         it = [r[4] for r in hs]
         ipit = [r[6] for r in hs]
         rows.insert(0, [f"{len(hs)} HS problems", "-", f"{min(r[2] for r in hs)}..{max(r[2] for r in hs)}",
                         f"{min(r[3] for r in hs)}..{max(r[3] for r in hs)}", f"{min(it)}..{max(it)}", "",
-                        f"{min(ipit)}..{max(ipit)}", "", "", f"{fmt(min(sp), 2)}x..{fmt(max(sp), 2)}x",
+                        f"{min(ipit)}..{max(ipit)}", "", "", f"{ratio(min(sp))}..{ratio(max(sp))}",
                         "yes" if all(r[10] == "yes" for r in hs) else "**no**"])
     s += table(header, rows)
     ocps = [p for p in j["problems"] if p["stages"] >= 100]
     if ocps:
         worst = min(ocps, key=lambda p: p["ipopt_time_s"] / p["sqp_time_s"])
         fewer = all(p["sqp_iterations"] <= p["ipopt_iterations"] for p in ocps)
-        s += (f"\nWorst speed-up on the OCPs with >= 100 stages: {fmt(worst['ipopt_time_s'] / worst['sqp_time_s'], 2)}x"
-              f" ({worst['name']}); SQP iterations <= Ipopt's on all of them: {'yes' if fewer else 'no'}.\n")
-    split = evaluation_split(os.path.join(bench_dir, "sqp_bench.txt"))
+        s += (f"\nWorst speed-up on the OCPs with >= 100 stages: {ratio(worst['ipopt_time_s'] / worst['sqp_time_s'])}"
+              f" ({worst['name']});\nSQP iterations <= Ipopt's on all of them: {'yes' if fewer else 'no'}.\n")
+    split = printed_block(os.path.join(bench_dir, "sqp_bench.txt"), "OCP ")
     if split:
         s += ("\nWhere the time goes (one more solve each, the stage functions timed; sqp_bench's report,\n"
               "out/bench/sqp_bench.txt):\n\n```\n" + split + "\n```\n")
     return s + "\n"
 
 
-def evaluation_split(path):
-    """sqp_bench's printed evaluation split: from its `OCP ... free_solver` header to the blank line."""
-    try:
-        lines = open(path).read().splitlines()
-    except FileNotFoundError:
-        return ""
-    for i, line in enumerate(lines):
-        if line.startswith("OCP") and "free_solver" in line:
-            end = next((k for k in range(i, len(lines)) if not lines[k].strip()), len(lines))
-            return "\n".join(lines[i:end])
-    return ""
-
-
-def google_benchmark_section(bench_dir, file, title, counters):
+def google_benchmark_section(bench_dir, file, title, counters, report=None):
+    """A Google Benchmark JSON as a table; `report`: (the benchmark's printed report under
+    out/bench/, the line its summary starts with), the summary appended as printed."""
     name = os.path.join(bench_dir, file)
     j = load_json(name)
     s = f"## {title}\nSource: out/bench/{file}.\n\n"
@@ -112,7 +107,24 @@ def google_benchmark_section(bench_dir, file, title, counters):
         rows.append([b["name"], fmt(b["cpu_time"]) + " " + b.get("time_unit", "ns")] +
                     [fmt(b[c]) if c in b else "" for c in counters])
     s += table(["benchmark", "CPU time"] + counters, rows)
+    if report:
+        block = printed_block(os.path.join(bench_dir, report[0]), report[1])
+        if block:
+            s += f"\nFrom out/bench/{report[0]}:\n\n```\n{block}\n```\n"
     return s + "\n"
+
+
+def printed_block(path, first):
+    """The lines of a printed report from the one starting with `first` to the next blank line."""
+    try:
+        lines = open(path).read().splitlines()
+    except FileNotFoundError:
+        return ""
+    for i, line in enumerate(lines):
+        if line.startswith(first):
+            end = next((k for k in range(i, len(lines)) if not lines[k].strip()), len(lines))
+            return "\n".join(lines[i:end])
+    return ""
 
 
 def text_section(bench_dir, file, title):
@@ -142,7 +154,8 @@ def cyclic_section(bench_dir):
         delays = [d for d in r["touchdown_detection_delay_ms"] if d >= 0]
         planned = r["planned_apex_tip_height_m"]
         errors = [a / planned - 1 for a in r["apex_tip_height_m"] if a > 0] if planned > 0 else []
-        rows.append([landing, f"{r['jumps_completed']}/{j['jumps']}", r["faults"], r["thrust_aborts"],
+        faults = ", ".join(str(f) for f in r["faults"]) if isinstance(r["faults"], list) else str(r["faults"])
+        rows.append([landing, f"{r['jumps_completed']}/{j['jumps']}", faults or "none", r["thrust_aborts"],
                      r["foot_hops"], f"{fmt(min(delays), 2)}-{fmt(max(delays), 2)}" if delays else "-",
                      fmt(r["total_regen_energy_j"], 6),
                      f"{100 * max(errors, key=abs):+.1f} %" if errors else "-",
@@ -233,7 +246,8 @@ def main():
              "iteration counts and results do not.\n\n")
     page += tables_section(a.tables)
     page += sqp_section(a.bench_dir)
-    page += google_benchmark_section(a.bench_dir, "model_bench.json", "Model evaluation (`model_bench`)", [])
+    page += google_benchmark_section(a.bench_dir, "model_bench.json", "Model evaluation (`model_bench`)", [],
+                                     ("model_bench.txt", "Speed-up over MuJoCo"))
     page += text_section(a.bench_dir, "sim_bench.txt", "Simulator (`sim_bench`)")
     page += google_benchmark_section(a.bench_dir, "executive_bench.json", "Executive tick (`executive_bench`)",
                                      ["median_us", "p99_us", "p99.9_us", "max_us", "allocations"])
