@@ -25,10 +25,47 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
   return base_dir + "/" + p;
 }
 
-ValueRange range(const StrictNode& n, const std::string& key) {
+std::string format(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+// A drive range of the MIT encoding (protocols.md): `uint = (x - min) (2^bits - 1) /
+// (max - min)`. Position, velocity and torque are signed fields the drive decodes
+// symmetrically (min = -max: a zero command is the middle code, so a one-sided range
+// would send 0 Nm as a large torque); the gains start at 0 (zero gain must be sendable:
+// the damped safe state has Kp = 0) and the bus voltage at 0 V. Each has a ceiling far
+// above any drive of this class (docs/config.md), so that a typo of a few orders of
+// magnitude (1e308, x100) is refused, not encoded.
+// A positive number at most `max` (the supervisor's limits: past these they never trip).
+double positive_at_most(const StrictNode& n, const std::string& key, double max, const char* unit) {
+  const double x = n.number(key, Bound::kPositive);
+  if (x > max) n.fail(key, "expected a number in (0, " + format(max) + "] " + unit + ", got " + format(x));
+  return x;
+}
+
+enum class RangeKind { kSymmetric, kFromZero };
+ValueRange range(const StrictNode& n, const std::string& key, RangeKind kind, double ceiling, const char* unit) {
   const auto v = n.interval(key);
+  const bool shape_ok = kind == RangeKind::kSymmetric ? v[0] == -v[1] : v[0] == 0.0;
+  if (!shape_ok || v[1] > ceiling)
+    n.fail(key, std::string("expected ") + (kind == RangeKind::kSymmetric ? "[-max, max]" : "[0, max]") + " with max <= " +
+                    format(ceiling) + " " + unit + " (the drive's MIT encoding: " +
+                    (kind == RangeKind::kSymmetric ? "a signed field decoded symmetrically about zero" : "starting at zero") +
+                    "), got [" + format(v[0]) + ", " + format(v[1]) + "]");
   return {v[0], v[1]};
 }
+
+// The ceilings (docs/config.md): the MIT firmware defaults are +-12.5 rad, +-65 rad/s,
+// Kp 0..500, Kd 0..5, and +-I_max Kt GR (112.5 Nm on this leg's drives); the shipped
+// gains go to Kp 3000 and Kd 25.
+constexpr double kMaxPositionRangeRad = 100.0;     // 16 bits: 3 mrad a count at the ceiling
+constexpr double kMaxVelocityRangeRadPerS = 500.0;  // 12 bits: 0.24 rad/s a count
+constexpr double kMaxKpRange = 10000.0;            // Nm/rad
+constexpr double kMaxKdRange = 100.0;              // Nm s/rad
+constexpr double kMaxTorqueRangeNm = 1000.0;       // 12 bits: 0.5 Nm a count
+constexpr double kMaxBusVoltageRangeV = 200.0;     // 8 bits
 
 DriveConfig read_drive(const StrictNode& d, const std::string& joint) {
   DriveConfig c;
@@ -46,14 +83,12 @@ DriveConfig read_drive(const StrictNode& d, const std::string& joint) {
                                    std::to_string(id & 0xFF)));
   c.id = static_cast<std::uint32_t>(id);
   const StrictNode r = d.child("ranges");
-  c.ranges.position_rad = range(r, "position_rad");
-  c.ranges.velocity_rad_per_s = range(r, "velocity_rad_per_s");
-  c.ranges.kp_nm_per_rad = range(r, "kp_nm_per_rad");
-  c.ranges.kd_nm_s_per_rad = range(r, "kd_nm_s_per_rad");
-  c.ranges.torque_nm = range(r, "torque_nm");
-  c.ranges.bus_voltage_v = range(r, "bus_voltage_v");
-  if (c.ranges.kp_nm_per_rad.min != 0 || c.ranges.kd_nm_s_per_rad.min != 0)
-    r.fail("kp_nm_per_rad", "expected gain ranges starting at 0 (zero gain must be sendable: the damped safe state has Kp = 0)");
+  c.ranges.position_rad = range(r, "position_rad", RangeKind::kSymmetric, kMaxPositionRangeRad, "rad");
+  c.ranges.velocity_rad_per_s = range(r, "velocity_rad_per_s", RangeKind::kSymmetric, kMaxVelocityRangeRadPerS, "rad/s");
+  c.ranges.kp_nm_per_rad = range(r, "kp_nm_per_rad", RangeKind::kFromZero, kMaxKpRange, "Nm/rad");
+  c.ranges.kd_nm_s_per_rad = range(r, "kd_nm_s_per_rad", RangeKind::kFromZero, kMaxKdRange, "Nm s/rad");
+  c.ranges.torque_nm = range(r, "torque_nm", RangeKind::kSymmetric, kMaxTorqueRangeNm, "Nm");
+  c.ranges.bus_voltage_v = range(r, "bus_voltage_v", RangeKind::kFromZero, kMaxBusVoltageRangeV, "V");
   return c;
 }
 
@@ -101,13 +136,14 @@ FirmwareConfig read(const StrictNode& root, const std::string& base_dir) {
   const StrictNode s = root.child("supervisor");
   const double period = 1.0 / c.loop.rate_hz;
   c.supervisor.drive_silent_s = s.number_in("drive_silent_s", period, 1.0);
-  c.supervisor.over_voltage_v = s.number("over_voltage_v", Bound::kPositive);
+  c.supervisor.over_voltage_v = positive_at_most(s, "over_voltage_v", kMaxBusVoltageRangeV, "V");
   c.supervisor.deadline_miss_streak = s.integer("deadline_miss_streak", 1, 1000);
   c.supervisor.deadline_late_s = s.number_in("deadline_late_s", 0.0, 1.0);
-  c.supervisor.position_margin_rad = s.number("position_margin_rad", Bound::kNonNegative);
-  c.supervisor.velocity_limit_rad_per_s = s.number("velocity_limit_rad_per_s", Bound::kPositive);
-  c.supervisor.damping_kd_nm_s_per_rad = s.number("damping_kd_nm_s_per_rad", Bound::kPositive);
-  c.supervisor.rest_velocity_rad_per_s = s.number("rest_velocity_rad_per_s", Bound::kPositive);
+  // A reply beyond the joint limits by a radian is an end-stop hit or a wrong zero already.
+  c.supervisor.position_margin_rad = s.number_in("position_margin_rad", 0.0, 1.0);
+  c.supervisor.velocity_limit_rad_per_s = positive_at_most(s, "velocity_limit_rad_per_s", kMaxVelocityRangeRadPerS, "rad/s");
+  c.supervisor.damping_kd_nm_s_per_rad = positive_at_most(s, "damping_kd_nm_s_per_rad", kMaxKdRange, "Nm s/rad");
+  c.supervisor.rest_velocity_rad_per_s = positive_at_most(s, "rest_velocity_rad_per_s", 1.0, "rad/s");
   c.supervisor.rest_duration_s = s.number_in("rest_duration_s", 0.0, 10.0);
   c.supervisor.shutdown_timeout_s = s.number_in("shutdown_timeout_s", 0.0, 60.0);
   for (const auto& d : c.drives) {
@@ -143,6 +179,10 @@ FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::st
   return c;
 }
 
+namespace {
+constexpr double kMaxTorqueRangeOverPeak = 2.0;
+}  // namespace
+
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg) {
   // The bus sits at the pack's voltage: a threshold at or below it latches at tick 1.
   const double pack_v = leg.battery.nominal_voltage_v;
@@ -165,10 +205,14 @@ void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg) {
     if (r.velocity_rad_per_s.min > -jc.velocity_limit_rad_per_s || r.velocity_rad_per_s.max < jc.velocity_limit_rad_per_s)
       refuse("velocity_rad_per_s", "expected a range covering the joint's velocity limit");
     // The reply's torque field is Kt i_q / eta; at the peak current it must not saturate.
+    // The drive's own range is +-I_max Kt GR of its firmware; a configured range more than
+    // twice the leg's peak is not that drive's (and halves the resolution of every command).
     const double peak_nm = a.peak_current_a * a.kt_nm_per_a / a.eta();
-    if (r.torque_nm.min > -peak_nm * (1 - 1e-12) || r.torque_nm.max < peak_nm * (1 - 1e-12)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "expected a range covering +-I_peak Kt GR = +-%.6g Nm", peak_nm);
+    if (r.torque_nm.min > -peak_nm * (1 - 1e-12) || r.torque_nm.max < peak_nm * (1 - 1e-12) ||
+        r.torque_nm.max > kMaxTorqueRangeOverPeak * peak_nm) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "expected a range covering +-I_peak Kt GR = +-%.6g Nm and within +-%.6g Nm, got [%.6g, %.6g]",
+                    peak_nm, kMaxTorqueRangeOverPeak * peak_nm, r.torque_nm.min, r.torque_nm.max);
       refuse("torque_nm", buf);
     }
   }

@@ -22,6 +22,17 @@ if(TARGET firmware_app)
                    -DCONFIG=${SPRINGBOK_CONFIG_DIR}/firmware.yaml -DCOPY=${CMAKE_CURRENT_BINARY_DIR}/firmware_bad.yaml
                    "-DAPPEND_TO_CONFIG=bogus_key: 1" -DEXPECT_RC=2
                    "-DEXPECT_OUT=firmware_bad.yaml:[0-9]+:1: bogus_key: unknown key" -P ${check})
+  # A one-sided and an oversized torque range: the dry run refuses both naming the key.
+  add_test(NAME firmware_app_cli_one_sided_torque_range
+           COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=--config;${CMAKE_CURRENT_BINARY_DIR}/firmware_one_sided.yaml;--dry-run"
+                   -DCONFIG=${SPRINGBOK_CONFIG_DIR}/firmware.yaml -DCOPY=${CMAKE_CURRENT_BINARY_DIR}/firmware_one_sided.yaml
+                   "-DREPLACE_FROM=torque_nm: [-112.5, 112.5]" "-DREPLACE_TO=torque_nm: [-112.5, 1e308]" -DEXPECT_RC=2
+                   "-DEXPECT_OUT=firmware_one_sided.yaml:[0-9]+:[0-9]+: drives.hip.ranges.torque_nm: expected .-max, max." -P ${check})
+  add_test(NAME firmware_app_cli_oversized_torque_range
+           COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=--config;${CMAKE_CURRENT_BINARY_DIR}/firmware_oversized.yaml;--dry-run"
+                   -DCONFIG=${SPRINGBOK_CONFIG_DIR}/firmware.yaml -DCOPY=${CMAKE_CURRENT_BINARY_DIR}/firmware_oversized.yaml
+                   "-DREPLACE_FROM=torque_nm: [-112.5, 112.5]" "-DREPLACE_TO=torque_nm: [-11250, 11250]" -DEXPECT_RC=2
+                   "-DEXPECT_OUT=firmware_oversized.yaml:[0-9]+:[0-9]+: drives.hip.ranges.torque_nm: expected .-max, max. with max <= 1000 Nm" -P ${check})
   add_test(NAME firmware_app_cli_bad_transport
            COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=--config;${SPRINGBOK_CONFIG_DIR}/firmware.yaml;--dry-run;--transport;socketcand:nohost"
                    -DEXPECT_RC=2 "-DEXPECT_OUT=--transport: expected socketcan:IFACE, socketcand:HOST:PORT:BUS or loopback" -P ${check})
@@ -31,6 +42,7 @@ if(TARGET firmware_app)
            COMMAND ${CMAKE_COMMAND} "-DBIN=${bin}" "-DARGS=replay;/nonexistent/run.csv" -DEXPECT_RC=2 "-DEXPECT_OUT=no such file" -P ${check})
   # A bus that does not open (exit 7): FirmwareBinary.ABusThatCannotBeOpenedExitsSevenAndCreatesNoLogDir.
   set_tests_properties(firmware_app_cli_help firmware_app_cli_dry_run firmware_app_cli_unknown_key firmware_app_cli_bad_transport
+                       firmware_app_cli_one_sided_torque_range firmware_app_cli_oversized_torque_range
                        firmware_app_cli_no_config firmware_app_cli_replay_missing PROPERTIES LABELS firmware_app_cli)
 endif()
 

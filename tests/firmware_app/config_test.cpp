@@ -100,6 +100,61 @@ TEST(FirmwareConfig, ATorqueRangeBelowTheDrivesPeakIsRefused) {
   }
 }
 
+// The ranges are the drive's MIT encoding: position, velocity and torque decoded
+// symmetrically about zero, the gains and the bus voltage from zero, each below a
+// ceiling far above any drive of this class. A one-sided torque range made a 0 Nm
+// command decode as -112.5 Nm, +-1e308 as NaN; both, +-11250 and a negative Kd minimum
+// (which used to be reported as the Kp key) are refused at file:line naming the key.
+TEST(FirmwareConfig, RangesThatAreNotTheDrivesEncodingAreRefusedNamingTheKey) {
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"torque_nm: [-112.5, 112.5]", "torque_nm: [-112.5, 1e308]",
+       "drives.hip.ranges.torque_nm: expected [-max, max] with max <= 1000 Nm (the drive's MIT encoding: a signed field "
+       "decoded symmetrically about zero), got [-112.5, 1e+308]"},
+      {"torque_nm: [-112.5, 112.5]", "torque_nm: [-1e308, 1e308]", "drives.hip.ranges.torque_nm: expected [-max, max]"},
+      {"torque_nm: [-112.5, 112.5]", "torque_nm: [-11250, 11250]", "got [-11250, 11250]"},
+      {"position_rad: [-12.5, 12.5]", "position_rad: [-12.5, 20.0]", "drives.hip.ranges.position_rad: expected [-max, max]"},
+      {"velocity_rad_per_s: [-65.0, 65.0]", "velocity_rad_per_s: [-1e308, 1e308]",
+       "drives.hip.ranges.velocity_rad_per_s: expected [-max, max] with max <= 500 rad/s"},
+      {"kp_nm_per_rad: [0.0, 3000.0]", "kp_nm_per_rad: [0.0, 1e308]", "drives.hip.ranges.kp_nm_per_rad: expected [0, max]"},
+      {"kd_nm_s_per_rad: [0.0, 25.0]", "kd_nm_s_per_rad: [-1, 25]", "drives.hip.ranges.kd_nm_s_per_rad: expected [0, max]"},
+      {"bus_voltage_v: [0.0, 63.75]", "bus_voltage_v: [0.0, 1e308]", "drives.hip.ranges.bus_voltage_v: expected [0, max]"},
+      {"velocity_limit_rad_per_s: 30.0", "velocity_limit_rad_per_s: 1e308", "supervisor.velocity_limit_rad_per_s: expected"},
+      {"position_margin_rad: 0.2", "position_margin_rad: 1e308", "supervisor.position_margin_rad: expected"},
+      {"rest_velocity_rad_per_s: 0.05", "rest_velocity_rad_per_s: 1e308", "supervisor.rest_velocity_rad_per_s: expected"},
+  };
+  for (const Case& c : cases) {
+    std::string text = committed_text();
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, std::string(c.from).size(), c.to);
+    try {
+      parse_firmware_config(text, "firmware.yaml");
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const model::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << c.to << " -> " << e.what();
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+}
+
+TEST(FirmwareConfig, ATorqueRangeBeyondTwiceTheDrivesPeakIsRefused) {
+  FirmwareConfig c = load_firmware_config(SPRINGBOK_CONFIG_DIR "/firmware.yaml");
+  c.drives[0].ranges.torque_nm = {-300, 300};  // symmetric and below the ceiling, but not this leg's 112.5 Nm drive
+  const model::LegConfig leg = model::load_leg_config(c.leg_config_path);
+  try {
+    check_against_leg(c, leg);
+    FAIL();
+  } catch (const model::ConfigError& e) {
+    EXPECT_EQ(e.key_path(), "drives.hip.ranges.torque_nm");
+    EXPECT_NE(std::string(e.what()).find("within +-225 Nm, got [-300, 300]"), std::string::npos) << e.what();
+  }
+}
+
 // A reply names its drive in its first byte (protocols.md): hip id 258 would be read as
 // the knee's 2. Ids above 255 are refused naming the key and the id they would alias,
 // with one message for all of them (2048 and up, past the 11-bit CAN range, used to get

@@ -81,7 +81,7 @@ FirmwareConfig load_firmware_config(const std::string& path);
 FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::string& name, const std::string& base_dir = ".");
 
 /// Cross-checks against the leg: the drives' ranges must carry the leg's limits
-/// (torque range >= Kt I_peak GR, or the replies saturate), and the supervisor's
+/// (torque range from Kt I_peak GR, or the replies saturate, up to twice it), and the supervisor's
 /// over-voltage threshold lies above the pack's nominal voltage (else it latches at
 /// tick 1). Throws ConfigError.
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
