@@ -102,7 +102,7 @@ TEST(ExecutiveSim, CyclicJumpsWithMissedRepliesCompleteWithoutFault) {
   }
 }
 
-TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenGoesPassive) {
+TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenParksAndGoesPassive) {
   sim::LegSimulator simulator(leg(), sim_config());
   Executive ex(simulator.model(), cyclic_config(), push_table().table, trajectories::landing_table(),
                LandingMode::kOptimized, PlacementCheck::kWaived);  // a recorded push, paired with no landing table
@@ -119,19 +119,22 @@ TEST(ExecutiveSim, AStopInFlightFinishesTheJumpThenGoesPassive) {
   sim::RunOptions opt;
   opt.stop_when_settled = false;
   opt.record_log = false;
-  simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 6.0, opt);
+  // The jump's end by ~4 s, then the park (move >= 1.5 s, hold, release, rest): 9 s.
+  simulator.run(testing::standing_state(simulator.model(), {-0.6, -1.2}), ctl, 9.0, opt);
   ASSERT_TRUE(stop_sent);
   const Outputs& o = ctl.outputs.back();
   EXPECT_EQ(o.phase, Phase::kPassive);
   EXPECT_EQ(o.fault, FaultCode::kNone);
   EXPECT_EQ(o.jumps_completed, 1u);  // landed, braked and recovered before stopping
-  bool recovered = false, hopped_in_recover = false;
+  bool recovered = false, hopped_in_recover = false, parked = false;
   for (const Outputs& x : ctl.outputs) {
     recovered |= x.phase == Phase::kRecover;
+    parked |= x.phase == Phase::kPark;
     // No foot hop (thrust gains) after the Stop: the hop prepares a jump that is not coming.
     hopped_in_recover |= x.phase == Phase::kRecover && x.joints[0].kp_nm_per_rad == cyclic_config().thrust.gains.kp_nm_per_rad[0];
   }
   EXPECT_TRUE(recovered);
+  EXPECT_TRUE(parked);
   EXPECT_FALSE(hopped_in_recover);
 }
 
