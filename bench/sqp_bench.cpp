@@ -12,6 +12,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -101,6 +102,33 @@ struct EvaluationSplit {
   double speedup_with_a_free_solver() const { return ipopt_total_s / sqp_evaluation_s; }
 };
 
+double hessian_us_per_stage_of(sqp::OcpProblem& ocp) {
+  sqp::OcpAsNlp nlp(ocp);
+  const sqp::OcpLayout& L = nlp.layout();
+  Eigen::VectorXd z(nlp.num_variables());
+  nlp.initial_point(z);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < z.size(); ++i) z[i] += 1e-3 * u(rng);
+  Eigen::VectorXd lambda(nlp.num_constraints());
+  for (int i = 0; i < lambda.size(); ++i) lambda[i] = u(rng);
+  const int np = L.num_parameters;
+  std::vector<Eigen::MatrixXd> hessians;
+  for (const auto& s : L.stages) hessians.emplace_back(s.nx + s.nu + np, s.nx + s.nu + np);
+  double best_s = 1e300;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < L.stages.size(); ++k) {
+      const auto& s = L.stages[k];
+      const Eigen::VectorXd dynamics_weights = -lambda.segment(s.d_offset, s.nx_next);
+      ocp.evaluate_hessian(static_cast<int>(k), z.segment(s.x_offset, s.nx), z.segment(s.x_offset + s.nx, s.nu), z.tail(np),
+                           1.0, dynamics_weights, lambda.segment(s.g_offset, s.ng), hessians[k]);
+    }
+    best_s = std::min(best_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return 1e6 * best_s / static_cast<double>(L.stages.size());
+}
+
 sqp::SqpOptions bench_sqp_options() {
   sqp::SqpOptions options;
   options.max_iterations = 300;  // the take-off problem needs ~200 (Ipopt: 192)
@@ -134,6 +162,16 @@ EvaluationSplit split_evaluation(sqp::OcpProblem& ocp, int reps) {
   return split;
 }
 
+// Microseconds per stage of one evaluate_hessian pass over all stages of `ocp` by the
+// given derivative path, at its initial point moved by 1e-3 and with multipliers of both
+// signs (the least of a few passes); < 0 when the problem has no such path.
+double hessian_us_per_stage(sqp::OcpProblem& ocp, sqp::DerivativePath path) {
+  if (!ocp.set_derivative_path(path)) return path == sqp::DerivativePath::kFast ? hessian_us_per_stage_of(ocp) : -1.0;
+  const double us = hessian_us_per_stage_of(ocp);
+  ocp.set_derivative_path(sqp::DerivativePath::kFast);
+  return us;
+}
+
 struct Row {
   std::string name;
   int stages = 0, variables = 0, constraints = 0;
@@ -142,6 +180,7 @@ struct Row {
   bool sqp_converged = false, ipopt_converged = false, optima_agree = false;
   bool has_split = false;  ///< OCPs only
   EvaluationSplit split;
+  double hessian_us = -1, hessian_us_reference = -1;  ///< per stage, fast / nested-dual path (OCPs)
 };
 
 using SqpSolve = std::function<sqp::SqpResult(const sqp::SqpOptions&)>;
@@ -178,6 +217,8 @@ Row bench(const std::string& name, int stages, sqp::Nlp& nlp, const SqpSolve& so
   row.optima_agree = row.sqp_converged && row.ipopt_converged &&
                      std::abs(ours.objective - reference.objective) <= 1e-6 * std::max(1.0, std::abs(reference.objective));
   if (ocp) {
+    row.hessian_us = hessian_us_per_stage(*ocp, sqp::DerivativePath::kFast);
+    row.hessian_us_reference = hessian_us_per_stage(*ocp, sqp::DerivativePath::kReference);
     row.has_split = true;
     row.split = split_evaluation(*ocp, min_reps);
     if (row.split.sqp_iterations != row.sqp_iterations || row.split.ipopt_iterations != row.ipopt_iterations)
@@ -222,6 +263,9 @@ nlohmann::json row_json(const Row& r) {
     j["speedup_without_evaluation"] = r.split.speedup_without_evaluation();
     j["speedup_of_evaluation_alone"] = r.split.speedup_of_evaluation_alone();
     j["speedup_with_a_free_solver"] = r.split.speedup_with_a_free_solver();
+    j["hessian_us_per_stage"] = r.hessian_us;
+    j["hessian_us_per_stage_reference"] =
+        r.hessian_us_reference >= 0 ? nlohmann::json(r.hessian_us_reference) : nlohmann::json(nullptr);
   }
   return j;
 }
@@ -337,6 +381,17 @@ int main(int argc, char** argv) {
                   100.0 * r.split.sqp_evaluation_s / r.split.sqp_total_s,
                   100.0 * r.split.ipopt_evaluation_s / r.split.ipopt_total_s, r.split.speedup_without_evaluation(),
                   r.split.speedup_of_evaluation_alone(), r.split.speedup_with_a_free_solver());
+    }
+    // The stage Hessian (evaluate_hessian, all stages, one pass) by the problem's fast
+    // path and by its nested-dual reference, in the same run.
+    std::printf("\n%-38s | %14s %14s %8s\n", "OCP", "hessian_us", "reference_us", "ratio");
+    for (const Row& r : rows) {
+      if (!r.has_split) continue;
+      if (r.hessian_us_reference >= 0)
+        std::printf("%-38s | %14.2f %14.2f %7.1fx\n", r.name.c_str(), r.hessian_us, r.hessian_us_reference,
+                    r.hessian_us_reference / r.hessian_us);
+      else
+        std::printf("%-38s | %14.2f %14s %8s\n", r.name.c_str(), r.hessian_us, "-", "-");
     }
     std::printf("\noptima agree on all %zu problems: %s\n", rows.size(), all_agree ? "yes" : "NO");
     if (worst_ocp < 1e300)

@@ -19,6 +19,7 @@
 #include "springbok/model/battery.hpp"
 #include "springbok/model/config_hash.hpp"
 #include "springbok/model/impact.hpp"
+#include "landing_derivatives.hpp"
 
 namespace springbok::offline_opt {
 
@@ -181,26 +182,21 @@ Eigen::Matrix<S, kNumLandingQuantities, 1> landing_node_quantities(const model::
   S p = S(0.0);
   for (int j = 0; j < 2; ++j) p += model::battery_power_w<S>(m.config.actuators[j], iq[j], S(0.0), v[1 + j]);
   out[kLqBatteryPower] = p;
-  using std::sqrt;
-  const S eps(s.positive_part_smoothing_w);
-  out[kLqRegenPower] = S(0.5) * (p + sqrt(p * p + eps * eps));
+  out[kLqRegenPower] = smooth_positive_part<S>(p, s.positive_part_smoothing_w);
   out[kLqLandingHip] = q[1] - w[6];
   out[kLqLandingKnee] = q[2] - w[7];
   out[kLqTipHeight] = d.kin.tip[1];
   out[kLqTipX] = d.kin.tip[0] - d.kin.hip[0];
-  // Sticking impact (eq. 22 with J v+ = 0): Lambda = -(J B^-1 J^T)^-1 J v-.
-  model::Vec3T<S> v_minus;
-  v_minus << S(-V), S(0.0), S(0.0);
-  const Eigen::Matrix<S, 3, 2> Binv_Jt = model::detail::spd_solve3<S, 2>(d.B, d.kin.J_tip.transpose());
-  const model::Mat2T<S> lambda_inv = d.kin.J_tip * Binv_Jt;
-  const model::Vec2T<S> impulse = -(model::detail::inverse2<S>(lambda_inv) * (d.kin.J_tip * v_minus));
-  const model::Vec3T<S> v_plus = v_minus + Binv_Jt * impulse;
+  model::Vec3T<S> v_plus;
+  model::Vec2T<S> impulse;
+  S energy_lost;
+  sticking_impact<S>(d, V, v_plus, impulse, energy_lost);
   out[kLqImpactVz] = v[0] - v_plus[0];
   out[kLqImpactVhip] = v[1] - v_plus[1];
   out[kLqImpactVknee] = v[2] - v_plus[2];
   out[kLqImpulseConePlus] = impulse[0] - mu * impulse[1];
   out[kLqImpulseConeMinus] = -impulse[0] - mu * impulse[1];
-  out[kLqImpactLoss] = S(0.5) * (v_minus.dot(d.B * v_minus) - v_plus.dot(d.B * v_plus));
+  out[kLqImpactLoss] = energy_lost;
   Eigen::Matrix<S, kLandingNw, 1> w_rest = w;
   w_rest.template segment<3>(3).setZero();
   model::DataTpl<S> d_rest;
@@ -271,7 +267,7 @@ VecW stack(sqp::ConstVec x, sqp::ConstVec p) {
 }  // namespace
 
 LandingOcp::LandingOcp(const model::Model& model, const LandingSettings& settings, double impact_velocity_mps)
-    : model_(model), s_(settings), v_impact_(impact_velocity_mps) {
+    : model_(model), terms_(model::leg_terms_parameters(model)), s_(settings), v_impact_(impact_velocity_mps) {
   rows_ = {kLqForceZ, kLqConePlus, kLqConeMinus, kLqCurrentHip, kLqCurrentKnee, kLqKneeHeight};
   first_rows_ = rows_;
   for (int r : {kLqLandingHip, kLqLandingKnee, kLqTipHeight, kLqImpactVz, kLqImpactVhip, kLqImpactVknee,
@@ -370,8 +366,32 @@ bool LandingOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec, sqp::ConstV
   return y.allFinite();
 }
 
+bool LandingOcp::fast_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec p, double cost_weight,
+                                  const sqp::ConstVec* dynamics_weights, const sqp::ConstVec* path_weights,
+                                  sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian,
+                                  sqp::Mat* hessian) const {
+  const bool with_hessian = hessian != nullptr;
+  Eigen::Matrix<double, kNq, 1> weights = Eigen::Matrix<double, kNq, 1>::Zero();
+  const auto& rows = constrained_quantities(stage);
+  if (with_hessian)
+    for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = (*path_weights)[r];
+  VecX dyn_weights = VecX::Zero();
+  if (with_hessian && stage < num_stages()) dyn_weights = *dynamics_weights;
+  LandingStageDerivatives d;
+  landing_stage_derivatives(model_, terms_, s_, v_impact_, stage, stack(x, p), cost_weight, dyn_weights, weights,
+                            with_hessian, d);
+  cost_gradient = d.cost_gradient;
+  if (stage < num_stages()) dynamics_jacobian = d.dynamics_jacobian;
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r) = d.quantity_jacobian.row(rows[r]);
+  if (with_hessian) *hessian = d.hessian;
+  return d.cost_gradient.allFinite() && d.dynamics_jacobian.allFinite() && d.quantity_jacobian.allFinite() &&
+         (!with_hessian || d.hessian.allFinite());
+}
+
 bool LandingOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec, sqp::ConstVec p, sqp::Vec cost_gradient,
                                       sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) {
+  if (path_ == sqp::DerivativePath::kFast)
+    return fast_derivatives(stage, x, p, 0.0, nullptr, nullptr, cost_gradient, dynamics_jacobian, path_jacobian, nullptr);
   Eigen::Matrix<double, kNout, 1> y;
   Eigen::Matrix<double, kNout, kLandingNw> J;
   model::ad::jacobian<kNout, kLandingNw>([&](const auto& w) { return stage_outputs(model_, s_, v_impact_, stage, w); },
@@ -399,6 +419,9 @@ bool LandingOcp::evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sq
                                                   double cost_weight, sqp::ConstVec dynamics_weights,
                                                   sqp::ConstVec path_weights, sqp::Vec cost_gradient,
                                                   sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) {
+  if (path_ == sqp::DerivativePath::kFast)
+    return fast_derivatives(stage, x, p, cost_weight, &dynamics_weights, &path_weights, cost_gradient,
+                            dynamics_jacobian, path_jacobian, &hessian);
   Eigen::Matrix<double, kNout, 1> wts = Eigen::Matrix<double, kNout, 1>::Zero();
   wts[0] = cost_weight;
   if (stage < num_stages()) wts.segment<kLandingNx>(1) = dynamics_weights;

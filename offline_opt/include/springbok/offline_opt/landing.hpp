@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 
 #include "springbok/model/leg_model.hpp"
+#include "springbok/model/leg_terms.hpp"
 #include "springbok/model/strict_yaml.hpp"
 #include "springbok/offline_opt/sqp/ocp.hpp"
 
@@ -169,6 +170,12 @@ class LandingOcp final : public sqp::OcpProblem {
   bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
                                         sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override;
+  /// kFast (the default): landing_derivatives.cpp's closed-form path; kReference: one
+  /// nested-dual pass over the stage function.
+  bool set_derivative_path(sqp::DerivativePath path) override {
+    path_ = path;
+    return true;
+  }
 
   /// The initial point: a rollout of the model from these gains.
   void set_start(const LandingGains& g);
@@ -179,7 +186,14 @@ class LandingOcp final : public sqp::OcpProblem {
   std::vector<Eigen::Matrix<double, kLandingNx, 1>> states_of(const Eigen::VectorXd& z) const;
 
  private:
+  /// The fast path; without `hessian` (and its weights) the first derivatives only.
+  bool fast_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec p, double cost_weight,
+                        const sqp::ConstVec* dynamics_weights, const sqp::ConstVec* path_weights,
+                        sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian,
+                        sqp::Mat* hessian) const;
   const model::Model& model_;
+  model::LegTermsParameters terms_;
+  sqp::DerivativePath path_ = sqp::DerivativePath::kFast;
   LandingSettings s_;
   double v_impact_;
   std::vector<int> first_rows_, rows_, last_rows_;
