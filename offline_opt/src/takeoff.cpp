@@ -9,6 +9,7 @@
 #include "springbok/model/autodiff.hpp"
 #include "springbok/model/battery.hpp"
 #include "springbok/offline_opt/leg_bounds.hpp"
+#include "takeoff_derivatives.hpp"
 
 namespace springbok::offline_opt {
 
@@ -148,7 +149,12 @@ template Eigen::Matrix<double, kNumNodeQuantities, 1> node_quantities<double>(co
 
 TakeoffOcp::TakeoffOcp(const model::Model& model, const TakeoffSettings& settings, int stance_intervals,
                        int flight_intervals, double fixed_dt_s)
-    : model_(model), s_(settings), n_stance_(stance_intervals), n_flight_(flight_intervals), fixed_dt_(fixed_dt_s) {
+    : model_(model),
+      terms_(model::leg_terms_parameters(model)),
+      s_(settings),
+      n_stance_(stance_intervals),
+      n_flight_(flight_intervals),
+      fixed_dt_(fixed_dt_s) {
   // The tip is put on the ground at the first node only and then held by its velocity
   // (paper eqs. 12-13): holding both its height and its velocity at every node makes
   // the constraint gradients of neighbouring nodes nearly dependent.
@@ -381,8 +387,44 @@ bool TakeoffOcp::evaluate(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::Cons
   return nq.allFinite() && std::isfinite(cost);
 }
 
+bool TakeoffOcp::fast_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                                  const sqp::ConstVec* dynamics_weights, const sqp::ConstVec* path_weights,
+                                  sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian,
+                                  sqp::Mat* hessian) const {
+  const bool last = stage == num_stages(), with_hessian = hessian != nullptr;
+  Eigen::Matrix<double, kTakeoffNw, 1> w = Eigen::Matrix<double, kTakeoffNw, 1>::Zero();
+  w.head<kTakeoffNx>() = x;
+  if (!last) w.segment<kTakeoffNu>(kTakeoffNx) = u;
+  w.tail<kTakeoffNp>() = p;
+  Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();
+  const auto& rows = constrained_quantities(stage);
+  if (with_hessian)
+    for (std::size_t r = 0; r < rows.size(); ++r) weights[rows[r]] = (*path_weights)[r];
+  Vec11 dyn_weights = Vec11::Zero();
+  if (with_hessian && !last) dyn_weights = *dynamics_weights;
+  TakeoffStageDerivatives d;
+  takeoff_stage_derivatives(model_, terms_, s_, in_stance(stage), last, w, cost_weight, dyn_weights, weights,
+                            with_hessian, d);
+  // The last stage's w is (x, p): the running stage's columns without u.
+  const int nw = last ? kTakeoffNx + kTakeoffNp : kNw;
+  auto column = [&](int j) { return last && j >= kTakeoffNx ? j + kTakeoffNu : j; };
+  path_jacobian.setZero();
+  for (std::size_t r = 0; r < rows.size(); ++r) path_jacobian.row(r).head<kTakeoffNx>() = d.quantity_jacobian.row(rows[r]);
+  for (int j = 0; j < nw; ++j) {
+    cost_gradient[j] = d.cost_gradient[column(j)];
+    if (!last) dynamics_jacobian.col(j) = d.dynamics_jacobian.col(j);
+    if (with_hessian)
+      for (int i = 0; i < nw; ++i) (*hessian)(i, j) = d.hessian(column(i), column(j));
+  }
+  return d.quantity_jacobian.allFinite() && d.cost_gradient.allFinite() && d.dynamics_jacobian.allFinite() &&
+         (!with_hessian || d.hessian.allFinite());
+}
+
 bool TakeoffOcp::evaluate_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p,
                                       sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian) {
+  if (path_ == sqp::DerivativePath::kFast)
+    return fast_derivatives(stage, x, u, p, 0.0, nullptr, nullptr, cost_gradient, dynamics_jacobian, path_jacobian,
+                            nullptr);
   const Vec11 xs = x;
   const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> nq;
@@ -426,6 +468,9 @@ bool TakeoffOcp::evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sq
                                                   double cost_weight, sqp::ConstVec dynamics_weights,
                                                   sqp::ConstVec path_weights, sqp::Vec cost_gradient,
                                                   sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) {
+  if (path_ == sqp::DerivativePath::kFast)
+    return fast_derivatives(stage, x, u, p, cost_weight, &dynamics_weights, &path_weights, cost_gradient,
+                            dynamics_jacobian, path_jacobian, &hessian);
   const Vec11 xs = x;
   const double mu = s_.design_friction_coefficient;
   Eigen::Matrix<double, kNumNodeQuantities, 1> weights = Eigen::Matrix<double, kNumNodeQuantities, 1>::Zero();

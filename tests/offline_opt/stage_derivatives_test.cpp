@@ -100,6 +100,37 @@ TEST(StageDerivatives, LandingFastPathEqualsTheNestedDualsOnAThousandPoints) {
   }
 }
 
+void expect_takeoff_paths_agree(const model::Model& m, TakeoffSettings s, const std::string& name) {
+  for (const bool refined : {false, true}) {
+    TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals, refined ? s.refined_dt_s : 0.0);
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    Worst worst;
+    for (int trial = 0; trial < 1000; ++trial) {
+      const int stage = trial % (ocp.num_stages() + 1);
+      const auto dim = ocp.dimensions(stage);
+      Eigen::VectorXd x(dim.states), uu(dim.controls), p(kTakeoffNp);
+      ocp.initial_guess(stage, x, uu);
+      ocp.initial_parameters(p);
+      for (int i = 0; i < x.size(); ++i) x[i] += (i < 3 ? 0.3 : 1.0) * u(rng);  // scaled: all O(1)
+      for (int i = 0; i < uu.size(); ++i) uu[i] += u(rng);
+      for (int i = 0; i < kTakeoffNp; ++i) p[i] *= 1.0 + 0.3 * u(rng);
+      compare_paths(ocp, stage, x, uu, p, rng, worst);
+    }
+    expect_within_tolerance(worst, std::string("take-off ") + (refined ? "refined" : "coarse") + ", " + name +
+                                       (s.targets_height() ? ", family" : ""));
+  }
+}
+
+TEST(StageDerivatives, TakeoffFastPathEqualsTheNestedDualsOnAThousandPoints) {
+  const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_CONFIG_DIR "/takeoff.yaml");
+  expect_takeoff_paths_agree(testing::shipped_leg(), s, "awesome_leg");
+  expect_takeoff_paths_agree(second_leg(false), s, "strong_knee_forward");
+  TakeoffSettings family = s;  // the family of jumps: the battery energy in the running cost
+  family.target_apex_tip_height_m = 0.3;
+  expect_takeoff_paths_agree(testing::shipped_leg(), family, "awesome_leg");
+}
+
 // The solver's path does not depend on which exact derivatives it is given: the same
 // iterations and the same objective to 1e-10 relative (the two paths' Hessians differ by
 // ~1e-13 relative, a quadratically converging Newton method carries that into the
@@ -121,6 +152,25 @@ TEST(StageDerivatives, TheLandingSolvesTheSameByEitherPath) {
   EXPECT_EQ(reports[0].iterations, reports[1].iterations);
   EXPECT_NEAR(reports[1].objective, reports[0].objective, 1e-10 * std::abs(reports[0].objective));
   std::printf("landing 2.7 m/s: %d / %d iterations, objective %.15g / %.15g (reference / fast)\n",
+              reports[0].iterations, reports[1].iterations, reports[0].objective, reports[1].objective);
+}
+
+TEST(StageDerivatives, TheTakeoffSolvesTheSameByEitherPath) {
+  const model::Model m = testing::shipped_leg();
+  const TakeoffSettings s = load_takeoff_settings(SPRINGBOK_SOURCE_DIR "/tests/offline_opt/takeoff_ci.yaml");
+  OcpSolveOptions options;
+  options.tolerance = s.tolerance;
+  options.max_iterations = s.max_iterations;
+  OcpSolveReport reports[2];
+  for (int i = 0; i < 2; ++i) {
+    TakeoffOcp ocp(m, s, s.stance_intervals, s.flight_intervals);
+    ASSERT_TRUE(ocp.set_derivative_path(i == 0 ? sqp::DerivativePath::kReference : sqp::DerivativePath::kFast));
+    reports[i] = solve_ocp(ocp, SolverChoice::kSqp, options);
+    ASSERT_TRUE(reports[i].converged) << reports[i].status;
+  }
+  EXPECT_EQ(reports[0].iterations, reports[1].iterations);
+  EXPECT_NEAR(reports[1].objective, reports[0].objective, 1e-10 * std::abs(reports[0].objective));
+  std::printf("take-off (CI instance): %d / %d iterations, objective %.15g / %.15g (reference / fast)\n",
               reports[0].iterations, reports[1].iterations, reports[0].objective, reports[1].objective);
 }
 

@@ -31,7 +31,10 @@ TEST(TakeoffOcp, DerivativesMatchFiniteDifferencesOnEveryKindOfStage) {
   TakeoffOcp ocp(m, s, 6, 4);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  // Both derivative paths: the nested-dual reference and the closed-form fast path.
+  for (const auto path : {sqp::DerivativePath::kReference, sqp::DerivativePath::kFast})
   for (int stage : {0, 3, 5, 6, 9, 10}) {  // first, stance, last stance, first flight, flight, apex
+    ASSERT_TRUE(ocp.set_derivative_path(path));
     const auto dim = ocp.dimensions(stage);
     const int nx = dim.states, nu = dim.controls, np = kTakeoffNp;
     Eigen::VectorXd x(nx), u(nu), p(np);

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "springbok/model/leg_model.hpp"
+#include "springbok/model/leg_terms.hpp"
 #include "springbok/model/strict_yaml.hpp"
 #include "springbok/offline_opt/ocp_solve.hpp"
 #include "springbok/offline_opt/sqp/ocp.hpp"
@@ -188,6 +189,17 @@ class TakeoffOcp final : public sqp::OcpProblem {
   bool evaluate_derivatives_and_hessian(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
                                         sqp::ConstVec dynamics_weights, sqp::ConstVec path_weights, sqp::Vec cost_gradient,
                                         sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian, sqp::Mat hessian) override;
+  /// kFast: takeoff_derivatives.cpp's closed-form path (equal to the reference to ~1e-14
+  /// relative, 50x cheaper per stage Hessian); kReference (the default): the nested-dual
+  /// passes over the node quantities and the transition. The reference stays the default
+  /// because the shipped coarse problem's path moves with last-bit changes of its
+  /// derivatives: with the fast path our SQP converges in 70 instead of 83 iterations to
+  /// another local optimum whose refined grid has 776 nodes (TakeoffPipeline asks >= 800);
+  /// the CI instance solves the same by either path (tests/offline_opt/stage_derivatives_test.cpp).
+  bool set_derivative_path(sqp::DerivativePath path) override {
+    path_ = path;
+    return true;
+  }
 
   /// Use `guess` (same grid) as the initial point instead of the crouched pose.
   /// Kept as a copy: the problem refers to nothing of the caller's after this call.
@@ -204,7 +216,14 @@ class TakeoffOcp final : public sqp::OcpProblem {
 
  private:
   bool in_stance(int stage) const { return stage < n_stance_; }
+  /// The fast path; without `hessian` (and its weights) the first derivatives only.
+  bool fast_derivatives(int stage, sqp::ConstVec x, sqp::ConstVec u, sqp::ConstVec p, double cost_weight,
+                        const sqp::ConstVec* dynamics_weights, const sqp::ConstVec* path_weights,
+                        sqp::Vec cost_gradient, sqp::Mat dynamics_jacobian, sqp::Mat path_jacobian,
+                        sqp::Mat* hessian) const;
   const model::Model& model_;
+  model::LegTermsParameters terms_;
+  sqp::DerivativePath path_ = sqp::DerivativePath::kReference;
   TakeoffSettings s_;
   int n_stance_, n_flight_;
   double fixed_dt_;
