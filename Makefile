@@ -70,7 +70,7 @@ bench: build
 	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json > $(OUT_DIR)/bench/sqp_bench.txt && \
 	  cat $(OUT_DIR)/bench/sqp_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
-	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench > $(OUT_DIR)/bench/sim_bench.txt && \
+	  echo "$(BUILD_DIR)/bench/sim_bench"; $(BUILD_DIR)/bench/sim_bench --json $(OUT_DIR)/bench/sim_bench.json > $(OUT_DIR)/bench/sim_bench.txt && \
 	  cat $(OUT_DIR)/bench/sim_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/executive_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/executive_bench"; $(BUILD_DIR)/bench/executive_bench \

@@ -10,7 +10,9 @@ endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cpp AND TARGET springbok::sim)
   add_executable(sim_bench sim_bench.cpp)
-  target_link_libraries(sim_bench PRIVATE springbok::sim springbok_test_support mujoco::mujoco benchmark::benchmark)
+  target_link_libraries(sim_bench PRIVATE springbok::sim springbok::trajectories springbok_test_support mujoco::mujoco
+    nlohmann_json::nlohmann_json)
+  target_compile_definitions(sim_bench PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}")
 endif()
 
 # The executive's tick over a recorded jump (the simulator records it; the harness is

@@ -1,7 +1,9 @@
 # Settings of the leg simulator (sim/, docs/sim.md). SI units, radians; every key
 # names its unit. The leg itself is config/awesome_leg.yaml.
 
-integrator:                      # SUNDIALS CVODE 6.4
+integrator:                      # SUNDIALS 6.4 (docs/sim.md, "State and integrator")
+  method: arkode_erk                   # arkode_erk (in the loop) | cvode (Adams/BDF: the reference)
+  erk_table: ARKODE_DORMAND_PRINCE_7_4_5  # arkode_erk: ARKODE_DORMAND_PRINCE_7_4_5 | ARKODE_VERNER_8_5_6 | ARKODE_FEHLBERG_13_7_8
   relative_tolerance: 1.0e-10
   absolute_tolerance_si: 1.0e-12       # on q [m, rad] and v [m/s, rad/s]
   energy_absolute_tolerance_j: 1.0e-9  # on the battery/loss energy integrals

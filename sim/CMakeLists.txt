@@ -3,8 +3,10 @@ add_library(springbok_sim
   src/sim_config.cpp
   src/sensors.cpp
   src/leg_sim.cpp
+  src/drive_model.cpp
   src/leg_dynamics.cpp
   src/cvode_integrator.cpp
+  src/arkode_integrator.cpp
   src/run_loop.cpp
   src/contact_events.cpp
   src/csv_log.cpp
@@ -18,7 +20,7 @@ add_library(springbok::sim ALIAS springbok_sim)
 target_include_directories(springbok_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(springbok_sim
   PUBLIC springbok::model springbok::firmware_app springbok::fsm
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 add_executable(leg_sim tools/leg_sim_main.cpp tools/tool_common.cpp tools/drop_command.cpp tools/replay_command.cpp

@@ -50,7 +50,7 @@ class CvodeIntegrator final : public OdeIntegrator {
 
   double* y() override { return N_VGetArrayPointer(y_); }
 
-  void restart(double t, double t_stop) override {
+  void restart(double t, double t_stop, bool) override {
     mem_ = (dyn_.phase == Phase::kCompliant && bdf_) ? bdf_ : adams_;
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
     int dir[kNumRoots];
@@ -135,6 +135,14 @@ class CvodeIntegrator final : public OdeIntegrator {
 
 std::unique_ptr<OdeIntegrator> make_cvode_integrator(LegDynamics& dynamics) {
   return std::make_unique<CvodeIntegrator>(dynamics);
+}
+
+std::unique_ptr<OdeIntegrator> make_integrator(LegDynamics& dynamics) {
+  switch (dynamics.cfg.integrator.method) {
+    case IntegratorMethod::kCvode: return make_cvode_integrator(dynamics);
+    case IntegratorMethod::kArkodeErk: return make_arkode_erk_integrator(dynamics);
+  }
+  throw std::logic_error("unknown integrator method");
 }
 
 }  // namespace springbok::sim::detail

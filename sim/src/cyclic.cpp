@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iterator>
 #include <ostream>
 
@@ -13,6 +14,12 @@
 namespace springbok::sim {
 
 namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 /// The ledger's regen at the first log row of event `index` (rows before and after an
 /// event carry the same integrals).
@@ -28,6 +35,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
                         const fsm::ExecutiveConfig& executive_config, const trajectories::ThrustTable& thrust,
                         const trajectories::LandingTable& landing, const CyclicSpec& spec) {
   const auto wall_start = std::chrono::steady_clock::now();
+  const double cpu_start = thread_cpu_s();
   CyclicResult res;
   res.landing = spec.landing == fsm::LandingMode::kOptimized ? "optimized" : "baseline";
   if (thrust.num_samples < 1) throw std::invalid_argument("cyclic: the thrust table '" + std::string(thrust.name) + "' is empty");
@@ -284,6 +292,7 @@ CyclicResult run_cyclic(const model::LegConfig& plant_leg, const SimConfig& sim_
   if (spec.keep_logs) res.ticks = ticks;
   else res.run.log.clear();
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  res.cpu_time_s = thread_cpu_s() - cpu_start;
   return res;
 }
 

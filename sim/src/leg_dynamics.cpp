@@ -7,6 +7,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/battery.hpp"
+#include "springbok/sim/drive_model.hpp"
 
 namespace springbok::sim::detail {
 
@@ -22,18 +23,14 @@ LegDynamics::LegDynamics(const model::LegConfig& leg, const SimConfig& c)
 
 void LegDynamics::drive(const Vec3& q, const Vec3& v, Eval& e) const {
   for (int j = 0; j < 2; ++j) {
-    const DriveCommand& c = cmd[j];
     const model::ActuatorConfig& act = m.config.actuators[j];
-    const double qj = q[j + 1], vj = v[j + 1];
-    const double tau_cmd = c.kp_nm_per_rad * (c.position_rad - qj) + c.kd_nm_s_per_rad * (c.velocity_rad_per_s - vj) +
-                           c.torque_ff_nm;
-    // The drive turns the commanded link torque into i_q by Kt and the gear alone
-    // (it knows no friction): current_for_torque at zero speed and acceleration.
-    e.iq_demand[j] = model::current_for_torque(m, j, tau_cmd, 0.0, 0.0);
-    const double iq = model::clamp_current(m, j, e.iq_demand[j]);
+    const double vj = v[j + 1];
+    const DriveOutput o = drive_joint(m, j, cmd[j], q[j + 1], vj);
+    e.iq_demand[j] = o.iq_demand_a;
+    const double iq = o.iq_a;
     e.iq[j] = iq;
-    e.tau[j] = model::torque_for_current(m, j, iq, vj, 0.0);  // Kt i_q / eta - friction
-    e.fric[j] = model::friction_torque(act, vj);
+    e.tau[j] = o.joint_torque_nm;
+    e.fric[j] = o.friction_nm;
     e.p_batt += model::battery_power_w(act, iq, 0.0, vj);  // inductive term dropped (paper)
     e.copper += model::copper_loss_w(act, iq);
     e.fric_power += e.fric[j] * vj;

@@ -62,7 +62,7 @@ double mechanical_energy(const model::Model& m, const LegState& s) {
 struct LegSimulator::Impl {
   detail::LegDynamics dynamics;
   std::unique_ptr<detail::OdeIntegrator> integrator;
-  Impl(const model::LegConfig& leg, const SimConfig& c) : dynamics(leg, c), integrator(detail::make_cvode_integrator(dynamics)) {}
+  Impl(const model::LegConfig& leg, const SimConfig& c) : dynamics(leg, c), integrator(detail::make_integrator(dynamics)) {}
 };
 
 LegSimulator::LegSimulator(const model::LegConfig& leg, const SimConfig& config)

@@ -24,7 +24,9 @@ class OdeIntegrator {
   virtual double* y() = 0;
   /// Starts afresh at t from y(), in the present phase (its method and root
   /// directions), stopping at t_stop: after a state, phase or right-hand-side jump.
-  virtual void restart(double t, double t_stop) = 0;
+  /// `event`: the state or the phase jumped (not only the command), so the step size
+  /// of before says nothing about the motion to come.
+  virtual void restart(double t, double t_stop, bool event) = 0;
   /// Goes on without a restart (nothing jumped) to a new stop time.
   virtual void set_stop_time(double t_stop) = 0;
   /// One internal step towards t_stop; t is set to where it ended.
@@ -36,5 +38,9 @@ class OdeIntegrator {
 
 /// SUNDIALS CVODE: Adams-Moulton in the rigid phases, BDF in compliant contact.
 std::unique_ptr<OdeIntegrator> make_cvode_integrator(LegDynamics& dynamics);
+/// SUNDIALS ARKODE ERKStep with the configured explicit table.
+std::unique_ptr<OdeIntegrator> make_arkode_erk_integrator(LegDynamics& dynamics);
+/// The one the config names (integrator.method).
+std::unique_ptr<OdeIntegrator> make_integrator(LegDynamics& dynamics);
 
 }  // namespace springbok::sim::detail

@@ -115,8 +115,8 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
     sensors_.reset({st.q[1], st.q[2]});
   }
 
-  auto restart = [&](double t, double t_stop) {
-    integ_.restart(t, t_stop);
+  auto restart = [&](double t, double t_stop, bool event) {
+    integ_.restart(t, t_stop, event);
     ++r_.stats.reinits;
   };
 
@@ -130,7 +130,7 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
   long tick = 0;
   const long n_ticks = static_cast<long>(std::llround(duration_s * rate_hz));
   double settle_time = 0;
-  restart(0.0, 1.0 / rate_hz);
+  restart(0.0, 1.0 / rate_hz, true);
   bool running = n_ticks > 0;
   track();
   while (running) {
@@ -159,7 +159,7 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
           running = false;
           break;
         }
-        restart(t, t_next);
+        restart(t, t_next, true);
         continue;
       }
       if (outcome == StepOutcome::kStopTime || t >= t_next) break;
@@ -167,13 +167,13 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
     if (!running) break;
     t = t_next;
     ++tick;
-    bool jumped = false;
+    bool jumped = false, state_jumped = false;
     if (s_.drift_exceeds(state())) {
       LegState st = state();
       discrete_.projection_loss_j += s_.project(st);
       set_state(st);
       ++r_.stats.projections;
-      jumped = true;
+      jumped = state_jumped = true;
     }
     read_sensors(t);
     controller_.observe_events(r_.events);
@@ -185,7 +185,7 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
     // lifts off here, a stick now outside the cone slips.
     const std::size_t events_before_command = r_.events.size();
     resolve_contact(t, s_.phase, EventKind::kSlip);
-    if (r_.events.size() != events_before_command) jumped = true;
+    if (r_.events.size() != events_before_command) jumped = state_jumped = true;
     make_row(t, -1);
     const LegState st = state();
     if (s_.phase == Phase::kStick && st.v.cwiseAbs().maxCoeff() < s_.cfg.settle_velocity_threshold_si)
@@ -206,7 +206,7 @@ RunResult RunLoop::run(const LegState& initial, double duration_s) {
       break;
     }
     if (jumped) {
-      restart(t, static_cast<double>(tick + 1) / rate_hz);
+      restart(t, static_cast<double>(tick + 1) / rate_hz, state_jumped);
     } else {
       integ_.set_stop_time(static_cast<double>(tick + 1) / rate_hz);
     }

@@ -8,6 +8,10 @@ using model::StrictNode;
 SimConfig read_sim_config(const StrictNode& root) {
   SimConfig c;
   const StrictNode integ = root.child("integrator");
+  const std::string method = integ.string("method", {"cvode", "arkode_erk"});
+  c.integrator.method = method == "cvode" ? IntegratorMethod::kCvode : IntegratorMethod::kArkodeErk;
+  c.integrator.erk_table = integ.string("erk_table", {"ARKODE_DORMAND_PRINCE_7_4_5", "ARKODE_VERNER_8_5_6",
+                                                      "ARKODE_FEHLBERG_13_7_8"});
   c.integrator.relative_tolerance = integ.number_in("relative_tolerance", 1e-14, 1e-3);
   c.integrator.absolute_tolerance_si = integ.number_in("absolute_tolerance_si", 1e-16, 1e-3);
   c.integrator.energy_absolute_tolerance_j = integ.number_in("energy_absolute_tolerance_j", 1e-16, 1e-2);

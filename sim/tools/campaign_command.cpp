@@ -179,7 +179,7 @@ int run_campaign(const CampaignOptions& o) {
 
   Tally all, higher, lower;
   nlohmann::ordered_json run_list = nlohmann::ordered_json::array();
-  double wall = 0;
+  double wall = 0, cpu = 0;
   std::printf("leg_sim campaign: %d runs x %d jumps, table '%s', landing %s, campaign seed %llu\n", runs, jumps,
               table.name, o.landing.c_str(), static_cast<unsigned long long>(seed));
   // ~1 s per run: a line every 10 runs (and the last) says how far a long campaign is.
@@ -202,6 +202,7 @@ int run_campaign(const CampaignOptions& o) {
       sim::write_executive_csv(logs[1]->stream(), r.ticks);
     }
     wall += r.wall_time_s;
+    cpu += r.cpu_time_s;
     all.add(r, jumps);
     (p.ground_m > 0 ? higher : lower).add(r, jumps);
     nlohmann::ordered_json j;
@@ -238,6 +239,7 @@ int run_campaign(const CampaignOptions& o) {
     j["total_regen_energy_j"] = r.total_regen_energy_j;
     j["termination"] = r.termination;
     j["wall_time_s"] = r.wall_time_s;
+    j["cpu_time_s"] = r.cpu_time_s;
     run_list.push_back(j);
     if (!r.faults.empty() || r.fell || !r.simulator_failure.empty())
       std::printf("  run %d: %u/%d jumps, %s%s%s\n", i, r.jumps_completed, jumps,
@@ -258,8 +260,8 @@ int run_campaign(const CampaignOptions& o) {
               "latched to the end with kp = 0, no feed-forward; aborts/fls: thrusts the stance check aborted / of them false "
               "(the true foot down and its window-mean force at or above the threshold); hops/tmo: the executive's foot hops "
               "(Settle / Recover) / of them timed out; sim: runs the simulator ended (integrator); td_ms: worst "
-              "touchdown delay; apex%%: worst apex error; %.1f s wall, %.2f s per run)\n",
-              wall, wall / std::max(1, all.runs));
+              "touchdown delay; apex%%: worst apex error; %.1f s wall, %.3f s per run; CPU %.3f s per run)\n",
+              wall, wall / std::max(1, all.runs), cpu / std::max(1, all.runs));
 
   nlohmann::ordered_json j;
   j["config"] = o.common.config;
@@ -277,6 +279,7 @@ int run_campaign(const CampaignOptions& o) {
   j["ground_higher"] = higher.json();
   j["ground_lower"] = lower.json();
   j["wall_time_s"] = wall;
+  j["cpu_time_s"] = cpu;
   j["runs"] = run_list;
   if (json_out) json_out->stream() << j.dump(2) << "\n";
   std::vector<springbok::cli::OutputFile*> outputs{json_out.get()};

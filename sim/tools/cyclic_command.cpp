@@ -75,6 +75,10 @@ nlohmann::ordered_json run_json(const sim::CyclicResult& r) {
   j["run_regen_energy_j"] = r.run_regen_energy_j;
   j["simulated_s"] = r.simulated_s;
   j["wall_time_s"] = r.wall_time_s;
+  j["cpu_time_s"] = r.cpu_time_s;
+  const sim::IntegratorStats& st = r.run.stats;
+  j["integrator"] = {{"steps", st.steps}, {"rhs_evals", st.rhs_evals}, {"root_evals", st.root_evals},
+                     {"restarts", st.reinits}, {"projections", st.projections}};
   return j;
 }
 

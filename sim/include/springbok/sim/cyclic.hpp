@@ -92,6 +92,7 @@ struct CyclicResult {
   double total_regen_energy_j = 0;    ///< sum of the jumps' regen_energy_j
   double run_regen_energy_j = 0;      ///< ledger over the whole run
   double simulated_s = 0, wall_time_s = 0;
+  double cpu_time_s = 0;              ///< the run's thread CPU time (one core, whatever else the machine runs)
   RunResult run;                      ///< the simulator's log (when kept)
   std::vector<ExecutiveTick> ticks;   ///< the executive's (when kept)
 };

@@ -15,8 +15,18 @@ enum class ImpactMap { kCoulomb, kSticking, kVerticalImpulse };
 /// Nonlinear solver of the Adams method (rigid phases). Newton with a dense
 /// difference-quotient Jacobian copes with the stiff tanh friction near zero speed.
 enum class AdamsSolver { kNewton, kFixedPoint };
+/// The time stepper (docs/sim.md, "State and integrator"). CVODE's multistep Adams
+/// restarts at order 1 after every command change (1 kHz in the loop); the explicit
+/// Runge-Kutta schemes restart for the price of one right-hand side.
+enum class IntegratorMethod {
+  kCvode,      ///< CVODE Adams-Moulton (rigid) / BDF (compliant): the reference
+  kArkodeErk,  ///< ARKODE ERKStep with `erk_table`, its root finding on the dense output
+};
 
 struct IntegratorConfig {
+  IntegratorMethod method = IntegratorMethod::kCvode;
+  /// ARKODE's name of the embedded explicit table (ARKodeButcherTable_LoadERKByName).
+  std::string erk_table = "ARKODE_VERNER_8_5_6";
   double relative_tolerance = 1e-10;
   double absolute_tolerance_si = 1e-12;      ///< on q [m, rad] and v [m/s, rad/s]
   double energy_absolute_tolerance_j = 1e-9;  ///< on the energy quadrature states
