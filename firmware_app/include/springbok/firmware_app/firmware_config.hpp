@@ -59,6 +59,10 @@ struct SupervisorConfig {
   double rest_velocity_rad_per_s = 0.05;
   double rest_duration_s = 0.2;
   double shutdown_timeout_s = 3.0;
+  /// A stop (SIGINT/SIGTERM, or after --jumps N) is the executive's controlled stop: a
+  /// jump in progress is landed and recovered, then the leg parked; not in Passive by
+  /// this long after the request, the damped state takes over.
+  double stop_timeout_s = 12.0;
 };
 
 struct FirmwareConfig {
@@ -81,7 +85,7 @@ FirmwareConfig load_firmware_config(const std::string& path);
 FirmwareConfig parse_firmware_config(const std::string& yaml_text, const std::string& name, const std::string& base_dir = ".");
 
 /// Cross-checks against the leg: the drives' ranges must carry the leg's limits
-/// (torque range >= Kt I_peak GR, or the replies saturate), and the supervisor's
+/// (torque range from Kt I_peak GR, or the replies saturate, up to twice it), and the supervisor's
 /// over-voltage threshold lies above the pack's nominal voltage (else it latches at
 /// tick 1). Throws ConfigError.
 void check_against_leg(const FirmwareConfig& fw, const model::LegConfig& leg);
