@@ -190,7 +190,8 @@ def campaign_section(bench_dir):
                 "aborts (false)", "false detections", "regen per run [J]", "worst delay [ms]",
                 "worst apex error"], rows)
     runs = max(1, j["all"]["runs"])
-    s += f"\n{fmt(j['wall_time_s'] / runs)} s of wall time per run.\n"
+    if "wall_time_s" in j:
+        s += f"\n{fmt(j['wall_time_s'] / runs)} s of wall time per run.\n"
     return s + "\n"
 
 
