@@ -211,6 +211,7 @@ nlohmann::ordered_json run_record(int i, const Perturbation& p, const sim::Cycli
   j["total_regen_energy_j"] = r.total_regen_energy_j;
   j["termination"] = r.termination;
   if (timing) j["wall_time_s"] = r.wall_time_s;
+  if (timing) j["cpu_time_s"] = r.cpu_time_s;
   return j;
 }
 
@@ -239,7 +240,7 @@ const char* const kHeaderKeys[] = {"config",        "executive_config", "thrust_
 /// The summary of `runs` (records in run order) under `header`: the tallies, printed and
 /// as JSON.
 nlohmann::ordered_json summarise(nlohmann::ordered_json header, const nlohmann::ordered_json& runs, double wall_s,
-                                 bool timing) {
+                                 double cpu_s, bool timing) {
   const int jumps = header["jumps_per_run"].get<int>();
   Tally all, higher, lower;
   for (const auto& run : runs) {
@@ -257,12 +258,15 @@ nlohmann::ordered_json summarise(nlohmann::ordered_json header, const nlohmann::
               "(the true foot down and its window-mean force at or above the threshold); hops/tmo: the executive's foot hops "
               "(Settle / Recover) / of them timed out; sim: runs the simulator ended (integrator); td_ms: worst "
               "touchdown delay; apex%%: worst apex error");
-  if (wall_s > 0) std::printf("; %.1f s wall, %.2f s per run", wall_s, wall_s / std::max(1, all.runs));
+  if (wall_s > 0)
+    std::printf("; %.1f s wall, %.3f s per run; CPU %.3f s per run", wall_s, wall_s / std::max(1, all.runs),
+                cpu_s / std::max(1, all.runs));
   std::printf(")\n");
   header["all"] = all.json();
   header["ground_higher"] = higher.json();
   header["ground_lower"] = lower.json();
   if (timing) header["wall_time_s"] = wall_s;
+  if (timing) header["cpu_time_s"] = cpu_s;
   header["runs"] = runs;
   return header;
 }
@@ -314,7 +318,7 @@ int run_campaign(const CampaignOptions& o) {
   sim_cfg.sensors.missed_reply_probability = 0.01;
 
   nlohmann::ordered_json run_list = nlohmann::ordered_json::array();
-  double wall = 0;
+  double wall = 0, cpu = 0;
   const int first = only_run >= 0 ? only_run : shard.first(runs);
   const int end = only_run >= 0 ? only_run + 1 : shard.end(runs);
   std::printf("leg_sim campaign: %d runs x %d jumps, table '%s', landing %s, campaign seed %llu", runs, jumps, table.name,
@@ -340,6 +344,7 @@ int run_campaign(const CampaignOptions& o) {
       sim::write_executive_csv(logs[1]->stream(), r.ticks);
     }
     wall += r.wall_time_s;
+    cpu += r.cpu_time_s;
     run_list.push_back(run_record(i, p, r, o.timing));
     if (!r.faults.empty() || r.fell || !r.simulator_failure.empty())
       std::printf("  run %d: %u/%d jumps, %s%s%s\n", i, r.jumps_completed, jumps,
@@ -353,7 +358,7 @@ int run_campaign(const CampaignOptions& o) {
   nlohmann::ordered_json header =
       campaign_header(o.common.config, o.executive.config, table.name, o.landing, seed, runs, jumps);
   if (!o.shard.empty()) header["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
-  const nlohmann::ordered_json j = summarise(header, run_list, wall, o.timing);
+  const nlohmann::ordered_json j = summarise(header, run_list, wall, cpu, o.timing);
   if (json_out) json_out->stream() << j.dump(2) << "\n";
   std::vector<springbok::cli::OutputFile*> outputs{json_out.get()};
   for (const auto& f : logs) outputs.push_back(f.get());
@@ -387,7 +392,8 @@ int run_merge(const MergeOptions& o) {
         const int i = run.at("run").get<int>();
         if (!runs.emplace(i, nlohmann::ordered_json()).second)
           throw UsageError(path + ": run " + std::to_string(i) + " is also in another input");
-        run.erase("wall_time_s");  // a timing, not a result: the merged summary has none
+        run.erase("wall_time_s");
+        run.erase("cpu_time_s");  // a timing, not a result: the merged summary has none
         runs[i] = run;
       }
     } catch (const nlohmann::json::exception& e) {
@@ -408,7 +414,7 @@ int run_merge(const MergeOptions& o) {
   std::printf("leg_sim campaign-merge: %d runs x %d jumps from %zu file(s), table '%s', landing %s, campaign seed %llu\n",
               total, header["jumps_per_run"].get<int>(), o.inputs.size(), header["thrust_table"].get<std::string>().c_str(),
               header["landing"].get<std::string>().c_str(), header["campaign_seed"].get<unsigned long long>());
-  const nlohmann::ordered_json j = summarise(header, run_list, 0.0, false);
+  const nlohmann::ordered_json j = summarise(header, run_list, 0.0, 0.0, false);
   if (json_out) {
     json_out->stream() << j.dump(2) << "\n";
     json_out->commit();
