@@ -6,6 +6,9 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 namespace springbok::model {
 
 namespace {
@@ -60,6 +63,48 @@ void check_keys(const YAML::Node& node, const std::string& file, const std::stri
   }
 }
 
+// A config is a few kilobytes of hand-written YAML (the largest shipped one is under
+// 10 kB): far past that it is not a config (`--config /dev/zero` read over 1 GB).
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
+// Nodes of one document, counted as the parser emits them (a few hundred in the
+// shipped configs); with no aliases that is also what the key checks visit.
+constexpr std::size_t kMaxConfigNodes = 100000;
+
+// Refuses anchors and aliases, and documents of more than kMaxConfigNodes nodes, from
+// the parser's events, before any tree is built. An alias shares its anchor's node, so
+// nested aliases make a tree that grows about tenfold per level (a 3.5 KB file kept the
+// key checks busy for minutes); no Springbok config needs them, and a value written
+// out in full is the one the reader sees.
+class AliasAndSizeCheck final : public YAML::EventHandler {
+ public:
+  explicit AliasAndSizeCheck(const std::string& file) : file_(file) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { node(m, a); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { refuse(m, "an alias (*name)"); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { node(m, a); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    node(m, a);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override { node(m, a); }
+  void OnMapEnd() override {}
+
+ private:
+  void node(const YAML::Mark& m, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) refuse(m, "an anchor (&name)");
+    if (++nodes_ > kMaxConfigNodes)
+      throw ConfigError(file_, one_based(m.line), one_based(m.column), "",
+                        "expected at most " + std::to_string(kMaxConfigNodes) + " YAML nodes in a config");
+  }
+  [[noreturn]] void refuse(const YAML::Mark& m, const std::string& what) {
+    throw ConfigError(file_, one_based(m.line), one_based(m.column), "",
+                      "expected plain YAML without anchors or aliases, got " + what + "; write the value out");
+  }
+  const std::string& file_;
+  std::size_t nodes_ = 0;
+};
+
 }  // namespace
 
 ConfigError::ConfigError(std::string file, int line, int column, std::string key_path, const std::string& message)
@@ -73,16 +118,29 @@ StrictDocument StrictDocument::from_file(const std::string& path) {
   struct stat st{};
   if (stat(path.c_str(), &st) != 0) throw ConfigError(path, 0, 0, "", "cannot open config file: no such file");
   if (S_ISDIR(st.st_mode)) throw ConfigError(path, 0, 0, "", "expected a YAML file, got a directory");
-  std::ifstream in(path);
+  // A device or a pipe (/dev/zero, /dev/stdin) has no end a reader can rely on.
+  if (!S_ISREG(st.st_mode)) throw ConfigError(path, 0, 0, "", "expected a regular YAML file, got a device, pipe or socket");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, 0, 0, "", "cannot open config file for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  return from_string(text.str(), path);
+  // At most one byte past the cap, whatever stat said (a file may grow while read).
+  std::string text(kMaxConfigBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError(path, 0, 0, "", "expected a config file of at most " + std::to_string(kMaxConfigBytes) + " bytes");
+  return from_string(text, path);
 }
 
 StrictDocument StrictDocument::from_string(const std::string& text, const std::string& name) {
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError(name, 0, 0, "", "expected a config of at most " + std::to_string(kMaxConfigBytes) + " bytes, got " +
+                                          std::to_string(text.size()));
   YAML::Node root;
   try {
+    std::istringstream events(text);
+    YAML::Parser parser(events);
+    AliasAndSizeCheck check(name);
+    parser.HandleNextDocument(check);
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(name, one_based(e.mark.line), one_based(e.mark.column), "", "YAML syntax error: " + e.msg);

@@ -1,5 +1,6 @@
 // The strict leg-config loader: the real file loads; every kind of bad input is
 // refused with the file, the line and the exact key path in the message.
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -199,6 +200,52 @@ TEST(LegConfig, MissingFileAndDirectoryAreNamed) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
   }
+}
+
+// Anchors and aliases are refused at their line before any tree is built: nested aliases
+// grow the tree about tenfold per level (nine levels of ten in a few hundred bytes kept
+// the key checks busy for minutes), and no config needs them.
+TEST(LegConfig, AnchorsAndAliasesAreRefusedAtTheirLine) {
+  std::ostringstream laughs;
+  laughs << "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    laughs << "a" << level << ": &a" << level << " [";
+    for (int i = 0; i < 10; ++i) laughs << (i ? ", " : "") << "*a" << level - 1;
+    laughs << "]\n";
+  }
+  const ConfigError e = refusal(laughs.str());
+  EXPECT_EQ(e.line(), 1) << e.what();
+  EXPECT_NE(std::string(e.what()).find("without anchors or aliases, got an anchor"), std::string::npos) << e.what();
+
+  // The anchor is refused where it stands: an alias needs one before it (yaml-cpp
+  // refuses an alias to an unknown anchor as a syntax error).
+  const Mutation anchored = replace_line("  base:", "  base: &base_body");
+  const ConfigError a = refusal(anchored.text + "copy: *base_body\n");
+  EXPECT_EQ(a.line(), anchored.line) << a.what();
+  EXPECT_NE(std::string(a.what()).find("got an anchor (&name)"), std::string::npos) << a.what();
+}
+
+// A config is read only from a regular file of at most 1 MiB: /dev/zero used to be read
+// past 1 GB until the allocation failed.
+TEST(LegConfig, DevicesAndOversizedFilesAreRefusedBeforeReading) {
+  try {
+    load_leg_config("/dev/zero");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero: expected a regular YAML file"), std::string::npos) << e.what();
+  }
+  const std::string big = ::testing::TempDir() + "/springbok_oversized_leg.yaml";
+  {
+    std::ofstream f(big, std::ios::binary);
+    f << kGood << "# " << std::string(1 << 20, 'x') << "\n";
+  }
+  try {
+    load_leg_config(big);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a config file of at most 1048576 bytes"), std::string::npos) << e.what();
+  }
+  std::remove(big.c_str());
 }
 
 }  // namespace
