@@ -3,6 +3,8 @@
 #   make test   install deps, build, run the whole test suite (ctest)
 #   make bench  install deps, build, run the speed comparisons and the cyclic runs (outputs
 #               under out/bench/), then write docs/figures.md from them (`make figures`: only that)
+#   make fuzz   the fuzz targets under libFuzzer (clang, ASan + UBSan), FUZZ_SECONDS each
+#               (default 60), new inputs under build/fuzz/corpus/ (docs/testing.md)
 #   make firmware-arm64 / test-arm64 / package / package-arm64: the leg computer
 #               (README "Run on the leg computer", docs/deploy.md)
 PRESET ?= release
@@ -12,7 +14,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # No "Entering directory" lines from the build's own make (cmake --build) or from ours.
 MAKEFLAGS += --no-print-directory
 
-.PHONY: all deps configure build test demo bench figures tables clean
+.PHONY: all deps configure build test demo bench figures tables clean fuzz
 .PHONY: deps-arm64 firmware-native firmware-arm64 test-arm64 package package-arm64 check-package
 
 all: build
@@ -178,6 +180,25 @@ check-package:
 	dpkg-deb --contents $(DEB)
 	@if command -v lintian >/dev/null; then echo "lintian $(DEB)"; lintian --fail-on error,warning $(DEB); \
 	else echo "lintian not installed: package not checked (sh scripts/install-deps.sh arm64)"; fi
+
+# libFuzzer needs clang: a firmware-only tree of its own (the fuzzed code is the leg
+# computer's), instrumented for coverage; each target starts from the committed corpus
+# (read-only) and writes what it finds into its working corpus.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := config mit_codec socketcand_framer candump log_replay
+fuzz: deps
+	cmake -S . -B build/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DSPRINGBOK_FIRMWARE_ONLY=ON -DSPRINGBOK_BUILD_BENCH=OFF -DSPRINGBOK_LIBFUZZER=ON \
+	  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+	cmake --build build/fuzz -j $(JOBS) --target $(addsuffix _fuzz,$(FUZZ_TARGETS))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build/fuzz/corpus/$$t; \
+	  extra=; [ $$t = config ] && extra=config; \
+	  echo "fuzz $$t: $(FUZZ_SECONDS) s"; \
+	  build/fuzz/tests/fuzz/$${t}_fuzz -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+	    build/fuzz/corpus/$$t tests/fuzz/corpus/$$t $$extra || exit 1; \
+	done
 
 clean:
 	rm -rf build $(OUT_DIR)

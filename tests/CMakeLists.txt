@@ -10,9 +10,9 @@ endfunction()
 
 add_subdirectory(support)  # the counting allocator in every tree, the MuJoCo leg outside the firmware-only one
 
-set(SPRINGBOK_TEST_AREAS model cli sqp offline_opt sim trajectories estimation fsm firmware_app)
+set(SPRINGBOK_TEST_AREAS model cli sqp offline_opt sim trajectories estimation fsm firmware_app fuzz)
 if(SPRINGBOK_FIRMWARE_ONLY)  # the leg computer's libraries only (and the arm64 checks)
-  set(SPRINGBOK_TEST_AREAS model trajectories estimation fsm firmware_app deploy)
+  set(SPRINGBOK_TEST_AREAS model trajectories estimation fsm firmware_app fuzz deploy)
 endif()
 foreach(area IN LISTS SPRINGBOK_TEST_AREAS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND NOT area IN_LIST SPRINGBOK_EXCLUDE)

@@ -38,13 +38,6 @@ std::string format(double x) {
 // the damped safe state has Kp = 0) and the bus voltage at 0 V. Each has a ceiling far
 // above any drive of this class (docs/config.md), so that a typo of a few orders of
 // magnitude (1e308, x100) is refused, not encoded.
-// A positive number at most `max` (the supervisor's limits: past these they never trip).
-double positive_at_most(const StrictNode& n, const std::string& key, double max, const char* unit) {
-  const double x = n.number(key, Bound::kPositive);
-  if (x > max) n.fail(key, "expected a number in (0, " + format(max) + "] " + unit + ", got " + format(x));
-  return x;
-}
-
 enum class RangeKind { kSymmetric, kFromZero };
 ValueRange range(const StrictNode& n, const std::string& key, RangeKind kind, double ceiling, const char* unit) {
   const auto v = n.interval(key);
@@ -136,14 +129,18 @@ FirmwareConfig read(const StrictNode& root, const std::string& base_dir) {
   const StrictNode s = root.child("supervisor");
   const double period = 1.0 / c.loop.rate_hz;
   c.supervisor.drive_silent_s = s.number_in("drive_silent_s", period, 1.0);
-  c.supervisor.over_voltage_v = positive_at_most(s, "over_voltage_v", kMaxBusVoltageRangeV, "V");
+  c.supervisor.over_voltage_v =
+      s.number("over_voltage_v", Bound::kPositive, kMaxBusVoltageRangeV, "V");
   c.supervisor.deadline_miss_streak = s.integer("deadline_miss_streak", 1, 1000);
   c.supervisor.deadline_late_s = s.number_in("deadline_late_s", 0.0, 1.0);
   // A reply beyond the joint limits by a radian is an end-stop hit or a wrong zero already.
   c.supervisor.position_margin_rad = s.number_in("position_margin_rad", 0.0, 1.0);
-  c.supervisor.velocity_limit_rad_per_s = positive_at_most(s, "velocity_limit_rad_per_s", kMaxVelocityRangeRadPerS, "rad/s");
-  c.supervisor.damping_kd_nm_s_per_rad = positive_at_most(s, "damping_kd_nm_s_per_rad", kMaxKdRange, "Nm s/rad");
-  c.supervisor.rest_velocity_rad_per_s = positive_at_most(s, "rest_velocity_rad_per_s", 1.0, "rad/s");
+  c.supervisor.velocity_limit_rad_per_s =
+      s.number("velocity_limit_rad_per_s", Bound::kPositive, kMaxVelocityRangeRadPerS, "rad/s");
+  c.supervisor.damping_kd_nm_s_per_rad =
+      s.number("damping_kd_nm_s_per_rad", Bound::kPositive, kMaxKdRange, "Nm s/rad");
+  c.supervisor.rest_velocity_rad_per_s =
+      s.number("rest_velocity_rad_per_s", Bound::kPositive, 1.0, "rad/s");
   c.supervisor.rest_duration_s = s.number_in("rest_duration_s", 0.0, 10.0);
   c.supervisor.shutdown_timeout_s = s.number_in("shutdown_timeout_s", 0.0, 60.0);
   for (const auto& d : c.drives) {

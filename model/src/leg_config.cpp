@@ -6,13 +6,30 @@ namespace springbok::model {
 
 namespace {
 
+// Ceilings of a leg of this class (a few kilograms to tens, segments of decimetres,
+// drives of tens of newton-metres; docs/config.md): orders of magnitude above any such
+// leg, so that only a typo or a unit slip is refused (a 1e100 m shank gave NaN rows in
+// the impact map with exit 0).
+constexpr double kMaxGravityMps2 = 30.0;  // Jupiter's 24.8
+constexpr double kMaxBodyMassKg = 100.0;
+constexpr double kMaxInertiaKgm2 = 10.0;
+constexpr double kMaxSegmentLengthM = 2.0;
+constexpr double kMaxJointSpeedRadPerS = 500.0;  // the drive ranges' ceiling (firmware.yaml)
+constexpr double kMaxJointTorqueNm = 1000.0;     // the drive ranges' ceiling (firmware.yaml)
+constexpr double kMaxTorqueConstantNmPerA = 10.0;
+constexpr double kMaxGearRatio = 1000.0;
+constexpr double kMaxCurrentA = 1000.0;
+constexpr double kMaxPackVoltageV = 200.0;  // the bus voltage range's ceiling (firmware.yaml)
+constexpr double kMaxCapacityAh = 1000.0;
+constexpr double kMaxFrictionCoefficient = 2.0;  // rubber on dry concrete is about 1
+
 BodyConfig read_body(const StrictNode& n) {
   BodyConfig b;
-  b.mass_kg = n.number("mass_kg", Bound::kPositive);
+  b.mass_kg = n.number("mass_kg", Bound::kPositive, kMaxBodyMassKg, "kg");
   b.com_m = n.numbers<2>("com_m");
-  b.iyy_kgm2 = n.number("iyy_kgm2", Bound::kPositive);
-  b.ixx_kgm2 = n.number("ixx_kgm2", Bound::kPositive);
-  b.izz_kgm2 = n.number("izz_kgm2", Bound::kPositive);
+  b.iyy_kgm2 = n.number("iyy_kgm2", Bound::kPositive, kMaxInertiaKgm2, "kg m^2");
+  b.ixx_kgm2 = n.number("ixx_kgm2", Bound::kPositive, kMaxInertiaKgm2, "kg m^2");
+  b.izz_kgm2 = n.number("izz_kgm2", Bound::kPositive, kMaxInertiaKgm2, "kg m^2");
   // Principal moments of a real body obey the triangle inequality; MuJoCo and every
   // other 3D engine refuse a tensor that breaks it.
   const double x = b.ixx_kgm2, y = b.iyy_kgm2, z = b.izz_kgm2;
@@ -31,20 +48,21 @@ JointConfig read_joint(const StrictNode& n) {
   const auto lim = n.interval("position_limits_rad");
   j.position_min_rad = lim[0];
   j.position_max_rad = lim[1];
-  j.velocity_limit_rad_per_s = n.number("velocity_limit_rad_per_s", Bound::kPositive);
-  j.torque_limit_nm = n.number("torque_limit_nm", Bound::kPositive);
+  j.velocity_limit_rad_per_s =
+      n.number("velocity_limit_rad_per_s", Bound::kPositive, kMaxJointSpeedRadPerS, "rad/s");
+  j.torque_limit_nm = n.number("torque_limit_nm", Bound::kPositive, kMaxJointTorqueNm, "Nm");
   return j;
 }
 
 ActuatorConfig read_actuator(const StrictNode& n) {
   ActuatorConfig a;
-  a.kt_nm_per_a = n.number("kt_nm_per_a", Bound::kPositive);
-  a.gear_ratio = n.number("gear_ratio", Bound::kPositive);
+  a.kt_nm_per_a = n.number("kt_nm_per_a", Bound::kPositive, kMaxTorqueConstantNmPerA, "Nm/A");
+  a.gear_ratio = n.number("gear_ratio", Bound::kPositive, kMaxGearRatio, "");
   a.rotor_inertia_kgm2 = n.number("rotor_inertia_kgm2", Bound::kNonNegative);
   a.phase_resistance_ohm = n.number("phase_resistance_ohm", Bound::kNonNegative);
   a.phase_inductance_h = n.number("phase_inductance_h", Bound::kNonNegative);
   a.q_axis_inductance_h = n.number("q_axis_inductance_h", Bound::kNonNegative);
-  a.peak_current_a = n.number("peak_current_a", Bound::kPositive);
+  a.peak_current_a = n.number("peak_current_a", Bound::kPositive, kMaxCurrentA, "A");
   a.continuous_current_a = n.number("continuous_current_a", Bound::kPositive);
   if (a.continuous_current_a > a.peak_current_a)
     n.fail("continuous_current_a", "expected at most peak_current_a (" + std::to_string(a.peak_current_a) + ")");
@@ -58,14 +76,14 @@ ActuatorConfig read_actuator(const StrictNode& n) {
 
 LegConfig read_leg_config(const StrictNode& root) {
   LegConfig c;
-  c.gravity_mps2 = root.number("gravity_mps2", Bound::kPositive);
+  c.gravity_mps2 = root.number("gravity_mps2", Bound::kPositive, kMaxGravityMps2, "m/s^2");
   const StrictNode bodies = root.child("bodies");
   c.base = read_body(bodies.child("base"));
   c.femur = read_body(bodies.child("femur"));
   c.shin = read_body(bodies.child("shin"));
   const StrictNode seg = root.child("segments");
-  c.thigh_length_m = seg.number("thigh_length_m", Bound::kPositive);
-  c.shank_length_m = seg.number("shank_length_m", Bound::kPositive);
+  c.thigh_length_m = seg.number("thigh_length_m", Bound::kPositive, kMaxSegmentLengthM, "m");
+  c.shank_length_m = seg.number("shank_length_m", Bound::kPositive, kMaxSegmentLengthM, "m");
   const StrictNode joints = root.child("joints");
   c.joints[0] = read_joint(joints.child("hip"));
   c.joints[1] = read_joint(joints.child("knee"));
@@ -73,11 +91,14 @@ LegConfig read_leg_config(const StrictNode& root) {
   c.actuators[0] = read_actuator(act.child("hip"));
   c.actuators[1] = read_actuator(act.child("knee"));
   const StrictNode bat = root.child("battery");
-  c.battery.nominal_voltage_v = bat.number("nominal_voltage_v", Bound::kPositive);
+  c.battery.nominal_voltage_v =
+      bat.number("nominal_voltage_v", Bound::kPositive, kMaxPackVoltageV, "V");
   c.battery.internal_resistance_ohm = bat.number("internal_resistance_ohm", Bound::kNonNegative);
-  c.battery.capacity_ah = bat.number("capacity_ah", Bound::kPositive);
-  c.battery.peak_discharge_current_a = bat.number("peak_discharge_current_a", Bound::kPositive);
-  c.friction_coefficient = root.child("contact").number("friction_coefficient", Bound::kNonNegative);
+  c.battery.capacity_ah = bat.number("capacity_ah", Bound::kPositive, kMaxCapacityAh, "Ah");
+  c.battery.peak_discharge_current_a =
+      bat.number("peak_discharge_current_a", Bound::kPositive, kMaxCurrentA, "A");
+  c.friction_coefficient = root.child("contact").number("friction_coefficient", Bound::kNonNegative,
+                                                        kMaxFrictionCoefficient, "");
   return c;
 }
 

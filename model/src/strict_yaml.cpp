@@ -82,24 +82,33 @@ class AliasAndSizeCheck final : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { node(m, a); }
   void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { refuse(m, "an alias (*name)"); }
-  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { node(m, a); }
-  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                const std::string&) override {
+    node(m, a);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                       YAML::EmitterStyle::value) override {
     node(m, a);
   }
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override { node(m, a); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                  YAML::EmitterStyle::value) override {
+    node(m, a);
+  }
   void OnMapEnd() override {}
 
  private:
   void node(const YAML::Mark& m, YAML::anchor_t anchor) {
     if (anchor != YAML::NullAnchor) refuse(m, "an anchor (&name)");
     if (++nodes_ > kMaxConfigNodes)
-      throw ConfigError(file_, one_based(m.line), one_based(m.column), "",
-                        "expected at most " + std::to_string(kMaxConfigNodes) + " YAML nodes in a config");
+      throw ConfigError(
+          file_, one_based(m.line), one_based(m.column), "",
+          "expected at most " + std::to_string(kMaxConfigNodes) + " YAML nodes in a config");
   }
   [[noreturn]] void refuse(const YAML::Mark& m, const std::string& what) {
-    throw ConfigError(file_, one_based(m.line), one_based(m.column), "",
-                      "expected plain YAML without anchors or aliases, got " + what + "; write the value out");
+    throw ConfigError(
+        file_, one_based(m.line), one_based(m.column), "",
+        "expected plain YAML without anchors or aliases, got " + what + "; write the value out");
   }
   const std::string& file_;
   std::size_t nodes_ = 0;
@@ -119,7 +128,8 @@ StrictDocument StrictDocument::from_file(const std::string& path) {
   if (stat(path.c_str(), &st) != 0) throw ConfigError(path, 0, 0, "", "cannot open config file: no such file");
   if (S_ISDIR(st.st_mode)) throw ConfigError(path, 0, 0, "", "expected a YAML file, got a directory");
   // A device or a pipe (/dev/zero, /dev/stdin) has no end a reader can rely on.
-  if (!S_ISREG(st.st_mode)) throw ConfigError(path, 0, 0, "", "expected a regular YAML file, got a device, pipe or socket");
+  if (!S_ISREG(st.st_mode))
+    throw ConfigError(path, 0, 0, "", "expected a regular YAML file, got a device, pipe or socket");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, 0, 0, "", "cannot open config file for reading");
   // At most one byte past the cap, whatever stat said (a file may grow while read).
@@ -127,14 +137,17 @@ StrictDocument StrictDocument::from_file(const std::string& path) {
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > kMaxConfigBytes)
-    throw ConfigError(path, 0, 0, "", "expected a config file of at most " + std::to_string(kMaxConfigBytes) + " bytes");
+    throw ConfigError(
+        path, 0, 0, "",
+        "expected a config file of at most " + std::to_string(kMaxConfigBytes) + " bytes");
   return from_string(text, path);
 }
 
 StrictDocument StrictDocument::from_string(const std::string& text, const std::string& name) {
   if (text.size() > kMaxConfigBytes)
-    throw ConfigError(name, 0, 0, "", "expected a config of at most " + std::to_string(kMaxConfigBytes) + " bytes, got " +
-                                          std::to_string(text.size()));
+    throw ConfigError(name, 0, 0, "",
+                      "expected a config of at most " + std::to_string(kMaxConfigBytes) +
+                          " bytes, got " + std::to_string(text.size()));
   YAML::Node root;
   try {
     std::istringstream events(text);
@@ -243,6 +256,19 @@ double StrictNode::number(const std::string& key, Bound bound) const {
   double x = 0;
   std::string why;
   if (!parse_number(v, x, why) || !check_bound(x, bound, why)) fail(key, why);
+  return x;
+}
+
+double StrictNode::number(const std::string& key, Bound bound, double max,
+                          const std::string& unit) const {
+  const double x = number(key, bound);
+  if (x > max) {
+    const std::string lower = bound == Bound::kPositive      ? "(0"
+                              : bound == Bound::kNonNegative ? "[0"
+                                                             : "(-inf";
+    fail(key, "expected a number in " + lower + ", " + format_number(max) + "]" +
+                  (unit.empty() ? "" : " " + unit) + ", got " + format_number(x));
+  }
   return x;
 }
 

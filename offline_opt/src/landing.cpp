@@ -62,35 +62,61 @@ void closed_loop(const model::Model& m, const Eigen::Matrix<S, kLandingNw, 1>& w
 }
 }  // namespace
 
+namespace {
+// Ceilings of the landing problem's values (docs/config.md): far above any landing of
+// this leg class, so that only a typo is refused before the solve it would spoil.
+constexpr double kMaxBrakingDurationS = 5.0;  // the leg is at rest within a second
+constexpr double kMaxFrictionCoefficient = 2.0;  // the leg config's ceiling
+constexpr double kMaxKpNmPerRad = 10000.0;       // the drive ranges' ceilings (firmware.yaml)
+constexpr double kMaxKdNmSPerRad = 100.0;
+// The objective is the regenerated energy, tens of joules; a weight of 1000 makes a
+// regularisation outweigh it by orders of magnitude (and 1e308 overflows the cost).
+constexpr double kMaxCostWeight = 1000.0;
+constexpr double kMaxImpactVelocityMps = 10.0;
+}  // namespace
+
 LandingSettings read_landing_settings(const model::StrictNode& root, const model::Model* leg) {
   LandingSettings s;
   const auto h = root.child("horizon");
   s.intervals = h.integer("intervals", 4, kMaxLandingIntervals);
-  s.duration_s = h.number("duration_s", model::Bound::kPositive);
+  s.duration_s = h.number("duration_s", model::Bound::kPositive, kMaxBrakingDurationS, "s");
   const auto lim = root.child("limits");
-  s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
+  s.design_friction_coefficient =
+      lim.number("design_friction_coefficient", model::Bound::kPositive, kMaxFrictionCoefficient, "");
   s.position_margin_rad = lim.number("position_margin_rad", model::Bound::kNonNegative);
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.design_current_fraction = lim.number_in("design_current_fraction", 0.0, 1.0);
-  s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive);
+  s.rest_velocity_si = lim.number("rest_velocity_si", model::Bound::kPositive, 1.0, "m/s, rad/s");
   const std::string bend = lim.string("knee_bend", {"positive", "negative", "either"});
   s.knee_bend_sign = bend == "positive" ? 1 : bend == "negative" ? -1 : 0;
   if (leg) check_limits_against_leg(lim, *leg, s.position_margin_rad, s.min_joint_height_m, s.knee_bend_sign);
-  s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative, /*strict=*/false);
-  s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative, /*strict=*/false);
+  // Gains free within the bounds (an empty range, as [0, 0], leaves no impedance to
+  // choose) and up to the drive ranges' ceilings (firmware.yaml, docs/config.md).
+  s.kp_bounds = lim.interval("kp_bounds_nm_per_rad", model::Bound::kNonNegative);
+  s.kd_bounds = lim.interval("kd_bounds_nm_s_per_rad", model::Bound::kNonNegative);
+  if (s.kp_bounds[1] > kMaxKpNmPerRad)
+    lim.fail("kp_bounds_nm_per_rad", "expected an upper bound of at most " + std::to_string(kMaxKpNmPerRad));
+  if (s.kd_bounds[1] > kMaxKdNmSPerRad)
+    lim.fail("kd_bounds_nm_s_per_rad", "expected an upper bound of at most " + std::to_string(kMaxKdNmSPerRad));
   s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
   s.constrain_stance_tip_x = true;
   const auto c = root.child("cost");
-  s.positive_part_smoothing_w = c.number("positive_part_smoothing_w", model::Bound::kPositive);
-  s.w_impact_loss = c.number("impact_loss", model::Bound::kNonNegative);
-  s.w_kp = c.number("kp", model::Bound::kNonNegative);
-  s.w_kd = c.number("kd", model::Bound::kNonNegative);
-  s.w_terminal_velocity = c.number("terminal_velocity", model::Bound::kNonNegative);
+  s.positive_part_smoothing_w =
+      c.number("positive_part_smoothing_w", model::Bound::kPositive, kMaxCostWeight, "W");
+  s.w_impact_loss = c.number("impact_loss", model::Bound::kNonNegative, kMaxCostWeight, "");
+  s.w_kp = c.number("kp", model::Bound::kNonNegative, kMaxCostWeight, "");
+  s.w_kd = c.number("kd", model::Bound::kNonNegative, kMaxCostWeight, "");
+  s.w_terminal_velocity =
+      c.number("terminal_velocity", model::Bound::kNonNegative, kMaxCostWeight, "");
   const auto st = root.child("starts");
   for (const std::string& name : st.keys()) s.starts.push_back({name, read_gains(st.child(name))});
   if (s.starts.empty()) root.fail("starts", "at least one start");
   const auto t = root.child("table");
   const auto range = t.interval("impact_velocity_range_mps", model::Bound::kPositive, /*strict=*/false);
+  if (range[1] > kMaxImpactVelocityMps)
+    t.fail("impact_velocity_range_mps", "expected speeds of at most " + std::to_string(kMaxImpactVelocityMps) +
+                                            " m/s (a drop of about 5 m), got an upper bound of " +
+                                            std::to_string(range[1]) + " m/s");
   s.table_v_min_mps = range[0];
   s.table_v_max_mps = range[1];
   s.table_v_step_mps = t.number("impact_velocity_step_mps", model::Bound::kPositive);
@@ -106,7 +132,7 @@ LandingSettings read_landing_settings(const model::StrictNode& root, const model
   const auto r = root.child("robustness");
   s.robustness_velocity_fraction = r.number_in("impact_velocity_fraction", 0.0, 0.5);
   const auto so = root.child("solver");
-  s.tolerance = so.number("tolerance", model::Bound::kPositive);
+  s.tolerance = so.number("tolerance", model::Bound::kPositive, 1.0, "");
   s.max_iterations = so.integer("max_iterations", 1, 100000);
   s.baseline = read_gains(root.child("baseline"));
   return s;

@@ -31,6 +31,22 @@ void scale_in_place(Eigen::Ref<Eigen::VectorXd> v, int offset) {
   for (int i = 0; i < N; ++i)
     if (std::abs(v[i]) < 1e19) v[i] /= kTakeoffScale[offset + i];
 }
+
+// Ceilings of the take-off problem's values (docs/config.md), far above any jump of this
+// leg class: only a typo is refused before the solve it would spoil.
+constexpr double kMaxJointSpeedRadPerS = 500.0;  // the leg config's and drive ranges' ceiling
+constexpr double kMaxFrictionCoefficient = 2.0;  // the leg config's ceiling
+constexpr double kMaxKpNmPerRad = 10000.0;       // the drive ranges' ceilings (firmware.yaml)
+constexpr double kMaxKdNmSPerRad = 100.0;
+// Each weight is sized to cost well under a millimetre of the ~0.5 m apex; at 1 a
+// regularisation outweighs the apex by orders of magnitude (1e308 overflows the cost).
+constexpr double kMaxWeight = 1.0;
+
+std::array<double, 2> gains(const model::StrictNode& n, const std::string& key, double max) {
+  const auto g = n.numbers<2>(key, model::Bound::kNonNegative);
+  if (g[0] > max || g[1] > max) n.fail(key, "expected gains in [0, " + std::to_string(max) + "]");
+  return g;
+}
 }  // namespace
 
 TakeoffSettings read_takeoff_settings(const model::StrictNode& root, const model::Model* leg) {
@@ -60,30 +76,33 @@ TakeoffSettings read_takeoff_settings(const model::StrictNode& root, const model
   }
   const auto lim = root.child("limits");
   s.position_margin_rad = lim.number("position_margin_rad", model::Bound::kNonNegative);
-  s.speed_limit_rad_per_s = lim.number("speed_limit_rad_per_s", model::Bound::kPositive);
+  s.speed_limit_rad_per_s =
+      lim.number("speed_limit_rad_per_s", model::Bound::kPositive, kMaxJointSpeedRadPerS, "rad/s");
   s.min_joint_height_m = lim.number("min_joint_height_m", model::Bound::kNonNegative);
   s.apex_min_extension = lim.number_in("apex_min_extension", 0.0, 1.0);
   s.min_normal_force_n = lim.number("min_normal_force_n", model::Bound::kNonNegative);
-  s.design_friction_coefficient = lim.number("design_friction_coefficient", model::Bound::kPositive);
+  s.design_friction_coefficient =
+      lim.number("design_friction_coefficient", model::Bound::kPositive, kMaxFrictionCoefficient, "");
   if (leg)
     check_limits_against_leg(lim, *leg, s.position_margin_rad, s.min_joint_height_m, /*knee_bend_sign=*/0,
                              &s.min_normal_force_n);
   s.stance_tip_x_from_hip_m = root.child("stance").number("tip_x_from_hip_m");
   const auto tr = root.child("tracking");
-  s.tracking.kp_nm_per_rad = tr.numbers<2>("kp_nm_per_rad", model::Bound::kNonNegative);
-  s.tracking.kd_nm_s_per_rad = tr.numbers<2>("kd_nm_s_per_rad", model::Bound::kNonNegative);
-  s.tracking.command_period_s = tr.number("command_period_s", model::Bound::kNonNegative);
+  s.tracking.kp_nm_per_rad = gains(tr, "kp_nm_per_rad", kMaxKpNmPerRad);
+  s.tracking.kd_nm_s_per_rad = gains(tr, "kd_nm_s_per_rad", kMaxKdNmSPerRad);
+  s.tracking.command_period_s =
+      tr.number("command_period_s", model::Bound::kNonNegative, kMaxTakeoffStepS, "s");
   const auto w = root.child("weights");
-  s.w_force = w.number("force", model::Bound::kNonNegative);
-  s.w_yank = w.number("yank", model::Bound::kNonNegative);
-  s.w_velocity = w.number("velocity", model::Bound::kNonNegative);
-  s.w_acceleration = w.number("acceleration", model::Bound::kNonNegative);
-  s.w_jerk = w.number("jerk", model::Bound::kNonNegative);
+  s.w_force = w.number("force", model::Bound::kNonNegative, kMaxWeight, "");
+  s.w_yank = w.number("yank", model::Bound::kNonNegative, kMaxWeight, "");
+  s.w_velocity = w.number("velocity", model::Bound::kNonNegative, kMaxWeight, "");
+  s.w_acceleration = w.number("acceleration", model::Bound::kNonNegative, kMaxWeight, "");
+  s.w_jerk = w.number("jerk", model::Bound::kNonNegative, kMaxWeight, "");
   const auto guess = root.child("initial_guess");
   s.guess_pose_rad = guess.numbers<2>("pose_rad");
-  s.guess_dt_s = guess.number("time_step_s", model::Bound::kPositive);
+  s.guess_dt_s = guess.number("time_step_s", model::Bound::kPositive, kMaxTakeoffStepS, "s");
   const auto solver = root.child("solver");
-  s.tolerance = solver.number("tolerance", model::Bound::kPositive);
+  s.tolerance = solver.number("tolerance", model::Bound::kPositive, 1.0, "");
   s.max_iterations = solver.integer("max_iterations", 1, 100000);
   return s;
 }

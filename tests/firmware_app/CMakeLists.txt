@@ -46,18 +46,6 @@ if(TARGET firmware_app)
                        firmware_app_cli_no_config firmware_app_cli_replay_missing PROPERTIES LABELS firmware_app_cli)
 endif()
 
-# libFuzzer target (clang only; configure a build dir with CMAKE_CXX_COMPILER=clang++).
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  find_package(Threads REQUIRED)
-  set(fw ${CMAKE_SOURCE_DIR}/firmware_app/src)
-  add_executable(firmware_app_fuzz fuzz/decoders_fuzz.cpp ${fw}/can_frame.cpp ${fw}/mit_codec.cpp ${fw}/socketcand.cpp
-                                   ${fw}/run_log.cpp ${fw}/firmware_config.cpp)
-  target_include_directories(firmware_app_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/firmware_app/include ${CMAKE_SOURCE_DIR}/fsm/include)
-  target_link_libraries(firmware_app_fuzz PRIVATE springbok::model Threads::Threads)
-  target_compile_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
-  target_link_options(firmware_app_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-endif()
-
 # The binary's signal path, end to end against the support socketcand server.
 if(TARGET firmware_app)
   add_executable(firmware_app_binary_tests binary_signal_test.cpp)

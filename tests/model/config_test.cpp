@@ -202,6 +202,19 @@ TEST(LegConfig, MissingFileAndDirectoryAreNamed) {
   }
 }
 
+// Values a leg of this class cannot have are refused naming the range, not only a
+// wrong sign: a 1e100 m shank gave NaN rows in the impact map with exit 0.
+TEST(LegConfig, ValuesFarBeyondAnyLegAreRefusedNamingTheRange) {
+  expect_refused(replace_line("  shank_length_m:", "  shank_length_m: 1.0e100"),
+                 "segments.shank_length_m", "expected a number in (0, 2] m, got 1e+100");
+  expect_refused(replace_line("gravity_mps2:", "gravity_mps2: 1.0e308"), "gravity_mps2",
+                 "expected a number in (0, 30] m/s^2");
+  expect_refused(replace_line("    mass_kg:", "    mass_kg: 1.0e308"), "bodies.base.mass_kg",
+                 "expected a number in (0, 100] kg");
+  expect_refused(replace_line("  friction_coefficient:", "  friction_coefficient: 50"),
+                 "contact.friction_coefficient", "expected a number in [0, 2], got 50");
+}
+
 // Anchors and aliases are refused at their line before any tree is built: nested aliases
 // grow the tree about tenfold per level (nine levels of ten in a few hundred bytes kept
 // the key checks busy for minutes), and no config needs them.
@@ -215,7 +228,9 @@ TEST(LegConfig, AnchorsAndAliasesAreRefusedAtTheirLine) {
   }
   const ConfigError e = refusal(laughs.str());
   EXPECT_EQ(e.line(), 1) << e.what();
-  EXPECT_NE(std::string(e.what()).find("without anchors or aliases, got an anchor"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("without anchors or aliases, got an anchor"),
+            std::string::npos)
+      << e.what();
 
   // The anchor is refused where it stands: an alias needs one before it (yaml-cpp
   // refuses an alias to an unknown anchor as a syntax error).
@@ -232,7 +247,9 @@ TEST(LegConfig, DevicesAndOversizedFilesAreRefusedBeforeReading) {
     load_leg_config("/dev/zero");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/dev/zero: expected a regular YAML file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/dev/zero: expected a regular YAML file"),
+              std::string::npos)
+        << e.what();
   }
   const std::string big = ::testing::TempDir() + "/springbok_oversized_leg.yaml";
   {
@@ -243,7 +260,9 @@ TEST(LegConfig, DevicesAndOversizedFilesAreRefusedBeforeReading) {
     load_leg_config(big);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected a config file of at most 1048576 bytes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected a config file of at most 1048576 bytes"),
+              std::string::npos)
+        << e.what();
   }
   std::remove(big.c_str());
 }

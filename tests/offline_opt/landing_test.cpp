@@ -162,6 +162,37 @@ TEST(LandingSettings, RefusesUnknownKeysAndReversedBounds) {
   }
 }
 
+// Values that were accepted and then ended in "not solved" without a key, or with the
+// wrong one, are refused at load naming their own key: an empty gain range, a weight
+// that overflows the cost, a table range of 1e308 m/s (reported as the step's).
+TEST(LandingSettings, ValuesThatCouldOnlyFailTheSolveAreRefusedNamingTheirKey) {
+  const std::string text = shipped_text();
+  struct Case {
+    std::string shipped, bad, key;
+  };
+  for (const Case& c : {Case{"kp_bounds_nm_per_rad: [0.0, 4000.0]", "kp_bounds_nm_per_rad: [0.0, 0.0]",
+                             "limits.kp_bounds_nm_per_rad"},
+                        Case{"kd_bounds_nm_s_per_rad: [0.0, 100.0]", "kd_bounds_nm_s_per_rad: [0.0, 1e308]",
+                             "limits.kd_bounds_nm_s_per_rad"},
+                        Case{"kp: 1.0e-6", "kp: 1.0e308", "cost.kp"},
+                        Case{"terminal_velocity: 1.0", "terminal_velocity: 1.0e308", "cost.terminal_velocity"},
+                        Case{"impact_velocity_range_mps: [0.5, 3.5]", "impact_velocity_range_mps: [0.5, 1e308]",
+                             "table.impact_velocity_range_mps"},
+                        Case{"duration_s: 0.6", "duration_s: 1e308", "horizon.duration_s"}}) {
+    std::string t = text;
+    ASSERT_NE(t.find(c.shipped), std::string::npos) << c.shipped;
+    t.replace(t.find(c.shipped), c.shipped.size(), c.bad);
+    try {
+      model::read_strict(model::StrictDocument::from_string(t, "landing.yaml"),
+                         [](const model::StrictNode& r) { return read_landing_settings(r); });
+      ADD_FAILURE() << c.bad << " accepted";
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), c.key) << e.what();
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+}
+
 // The foot placement key: required (a landing.yaml without it is refused, naming it) and
 // part of the problem's fingerprint (a table made for another tip x is stale).
 TEST(LandingSettings, StanceTipXIsRequiredAndInTheHash) {

@@ -221,6 +221,35 @@ TEST(TakeoffCli, LimitsThatCrossTheProblemsBoundsExitTwoNamingTheKeyBeforeSolvin
   }
 }
 
+// Weights and gains that were accepted and then ended in "not solved" without a key are
+// refused at load naming theirs (a weight of 1e308 overflows the cost).
+TEST(TakeoffSettingsRanges, ValuesThatCouldOnlyFailTheSolveAreRefusedNamingTheirKey) {
+  const std::string text = read_all(kCiProblem);
+  struct Case {
+    std::string shipped, bad, key;
+  };
+  for (const Case& c : {Case{"force: 1.0e-8", "force: 1.0e308", "weights.force"},
+                        Case{"jerk: 1.0e-10", "jerk: 1.0e308", "weights.jerk"},
+                        Case{"kp_nm_per_rad: [3000.0, 3000.0]", "kp_nm_per_rad: [3000.0, 1e308]",
+                             "tracking.kp_nm_per_rad"},
+                        Case{"speed_limit_rad_per_s: 19.285", "speed_limit_rad_per_s: 1e308",
+                             "limits.speed_limit_rad_per_s"},
+                        Case{"time_step_bounds_s: [0.002, 0.03]", "time_step_bounds_s: [0.002, 1e308]",
+                             "grid.time_step_bounds_s"}}) {
+    std::string t = text;
+    ASSERT_NE(t.find(c.shipped), std::string::npos) << c.shipped;
+    t.replace(t.find(c.shipped), c.shipped.size(), c.bad);
+    try {
+      model::read_strict(model::StrictDocument::from_string(t, "takeoff.yaml"),
+                         [](const model::StrictNode& r) { return read_takeoff_settings(r); });
+      ADD_FAILURE() << c.bad << " accepted";
+    } catch (const model::ConfigError& e) {
+      EXPECT_EQ(e.key_path(), c.key) << e.what();
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+}
+
 // All or nothing: when the plot fails (a matplotlib on PYTHONPATH whose import raises)
 // none of the node CSVs, the PNG or the JSON appears (the CSVs used to be renamed in
 // before the plot), and the error is one line naming the plot, not a traceback.

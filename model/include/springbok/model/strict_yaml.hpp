@@ -45,6 +45,9 @@ class StrictNode {
   StrictNode child(const std::string& key) const;           ///< required map
   bool has(const std::string& key) const;                   ///< present (and marks nothing)
   double number(const std::string& key, Bound bound = Bound::kAny) const;
+  /// With a ceiling too: `bound` and at most `max` (a physical or hardware range, not
+  /// just a sign: docs/config.md). The message names the range and the unit.
+  double number(const std::string& key, Bound bound, double max, const std::string& unit) const;
   double number_in(const std::string& key, double lo, double hi) const;  ///< lo <= x <= hi
   int integer(const std::string& key, int lo, int hi) const;
   bool boolean(const std::string& key) const;
