@@ -81,6 +81,28 @@ TEST(ExecutiveConfig, BadValuesNameTheKeyAndWhatWasExpected) {
   }
 }
 
+// Finite but absurd values (1e308 passed as a gain or a timeout) are refused naming the
+// key and the range.
+TEST(ExecutiveConfig, ValuesFarBeyondAnyJumpAreRefusedNamingTheRange) {
+  struct Case {
+    std::string from, to, key, expected;
+  } cases[] = {
+      {"max_kp_nm_per_rad: 3000.0", "max_kp_nm_per_rad: 1e308", "safety.max_kp_nm_per_rad", "(0, 10000] Nm/rad"},
+      {"kp_nm_per_rad: [3000.0, 3000.0]", "kp_nm_per_rad: [1e308, 3000.0]", "thrust.kp_nm_per_rad",
+       "expected gains in [0, 10000"},
+      {"touchdown_timeout_s: ", "touchdown_timeout_s: 1e308 #", "flight.touchdown_timeout_s", "(0, 60] s"},
+      {"observer_gain_per_s: 1000.0", "observer_gain_per_s: 1e308", "estimation.observer_gain_per_s",
+       "(0, 30000] 1/s"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::string e = error_of(replaced(shipped_text(), c.from, c.to));
+    EXPECT_NE(e.find("exec.yaml:"), std::string::npos) << e;
+    EXPECT_NE(e.find(c.key), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expected), std::string::npos) << e;
+  }
+}
+
 TEST(ExecutiveConfig, MissingKeyIsRefused) {
   const std::string e = error_of(replaced(shipped_text(), "  liftoff_window_s: 0.04", ""));
   EXPECT_NE(e.find("thrust.liftoff_window_s"), std::string::npos) << e;
