@@ -4,7 +4,7 @@ target_compile_definitions(model_bench PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sqp_bench.cpp)
   add_executable(sqp_bench sqp_bench.cpp)
-  target_link_libraries(sqp_bench PRIVATE springbok::offline_opt springbok::cli CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(sqp_bench PRIVATE springbok::offline_opt springbok::solver_ipopt springbok::problem_suite springbok::cli CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_definitions(sqp_bench PRIVATE SPRINGBOK_CONFIG_DIR="${SPRINGBOK_CONFIG_DIR}")
 endif()
 

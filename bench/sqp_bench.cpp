@@ -17,14 +17,14 @@
 
 #include "springbok/cli/cli.hpp"
 #include "springbok/model/leg_model.hpp"
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
+#include "springbok/solver/sqp.hpp"
 #include "springbok/offline_opt/landing.hpp"
 #include "springbok/offline_opt/takeoff.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
-namespace suite = springbok::offline_opt::sqp::suite;
+namespace sqp = springbok::solver;
+namespace suite = springbok::solver::suite;
 
 namespace {
 

@@ -3,8 +3,8 @@
 #include <chrono>
 #include <memory>
 
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/solver/sqp.hpp"
 
 namespace springbok::offline_opt {
 

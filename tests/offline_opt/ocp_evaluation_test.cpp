@@ -12,7 +12,7 @@
 #include "test_leg.hpp"
 
 #include "springbok/offline_opt/landing.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
 #include "springbok/offline_opt/takeoff.hpp"
 
 namespace springbok::offline_opt {

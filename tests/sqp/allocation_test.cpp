@@ -7,12 +7,12 @@
 
 #include "counting_allocator.hpp"
 #include "springbok/offline_opt/landing.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
+#include "springbok/solver/sqp.hpp"
 #include "springbok/offline_opt/takeoff.hpp"
 #include "test_leg.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
+namespace sqp = springbok::solver;
 
 namespace {
 

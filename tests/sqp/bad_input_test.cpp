@@ -6,12 +6,12 @@
 #include <limits>
 #include <string>
 
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
+#include "springbok/solver/sqp.hpp"
 #include "sqp_test_util.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
+namespace sqp = springbok::solver;
 
 namespace {
 

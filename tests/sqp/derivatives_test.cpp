@@ -10,10 +10,10 @@
 #include <Eigen/Dense>
 #include <random>
 
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
-namespace suite = springbok::offline_opt::sqp::suite;
+namespace sqp = springbok::solver;
+namespace suite = springbok::solver::suite;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 

@@ -7,17 +7,17 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
+#include "springbok/solver/sqp.hpp"
 #include "sqp_test_util.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
+namespace sqp = springbok::solver;
 
-namespace springbok::offline_opt::sqp::suite {
+namespace springbok::solver::suite {
 // Readable test names in gtest's failure output.
 void PrintTo(const HsCase& c, std::ostream* os) { *os << c.name; }
-}  // namespace springbok::offline_opt::sqp::suite
+}  // namespace springbok::solver::suite
 
 namespace {
 

@@ -7,13 +7,13 @@
 #include <iostream>
 #include <numbers>
 
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
+#include "springbok/solver/sqp.hpp"
 #include "sqp_test_util.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
-namespace suite = springbok::offline_opt::sqp::suite;
+namespace sqp = springbok::solver;
+namespace suite = springbok::solver::suite;
 
 namespace {
 

@@ -11,10 +11,10 @@
 #include <cstring>
 #include <random>
 
-#include "springbok/offline_opt/sqp/ocp.hpp"
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/ocp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace sqp = springbok::offline_opt::sqp;
+namespace sqp = springbok::solver;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 

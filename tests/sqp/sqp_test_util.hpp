@@ -7,14 +7,14 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver/nlp.hpp"
+#include "springbok/solver/sqp.hpp"
 
 namespace springbok::testing {
 
 /// SQP_LOG=1 prints the iteration log of every solve.
-inline offline_opt::sqp::SqpOptions options_from_environment() {
-  offline_opt::sqp::SqpOptions o;
+inline solver::SqpOptions options_from_environment() {
+  solver::SqpOptions o;
   if (std::getenv("SQP_LOG")) o.log = &std::cerr;
   return o;
 }
@@ -26,14 +26,14 @@ inline double relative_error(double value, double reference) {
 
 /// Two free variables and one equality row c(x) = 0: the frame of the small NLPs the
 /// tests write by hand (each supplies its functions, derivatives and patterns).
-class TwoVariablesOneEqualityNlp : public offline_opt::sqp::Nlp {
+class TwoVariablesOneEqualityNlp : public solver::Nlp {
  public:
   int num_variables() const override { return 2; }
   int num_constraints() const override { return 1; }
-  void bounds(offline_opt::sqp::Vec xl, offline_opt::sqp::Vec xu, offline_opt::sqp::Vec gl,
-              offline_opt::sqp::Vec gu) const override {
-    xl.setConstant(-offline_opt::sqp::kInfinity);
-    xu.setConstant(offline_opt::sqp::kInfinity);
+  void bounds(solver::Vec xl, solver::Vec xu, solver::Vec gl,
+              solver::Vec gu) const override {
+    xl.setConstant(-solver::kInfinity);
+    xu.setConstant(solver::kInfinity);
     gl << 0.0;
     gu << 0.0;
   }

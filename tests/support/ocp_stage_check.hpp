@@ -7,11 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/solver/ocp.hpp"
 
 namespace springbok::testing {
 
-inline void expect_stage_derivatives_match_differences(offline_opt::sqp::OcpProblem& ocp, int stage,
+inline void expect_stage_derivatives_match_differences(solver::OcpProblem& ocp, int stage,
                                                        const Eigen::VectorXd& x, const Eigen::VectorXd& u,
                                                        const Eigen::VectorXd& p, std::mt19937_64& rng, double step,
                                                        double rel_tol) {

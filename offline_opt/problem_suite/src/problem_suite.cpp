@@ -1,4 +1,4 @@
-#include "springbok/offline_opt/sqp/problem_suite.hpp"
+#include "springbok/problem_suite/problem_suite.hpp"
 
 #include <cmath>
 #include <Eigen/LU>
@@ -6,7 +6,7 @@
 
 #include "springbok/model/autodiff.hpp"
 
-namespace springbok::offline_opt::sqp::suite {
+namespace springbok::solver::suite {
 
 namespace ad = springbok::model::ad;
 using std::numbers::pi;
@@ -659,4 +659,4 @@ std::unique_ptr<OcpProblem> make_min_time_double_integrator(int stages, double v
   return std::make_unique<MinTimeDoubleIntegrator>(stages, v_max, energy_weight);
 }
 
-}  // namespace springbok::offline_opt::sqp::suite
+}  // namespace springbok::solver::suite

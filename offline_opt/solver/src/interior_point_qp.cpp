@@ -2,9 +2,9 @@
 #include <cmath>
 #include <limits>
 
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 const char* to_string(QpStatus s) {
   switch (s) {
@@ -325,4 +325,4 @@ QpStatus InteriorPointQp::solve(QpKktSystem& kkt, ConstVec g, ConstVec d_lo, Con
   return primal_inf > 1e3 * tol * bound_scale ? QpStatus::infeasible : QpStatus::iteration_limit;
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

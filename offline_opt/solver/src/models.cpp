@@ -1,6 +1,6 @@
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver/sqp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 GeneralModel::GeneralModel(Nlp& nlp) : nlp_(nlp), error_(validate_nlp(nlp)) {
   if (!error_.empty()) return;
@@ -88,4 +88,4 @@ bool OcpModel::evaluate_derivatives(ConstVec x, ConstVec lambda, Vec gradient) {
   return gradient.allFinite();
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

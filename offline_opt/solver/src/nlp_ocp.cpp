@@ -1,8 +1,8 @@
 #include <sstream>
 
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/solver/ocp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 std::string validate_nlp(const Nlp& nlp) {
   std::ostringstream err;
@@ -276,4 +276,4 @@ bool OcpAsNlp::hessian(ConstVec x, double objective_factor, ConstVec lambda, Vec
   return values.allFinite();
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

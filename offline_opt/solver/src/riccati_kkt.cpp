@@ -4,9 +4,9 @@
 #include <iterator>
 #include <type_traits>
 
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 namespace {
 constexpr double kConvexityMargin = 1e-8;  // curvature below this counts as singular
@@ -721,4 +721,4 @@ void RiccatiKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
     with_shape(work_[k].shape, [&](auto shape) { jacobian_transpose_stage<decltype(shape)::value>(k, v, out); });
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

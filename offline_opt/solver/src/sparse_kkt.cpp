@@ -4,9 +4,9 @@
 #include <cmath>
 #include <tuple>
 
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 std::vector<int> SparseLdl::analyse(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
   n_ = n;
@@ -241,4 +241,4 @@ void SparseKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
   for (std::size_t k = 0; k < jac_rows_.size(); ++k) out[jac_cols_[k]] += jac_values_[static_cast<Eigen::Index>(k)] * v[jac_rows_[k]];
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -1,4 +1,4 @@
-#include "springbok/offline_opt/sqp/sqp.hpp"
+#include "springbok/solver/sqp.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <ostream>
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 const char* to_string(SqpStatus s) {
   switch (s) {
@@ -624,4 +624,4 @@ SqpResult solve_sqp(OcpProblem& ocp, const SqpOptions& options) {
   return solver.solve();
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

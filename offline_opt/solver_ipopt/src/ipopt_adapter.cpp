@@ -1,4 +1,4 @@
-#include "springbok/offline_opt/sqp/ipopt_adapter.hpp"
+#include "springbok/solver_ipopt/ipopt_adapter.hpp"
 
 #include <algorithm>
 
@@ -7,7 +7,7 @@
 #include <IpTNLP.hpp>
 #include <vector>
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 namespace {
 
@@ -160,4 +160,4 @@ IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options) {
   return result;
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -25,7 +25,7 @@
 
 #include "springbok/model/leg_model.hpp"
 #include "springbok/model/strict_yaml.hpp"
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/offline_opt/solver.hpp"
 
 namespace springbok::offline_opt {
 

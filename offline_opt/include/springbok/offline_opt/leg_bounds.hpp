@@ -10,7 +10,7 @@
 
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/leg_model.hpp"
-#include "springbok/offline_opt/sqp/nlp.hpp"
+#include "springbok/offline_opt/solver.hpp"
 
 namespace springbok::offline_opt {
 

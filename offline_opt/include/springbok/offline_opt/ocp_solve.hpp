@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/offline_opt/solver.hpp"
 
 namespace springbok::offline_opt {
 

@@ -16,7 +16,7 @@
 #include "springbok/model/leg_model.hpp"
 #include "springbok/model/strict_yaml.hpp"
 #include "springbok/offline_opt/ocp_solve.hpp"
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/offline_opt/solver.hpp"
 
 namespace springbok::offline_opt {
 

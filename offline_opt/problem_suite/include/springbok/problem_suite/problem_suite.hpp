@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/solver/nlp.hpp"
+#include "springbok/solver/ocp.hpp"
 
-namespace springbok::offline_opt::sqp::suite {
+namespace springbok::solver::suite {
 
 struct HsCase {
   std::string name;
@@ -36,4 +36,4 @@ std::unique_ptr<OcpProblem> make_pendulum_swing_up(int stages, double horizon_s 
 /// path constraint v <= v_max, plus energy_weight * sum 1/2 u^2 dt.
 std::unique_ptr<OcpProblem> make_min_time_double_integrator(int stages, double v_max, double energy_weight);
 
-}  // namespace springbok::offline_opt::sqp::suite
+}  // namespace springbok::solver::suite

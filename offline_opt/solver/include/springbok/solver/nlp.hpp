@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 using ConstVec = Eigen::Ref<const Eigen::VectorXd>;
 using Vec = Eigen::Ref<Eigen::VectorXd>;
@@ -40,4 +40,4 @@ class Nlp {
 /// Empty string when `nlp`'s patterns and bounds are consistent, otherwise what is wrong.
 std::string validate_nlp(const Nlp& nlp);
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -11,9 +11,9 @@
 //   constraints [g_0, d_0, g_1, d_1, ..., g_N],  d_k = x_{k+1} - F_k(x_k, u_k, p).
 #include <vector>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
+#include "springbok/solver/nlp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 struct StageDimensions {
   int states = 0;
@@ -153,4 +153,4 @@ class OcpAsNlp final : public Nlp {
   bool values_ok_ = false, derivatives_ok_ = false;
 };
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -15,10 +15,10 @@
 #include <new>
 #include <vector>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/solver/nlp.hpp"
+#include "springbok/solver/ocp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 class QpKktSystem {
  public:
@@ -321,4 +321,4 @@ class RiccatiKkt final : public QpKktSystem {
   Eigen::VectorXd sigma_variables_, sigma_rows_, ref_d_, ref_rows_, ref_fixed_, ref_dd_, ref_dy_, ref_dz_, ref_mult_, ref_work_;
 };
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

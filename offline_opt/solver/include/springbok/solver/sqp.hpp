@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
-#include "springbok/offline_opt/sqp/ocp.hpp"
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/nlp.hpp"
+#include "springbok/solver/ocp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 enum class SqpStatus { converged, acceptable, infeasible, iteration_limit, numerical_failure, invalid_problem };
 const char* to_string(SqpStatus s);
@@ -194,4 +194,4 @@ class SqpSolver {
 SqpResult solve_sqp(Nlp& nlp, const SqpOptions& options = {});
 SqpResult solve_sqp(OcpProblem& ocp, const SqpOptions& options = {});
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -4,9 +4,9 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "springbok/offline_opt/sqp/nlp.hpp"
+#include "springbok/solver/nlp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 struct IpoptOptions {
   double tolerance = 1e-6;
@@ -32,4 +32,4 @@ struct IpoptResult {
 
 IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& options = {});
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver
