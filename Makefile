@@ -71,7 +71,7 @@ bench: build
 	  $(BUILD_DIR)/bench/sqp_bench --json $(OUT_DIR)/bench/sqp_bench.json > $(OUT_DIR)/bench/sqp_bench.txt && \
 	  cat $(OUT_DIR)/bench/sqp_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/sim_bench ]; then \
-	  echo "$(BUILD_DIR)/bench/sim_bench config"; $(BUILD_DIR)/bench/sim_bench config > $(OUT_DIR)/bench/sim_bench.txt && \
+	  echo "$(BUILD_DIR)/bench/sim_bench config"; $(BUILD_DIR)/bench/sim_bench config --json $(OUT_DIR)/bench/sim_bench.json > $(OUT_DIR)/bench/sim_bench.txt && \
 	  cat $(OUT_DIR)/bench/sim_bench.txt; fi
 	@if [ -x $(BUILD_DIR)/bench/executive_bench ]; then \
 	  echo "$(BUILD_DIR)/bench/executive_bench"; $(BUILD_DIR)/bench/executive_bench \
