@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "springbok/solver_ipopt/ipopt_adapter.hpp"
+#include "springbok/solver/interior_point.hpp"
 #include "springbok/solver/sqp.hpp"
 
 namespace springbok::offline_opt {
@@ -23,6 +24,32 @@ OcpSolveReport solve_ocp(sqp::OcpProblem& ocp, SolverChoice solver, const OcpSol
     r.converged = res.converged;
     r.acceptable = res.converged || res.acceptable;
     r.status = res.message;
+    r.iterations = res.iterations;
+    r.objective = res.objective;
+    r.z = res.x;
+    r.lambda = res.lambda;
+    r.bound_multipliers = res.z;
+  } else if (solver == SolverChoice::kInteriorPoint) {
+    std::unique_ptr<sqp::SqpModel> model;
+    if (options.backend == SqpBackend::kSparse)
+      model = std::make_unique<sqp::GeneralModel>(nlp);
+    else
+      model = std::make_unique<sqp::OcpModel>(ocp);
+    sqp::IpOptions o;
+    o.tolerance = options.tolerance;
+    o.max_iterations = options.max_iterations;
+    o.log = options.log;
+    sqp::InteriorPointSolver ip_solver(*model, o);
+    Eigen::VectorXd x0(model->num_variables());
+    model->initial_point(x0);
+    sqp::WarmStart warm;
+    warm.x = &x0;
+    warm.lambda = options.warm_lambda;
+    warm.z = options.warm_bound_multipliers;
+    const sqp::IpResult& res = ip_solver.solve(warm);
+    r.converged = res.status == sqp::SqpStatus::converged;
+    r.acceptable = r.converged || res.status == sqp::SqpStatus::acceptable;
+    r.status = std::string(sqp::to_string(res.status)) + (res.message.empty() ? "" : ": " + res.message);
     r.iterations = res.iterations;
     r.objective = res.objective;
     r.z = res.x;

@@ -39,6 +39,11 @@ void check_table_name(const std::string& name) {
   if (!ok) throw cli::UsageError("--table: expected a name of lower-case letters, digits and '_' starting with a letter, got '" + name + "'");
 }
 
+offline_opt::SolverChoice solver_of(const std::string& name) {
+  if (name == "ipopt") return offline_opt::SolverChoice::kIpopt;
+  return name == "ip" ? offline_opt::SolverChoice::kInteriorPoint : offline_opt::SolverChoice::kSqp;
+}
+
 // What the provenance records about how the table was solved.
 std::string solver_settings(const TakeoffOptions& o, const offline_opt::TakeoffSettings& s) {
   std::ostringstream t;
@@ -104,9 +109,9 @@ int run_takeoff(const TakeoffOptions& o) {
       throw cli::UsageError("--apex-tip-height: expected a height in (0, 10] m, got '" + o.apex_tip_height + "'");
     s.target_apex_tip_height_m = h;
   }
-  const auto solver = o.solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
+  const auto solver = solver_of(o.solver);
   std::ostream* log = o.quiet ? nullptr : &std::cout;
-  const auto refine_solver = o.refine_solver == "ipopt" ? offline_opt::SolverChoice::kIpopt : offline_opt::SolverChoice::kSqp;
+  const auto refine_solver = solver_of(o.refine_solver);
   const offline_opt::TakeoffResult r = offline_opt::solve_takeoff(m, s, solver, refine_solver, log, !o.no_refine);
   if (!r.coarse.acceptable) {
     if (s.targets_height()) {
@@ -213,14 +218,15 @@ Command add_takeoff_command(CLI::App& app) {
   cli::input_file(c->add_option("--problem", o->problem, "Take-off problem settings (YAML)"))->required();
   c->add_option("--out", o->out_dir, "Directory for the node CSVs and the plot")->required();
   cli::output_file(c->add_option("--json", o->json, "Summary JSON"))->required();
-  c->add_option("--solver", o->solver, "sqp (ours) or ipopt")->check(CLI::IsMember({"sqp", "ipopt"}));
+  c->add_option("--solver", o->solver, "ip (ours: interior point), sqp (ours: SQP with inner QPs) or ipopt")
+      ->check(CLI::IsMember({"ip", "sqp", "ipopt"}));
   c->add_option("--apex-tip-height", o->apex_tip_height,
                 "Family of jumps: reach exactly this apex tip height [m] with the least battery energy");
   c->add_option("--table", o->table, "Also write the compiled thrust table NAME (trajectories/generated/thrust_NAME.cpp)");
   c->add_option("--table-dir", o->table_dir, "Directory of the generated tables")->capture_default_str();
   c->add_option("--commit", o->commit, "Generating commit recorded in the table's provenance (with --table)");
   c->add_option("--refine-solver", o->refine_solver, "Solver of the refined problem (default: the --solver)")
-      ->check(CLI::IsMember({"sqp", "ipopt"}));
+      ->check(CLI::IsMember({"ip", "sqp", "ipopt"}));
   c->add_flag("--no-refine", o->no_refine,
               "Skip the refined solve: the summary and the table are the coarse optimum re-sampled at the refined step");
   c->add_flag("--quiet", o->quiet, "No iteration log");

@@ -191,6 +191,10 @@ bool SparseKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   return ldl_.factor();
 }
 
+bool SparseKkt::factor_convex(ConstVec sigma_variables, ConstVec sigma_rows) {
+  return factor(sigma_variables, sigma_rows) && ldl_.negative_pivots() == m_ + nf_;
+}
+
 void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
   rhs_.head(n_) = r_d;
   for (int i = 0; i < m_; ++i) rhs_[n_ + i] = equality_[i] ? r_rows[i] : 0.0;

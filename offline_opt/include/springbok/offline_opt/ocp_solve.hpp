@@ -1,6 +1,7 @@
 #pragma once
-// One way to solve any of the leg's optimal-control problems with either solver:
-// our SQP or Ipopt (the reference), with the same options and the same report.
+// One way to solve any of the leg's optimal-control problems with any solver: ours (the
+// SQP with inner QPs, or the interior point on the NLP) or Ipopt (the reference), with
+// the same options and the same report.
 #include <iosfwd>
 #include <string>
 
@@ -10,9 +11,9 @@
 
 namespace springbok::offline_opt {
 
-enum class SolverChoice { kSqp, kIpopt };
+enum class SolverChoice { kSqp, kIpopt, kInteriorPoint };
 
-/// Which linear algebra our SQP solves its QPs with.
+/// Which linear algebra our solvers factorise with.
 enum class SqpBackend {
   kRiccati,  ///< stage-wise; path equalities and fixed variables exact (stage elimination)
   kSparse,   ///< sparse LDL' on the whole KKT system; path equalities exact, fixed variables relaxed by 1e-8

@@ -37,6 +37,9 @@ class QpKktSystem {
   virtual void jacobian_transpose_times(ConstVec v, Vec out) const = 0;
   /// Factorises the Newton matrix; false if it is singular or not quasi-definite.
   virtual bool factor(ConstVec sigma_variables, ConstVec sigma_rows) = 0;
+  /// factor(), and false unless the Newton matrix's reduced Hessian (on the null space
+  /// of the exact rows) is positive definite: the interior point's inertia test.
+  virtual bool factor_convex(ConstVec sigma_variables, ConstVec sigma_rows) { return factor(sigma_variables, sigma_rows); }
   /// Solves with the last factorisation; dy is set for equality rows, zero elsewhere;
   /// dz for the fixed variables (r_fixed their prescribed steps), zero elsewhere.
   virtual void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) = 0;
@@ -150,6 +153,8 @@ class SparseKkt final : public QpKktSystem {
   void jacobian_times(ConstVec d, Vec out) const override;
   void jacobian_transpose_times(ConstVec v, Vec out) const override;
   bool factor(ConstVec sigma_variables, ConstVec sigma_rows) override;
+  /// The quasi-definite matrix's inertia: one negative pivot per row and fixed variable.
+  bool factor_convex(ConstVec sigma_variables, ConstVec sigma_rows) override;
   void solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) override;
   bool is_convex(ConstVec w_variables, ConstVec w_rows) override;
 
