@@ -13,7 +13,7 @@
 #include "springbok/model/actuator.hpp"
 #include "springbok/model/leg_model.hpp"
 #include "springbok/model/strict_yaml.hpp"
-#include "springbok/offline_opt/sqp/nlp.hpp"
+#include "springbok/offline_opt/solver.hpp"
 
 namespace springbok::offline_opt {
 

@@ -1,9 +1,9 @@
 #include <sstream>
 #include <string>
 
-#include "springbok/offline_opt/sqp/ocp.hpp"
+#include "springbok/solver/ocp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 std::string validate_nlp(const Nlp& nlp) {
   std::ostringstream err;
@@ -309,4 +309,4 @@ bool OcpAsNlp::hessian(ConstVec x, double objective_factor, ConstVec lambda, Vec
   return values.allFinite();
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <tuple>
 
-#include "springbok/offline_opt/sqp/qp.hpp"
+#include "springbok/solver/qp.hpp"
 
-namespace springbok::offline_opt::sqp {
+namespace springbok::solver {
 
 std::vector<int> SparseLdl::analyse(int n, const std::vector<int>& rows, const std::vector<int>& cols) {
   n_ = n;
@@ -191,6 +191,10 @@ bool SparseKkt::factor(ConstVec sigma_variables, ConstVec sigma_rows) {
   return ldl_.factor();
 }
 
+bool SparseKkt::factor_convex(ConstVec sigma_variables, ConstVec sigma_rows) {
+  return factor(sigma_variables, sigma_rows) && ldl_.negative_pivots() == m_ + nf_;
+}
+
 void SparseKkt::solve(ConstVec r_d, ConstVec r_rows, ConstVec r_fixed, Vec dd, Vec dy, Vec dz) {
   rhs_.head(n_) = r_d;
   for (int i = 0; i < m_; ++i) rhs_[n_ + i] = equality_[i] ? r_rows[i] : 0.0;
@@ -241,4 +245,4 @@ void SparseKkt::jacobian_transpose_times(ConstVec v, Vec out) const {
   for (std::size_t k = 0; k < jac_rows_.size(); ++k) out[jac_cols_[k]] += jac_values_[static_cast<Eigen::Index>(k)] * v[jac_rows_[k]];
 }
 
-}  // namespace springbok::offline_opt::sqp
+}  // namespace springbok::solver
